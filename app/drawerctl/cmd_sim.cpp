@@ -1,4 +1,5 @@
 // drawerctl sim run: dry-run a URScript program on the simulated controller.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <fstream>
@@ -12,7 +13,10 @@
 #include "cli_args.hpp"
 #include "commands.hpp"
 #include "core/common/input_error.hpp"
+#include "core/sim/cell_trials.hpp"
 #include "core/sim/dashboard_server.hpp"
+#include "core/sim/devices/ft_stream_server.hpp"
+#include "core/sim/devices/robotiq_modbus_server.hpp"
 #include "core/sim/primary_server.hpp"
 #include "core/sim/rtde_server.hpp"
 #include "core/sim/sim_controller.hpp"
@@ -22,15 +26,42 @@
 namespace drawerbench::cli {
 namespace {
 
+constexpr const char* kHomeQ = "0,-1.5708,1.5708,-1.5708,-1.5708,0";
+
 struct SimRunOptions {
   std::string program;
+  std::string scenario;
+  std::int64_t seed = -1;
   std::string robot = "ur5";
   std::string robot_file;
-  std::string q = "0,-1.5708,1.5708,-1.5708,-1.5708,0";
+  std::string q;
   double max_seconds = 600.0;
   bool realtime = false;
   bool json = false;
 };
+
+// The cell: --scenario (a file, or the name of a built-in one) or, without it, the empty cell
+// with --robot / --robot-file. --q overrides the scenario's initial joints.
+sim::Scenario select_scenario(const std::string& scenario, std::int64_t seed,
+                              const std::string& robot, const std::string& robot_file,
+                              const std::string& q) {
+  std::optional<std::uint64_t> seed_override;
+  if (seed >= 0) seed_override = static_cast<std::uint64_t>(seed);
+  sim::Scenario s;
+  if (!scenario.empty()) {
+    const auto names = sim::builtin_scenario_names();
+    const bool builtin = std::find(names.begin(), names.end(), scenario) != names.end();
+    s = builtin ? sim::builtin_scenario(scenario, seed_override)
+                : sim::load_scenario(scenario, seed_override);
+  } else {
+    s = sim::empty_scenario();
+    s.robot = select_robot(robot, robot_file);
+    if (seed_override) s.seed = *seed_override;
+  }
+  if (!q.empty() || !s.initial_q)
+    s.initial_q = parse_array<6>(q.empty() ? kHomeQ : q, "--q", kHomeQ);
+  return s;
+}
 
 std::string read_program(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -76,9 +107,7 @@ const char* kind_name(sim::ControllerEvent::Kind k) {
 // 4: it was still running after --max-seconds of controller time.
 int run_program(const SimRunOptions& o) {
   const std::string source = read_program(o.program);
-  sim::ControllerOptions options;
-  options.initial_q = parse_array<6>(o.q, "--q", "0,-1.5708,1.5708,-1.5708,-1.5708,0");
-  sim::SimController controller(select_robot(o.robot, o.robot_file), options);
+  sim::SimController controller(select_scenario(o.scenario, o.seed, o.robot, o.robot_file, o.q));
   const bool started = controller.send_program(source);
   const auto max_cycles = static_cast<std::int64_t>(o.max_seconds / controller.cycle_time() + 0.5);
   std::uint64_t seen = 0;
@@ -136,9 +165,13 @@ int run_program(const SimRunOptions& o) {
 }
 
 struct ServeOptions {
+  std::string scenario;
+  std::int64_t seed = -1;
   std::string robot = "ur5";
   std::string robot_file;
-  std::string q = "0,-1.5708,1.5708,-1.5708,-1.5708,0";
+  std::string q;
+  int gripper_port = 502;
+  int ft_port = 63351;
   std::string bind = "127.0.0.1";
   int rtde_port = 30004;
   int dashboard_port = 29999;
@@ -176,9 +209,9 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 int serve(const ServeOptions& o) {
   sim::ControllerOptions options;
-  options.initial_q = parse_array<6>(o.q, "--q", "0,-1.5708,1.5708,-1.5708,-1.5708,0");
   if (o.powered_off) options.initial_robot_mode = sim::RobotMode::kPowerOff;
-  sim::SimController controller(select_robot(o.robot, o.robot_file), options);
+  const sim::Scenario scenario = select_scenario(o.scenario, o.seed, o.robot, o.robot_file, o.q);
+  sim::SimController controller(scenario, options);
   sim::RtdeServerOptions rtde_options;
   rtde_options.bind_address = o.bind;
   rtde_options.port = checked_port(o.rtde_port, "--rtde-port");
@@ -198,16 +231,44 @@ int serve(const ServeOptions& o) {
   auto primary = listen<sim::PrimaryServer>(controller, primary_options,
                                             "--primary-port/--secondary-port/--realtime-port",
                                             o.bind, o.primary_port);
+  // The cell's devices: the Robotiq 3-Finger gripper (Modbus TCP) and the FT 300 URCap stream.
+  sim::RobotiqModbusServerOptions gripper_options;
+  gripper_options.bind_address = o.bind;
+  gripper_options.port = checked_port(o.gripper_port, "--gripper-port");
+  std::unique_ptr<sim::RobotiqModbusServer> gripper;
+  try {
+    gripper = std::make_unique<sim::RobotiqModbusServer>(controller.gripper(), gripper_options);
+  } catch (const std::system_error& e) {
+    throw InputError(
+        "--gripper-port", "",
+        "cannot listen on " + o.bind + ":" + std::to_string(o.gripper_port) + ": " + e.what(),
+        o.gripper_port < 1024 ? "ports below 1024 need root: use --gripper-port 5020 (or 0 for any)"
+                              : "pick a free port or stop the program that holds it");
+  }
+  sim::FtStreamServerOptions ft_options;
+  ft_options.bind_address = o.bind;
+  ft_options.port = checked_port(o.ft_port, "--ft-port");
+  std::unique_ptr<sim::FtStreamServer> ft;
+  try {
+    ft = std::make_unique<sim::FtStreamServer>(
+        [&controller] { return controller.state().ft_sensor_wrench; }, ft_options);
+  } catch (const std::system_error& e) {
+    throw InputError(
+        "--ft-port", "",
+        "cannot listen on " + o.bind + ":" + std::to_string(o.ft_port) + ": " + e.what(),
+        "pick a free port or stop the program that holds it");
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   controller.start_realtime();
   std::cout << "simulated " << controller.model().name << " controller at "
-            << 1.0 / controller.cycle_time() << " Hz; RTDE on " << o.bind << ":" << rtde->port()
-            << ", dashboard on " << o.bind << ":" << dashboard->port() << ", primary on " << o.bind
-            << ":" << primary->primary_port() << ", secondary on " << o.bind << ":"
-            << primary->secondary_port() << ", realtime on " << o.bind << ":"
-            << primary->realtime_port() << (o.bind == "127.0.0.1" ? " (loopback only)" : "")
-            << "; Ctrl-C stops" << std::endl;
+            << 1.0 / controller.cycle_time() << " Hz in \"" << scenario.name << "\"; RTDE on "
+            << o.bind << ":" << rtde->port() << ", dashboard on " << o.bind << ":"
+            << dashboard->port() << ", primary on " << o.bind << ":" << primary->primary_port()
+            << ", secondary on " << o.bind << ":" << primary->secondary_port() << ", realtime on "
+            << o.bind << ":" << primary->realtime_port() << ", gripper (Modbus) on " << o.bind
+            << ":" << gripper->port() << ", FT 300 stream on " << o.bind << ":" << ft->port()
+            << (o.bind == "127.0.0.1" ? " (loopback only)" : "") << "; Ctrl-C stops" << std::endl;
   const auto start = std::chrono::steady_clock::now();
   std::uint64_t seen = 0;
   while (!g_stop.load()) {
@@ -224,6 +285,8 @@ int serve(const ServeOptions& o) {
   rtde->stop();
   dashboard->stop();
   primary->stop();
+  gripper->stop();
+  ft->stop();
   controller.stop_realtime();
   const sim::RealtimeStats st = controller.realtime_stats();
   std::cout << "stopped after " << controller.state().timestamp << " s of controller time; "
@@ -231,6 +294,90 @@ int serve(const ServeOptions& o) {
             << " us, p99 " << st.late_p99_us << " us, max " << st.late_max_us
             << " us; cycle work p99 " << st.work_p99_us << " us; overruns " << st.overruns
             << (st.realtime_priority ? "; SCHED_FIFO" : "; normal priority") << std::endl;
+  return 0;
+}
+
+struct ForceDemoOptions {
+  std::string scenario = "thesis_two_drawers";
+  std::int64_t seed = -1;
+  std::string drawer;
+  double misalignment_deg = 5.0;
+  double opening_m = 0.2;
+  bool json = false;
+};
+
+nlohmann::json trial_json(const sim::CellTrialResult& r) {
+  return {{"peak_lateral_n", r.peak_lateral_n},
+          {"rms_lateral_n", r.rms_lateral_n},
+          {"opening_m", r.opening_m},
+          {"protective_stop", r.protective_stop},
+          {"stop_reason", r.stop_reason},
+          {"grasped", r.grasped},
+          {"opened", r.opened},
+          {"peak_contact_n", r.peak_contact_n},
+          {"sim_time_s", r.sim_time_s}};
+}
+
+// Opens the drawer along a direction misaligned by --misalignment-deg, once under pure position
+// control and once in the thesis's force mode, and reports the lateral forces. Exit status 0
+// when both trials ran (whatever their outcome), 3 when a trial could not grasp the drawer.
+int force_demo(const ForceDemoOptions& o) {
+  const sim::Scenario scenario = select_scenario(o.scenario, o.seed, "ur5", "", "");
+  if (!(o.opening_m > 0.0) || o.opening_m > 1.0) {
+    throw InputError("--opening", "", std::to_string(o.opening_m) + " m is not a usable opening",
+                     "use a value in (0, 1] m");
+  }
+  if (!(std::abs(o.misalignment_deg) <= 45.0)) {
+    throw InputError("--misalignment-deg", "", std::to_string(o.misalignment_deg) + " deg",
+                     "use a value in [-45, 45]");
+  }
+  sim::CellTrialOptions t;
+  t.drawer = o.drawer;
+  t.misalignment_deg = o.misalignment_deg;
+  t.opening_m = o.opening_m;
+  t.force_mode = false;
+  const sim::CellTrialResult position = sim::run_cell_trial(scenario, t);
+  t.force_mode = true;
+  const sim::CellTrialResult force = sim::run_cell_trial(scenario, t);
+  if (o.json) {
+    print_json({{"scenario", scenario.name},
+                {"misalignment_deg", o.misalignment_deg},
+                {"commanded_opening_m", o.opening_m},
+                {"position_only", trial_json(position)},
+                {"force_mode", trial_json(force)}});
+  } else {
+    std::cout << "scenario \"" << scenario.name << "\": opening " << o.opening_m << " m along a "
+              << o.misalignment_deg << " deg misaligned direction\n";
+    for (const auto& [label, r] :
+         {std::pair{"position only", &position}, std::pair{"force mode", &force}}) {
+      std::cout << std::fixed << std::setprecision(2) << "  " << label << ": lateral force peak "
+                << r->peak_lateral_n << " N, RMS " << r->rms_lateral_n << " N; opened "
+                << std::setprecision(3) << r->opening_m << " m; "
+                << (r->protective_stop ? "protective stop (" + r->stop_reason + ")"
+                                       : std::string("no protective stop"))
+                << (r->grasped ? "" : "; the gripper did not hold the handle") << "\n";
+    }
+  }
+  return position.grasped && force.grasped ? 0 : 3;
+}
+
+int check_scenario(const std::string& path, std::int64_t seed) {
+  const sim::Scenario s = select_scenario(path, seed, "ur5", "", "");
+  std::cout << "scenario \"" << s.name << "\" (" << s.source << "): robot " << s.robot.name
+            << ", seed " << s.seed << ", " << s.cabinets.size() << " cabinet(s), "
+            << s.obstacles.size() << " obstacle(s)\n";
+  for (const auto& c : s.cabinets) {
+    for (const auto& d : c.drawers) {
+      std::cout << "  drawer " << c.name << "/" << d.name << ": " << d.width_m << " x "
+                << d.height_m << " m, travel " << d.travel_m << " m, mass " << d.mass_kg
+                << " kg, friction " << d.coulomb_friction_n << " N\n";
+    }
+    for (const auto& d : c.doors) {
+      std::cout << "  door " << c.name << "/" << d.name << ": " << d.width_m << " x " << d.height_m
+                << " m, hinge " << (d.hinge == sim::DoorSpec::Hinge::kLeft ? "left" : "right")
+                << ", range " << d.min_angle_rad << ".." << d.max_angle_rad << " rad\n";
+    }
+  }
   return 0;
 }
 
@@ -243,9 +390,16 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
   auto* run = simc->add_subcommand(
       "run", "dry-run a URScript program on the simulated controller (fast clock by default)");
   run->add_option("--program", o->program, "URScript file (def ... end)")->required();
-  run->add_option("--robot", o->robot, "built-in robot model")->capture_default_str();
+  run->add_option("--scenario", o->scenario,
+                  "scenario file or built-in name (see 'drawerctl sim scenarios'); default: an "
+                  "empty cell with --robot");
+  run->add_option("--seed", o->seed, "seed for the scenario's random values and sensor noise");
+  run->add_option("--robot", o->robot, "built-in robot model (without --scenario)")
+      ->capture_default_str();
   run->add_option("--robot-file", o->robot_file, "robot model JSON; overrides --robot");
-  run->add_option("--q", o->q, "initial joint angles (rad)")->capture_default_str();
+  run->add_option("--q", o->q,
+                  "initial joint angles (rad); default: the scenario's, else the home pose " +
+                      std::string(kHomeQ));
   run->add_option("--max-seconds", o->max_seconds, "stop after this much controller time")
       ->capture_default_str();
   run->add_flag("--realtime", o->realtime, "run at the controller's real rate instead");
@@ -256,10 +410,21 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
   auto* srv = simc->add_subcommand("serve",
                                    "run the simulated controller in real time and serve RTDE, "
                                    "dashboard, primary, secondary and realtime");
-  srv->add_option("--robot", so->robot, "built-in robot model (ur5 = CB3 125 Hz, ur5e = 500 Hz)")
+  srv->add_option("--scenario", so->scenario,
+                  "scenario file or built-in name (see 'drawerctl sim scenarios'); default: an "
+                  "empty cell with --robot");
+  srv->add_option("--seed", so->seed, "seed for the scenario's random values and sensor noise");
+  srv->add_option("--robot", so->robot,
+                  "built-in robot model without --scenario (ur5 = CB3 125 Hz, ur5e = 500 Hz)")
       ->capture_default_str();
   srv->add_option("--robot-file", so->robot_file, "robot model JSON; overrides --robot");
-  srv->add_option("--q", so->q, "initial joint angles (rad)")->capture_default_str();
+  srv->add_option("--q", so->q,
+                  "initial joint angles (rad); default: the scenario's, else the home pose");
+  srv->add_option("--gripper-port", so->gripper_port,
+                  "Robotiq 3-Finger Modbus TCP port (502 needs root; 0 = any free port)")
+      ->capture_default_str();
+  srv->add_option("--ft-port", so->ft_port, "FT 300 URCap stream port (0 = any free port)")
+      ->capture_default_str();
   srv->add_option("--bind", so->bind, "address to listen on (loopback by default)")
       ->capture_default_str();
   srv->add_option("--rtde-port", so->rtde_port, "RTDE port (0 = any free port)")
@@ -280,6 +445,39 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
   srv->add_option("--duration", so->duration_s, "stop after this many seconds (0 = until Ctrl-C)")
       ->capture_default_str();
   srv->callback([so, &exit_code] { exit_code = serve(*so); });
+
+  auto fo = std::make_shared<ForceDemoOptions>();
+  auto* demo = simc->add_subcommand(
+      "force-demo",
+      "open a drawer along a misaligned direction under position control and under force mode "
+      "(fast clock) and compare the lateral forces");
+  demo->add_option("--scenario", fo->scenario, "scenario file or built-in name")
+      ->capture_default_str();
+  demo->add_option("--seed", fo->seed, "seed for the scenario's random values and sensor noise");
+  demo->add_option("--drawer", fo->drawer, "cabinet/drawer (default: the scenario's first)");
+  demo->add_option("--misalignment-deg", fo->misalignment_deg,
+                   "opening direction error about the drawer's vertical axis")
+      ->capture_default_str();
+  demo->add_option("--opening", fo->opening_m, "commanded opening (m)")->capture_default_str();
+  demo->add_flag("--json", fo->json, "print JSON (keys position_only and force_mode)");
+  demo->callback([fo, &exit_code] { exit_code = force_demo(*fo); });
+
+  auto* list = simc->add_subcommand("scenarios", "list the built-in scenarios");
+  list->callback([] {
+    for (const auto& name : sim::builtin_scenario_names()) {
+      const sim::Scenario s = sim::builtin_scenario(name);
+      std::cout << name << ": " << s.name << " (" << s.robot.name << ")\n";
+    }
+  });
+  auto check_path = std::make_shared<std::string>();
+  auto check_seed = std::make_shared<std::int64_t>(-1);
+  auto* check = simc->add_subcommand("check-scenario",
+                                     "validate a scenario file and summarise what it contains");
+  check->add_option("scenario", *check_path, "scenario file or built-in name")->required();
+  check->add_option("--seed", *check_seed, "seed for the scenario's random values");
+  check->callback([check_path, check_seed, &exit_code] {
+    exit_code = check_scenario(*check_path, *check_seed);
+  });
 }
 
 }  // namespace drawerbench::cli

@@ -26,16 +26,20 @@ urscript::Program open_close_program(const std::vector<geometry::UrPose>& openin
 
   urscript::Program program(options.name);
   program.comment("DrawerBench: open and close a drawer under hybrid force/position control");
-  program.textmsg("drawerbench: force mode start");
+  if (options.use_force_mode) program.textmsg("drawerbench: force mode start");
   if (options.zero_sensor) program.zero_ftsensor();
-  program.assign("task_frame", urscript::Expr::call("get_actual_tcp_pose"));
-  program.force_mode(urscript::Expr::name("task_frame"), options.force);
+  if (options.use_force_mode) {
+    program.assign("task_frame", urscript::Expr::call("get_actual_tcp_pose"));
+    program.force_mode(urscript::Expr::name("task_frame"), options.force);
+  }
   program.textmsg("drawerbench: opening");
   for (const auto& pose : opening) add_motion(program, pose, options.motion, options.move);
   program.textmsg("drawerbench: closing");
   for (const auto& pose : closing) add_motion(program, pose, options.motion, options.move);
-  program.end_force_mode();
-  program.textmsg("drawerbench: force mode end");
+  if (options.use_force_mode) {
+    program.end_force_mode();
+    program.textmsg("drawerbench: force mode end");
+  }
   return program;
 }
 

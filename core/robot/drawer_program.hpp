@@ -19,6 +19,8 @@ struct OpenCloseProgramOptions {
   urscript::MoveParams move{1.4, 0.2, 0.0, 0.0};  // thesis: a = 1.4, v = 0.2
   WaypointMotion motion = WaypointMotion::kMovejIk;
   bool zero_sensor = true;  // zero_ftsensor() right before force mode (avoids drift)
+  // false: the same waypoints under pure position control (for comparisons and dry runs).
+  bool use_force_mode = true;
 };
 
 // The thesis's opening/closing program (section 5.4): zero the F/T sensor, enter force mode with

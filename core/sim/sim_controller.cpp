@@ -355,62 +355,96 @@ BuiltinTable ControllerBuiltins::table(SimController& sc) {
         return {};
       }};
 
-  // --- force mode (the compliant behaviour itself comes with the cell's contact physics)
+  // --- force mode: admittance in the task frame (core/sim/force_mode.hpp)
   t["force_mode"] = {{"task_frame", "selection_vector", "wrench", "type", "limits"},
                      5,
                      false,
                      [=](CallContext& c, std::vector<Value>& a) -> Value {
-                       c.pose(a[0], "task_frame");
-                       for (double s : c.numbers(a[1], 6, "selection_vector")) {
-                         if (s != 0.0 && s != 1.0) {
+                       ForceModeSettings fm;
+                       fm.task_frame = geometry::to_isometry(
+                           geometry::UrPose::from_array(c.pose(a[0], "task_frame")));
+                       const auto sel = c.numbers(a[1], 6, "selection_vector");
+                       for (std::size_t i = 0; i < 6; ++i) {
+                         if (sel[i] != 0.0 && sel[i] != 1.0) {
                            c.fail("runtime_error_value", "selection_vector entries must be 0 or 1");
                          }
+                         fm.selection[i] = sel[i] == 1.0;
                        }
-                       c.numbers(a[2], 6, "wrench");
+                       const auto wrench = c.numbers(a[2], 6, "wrench");
                        const std::int64_t type = c.integer(a[3], "type");
                        if (type < 1 || type > 3)
                          c.fail("runtime_error_value", "type must be 1, 2 or 3");
-                       for (double l : c.numbers(a[4], 6, "limits")) {
-                         if (!(l > 0.0)) c.fail("runtime_error_value", "limits must be positive");
+                       const auto limits = c.numbers(a[4], 6, "limits");
+                       for (int i = 0; i < 6; ++i) {
+                         if (!(limits[static_cast<std::size_t>(i)] > 0.0)) {
+                           c.fail("runtime_error_value", "limits must be positive");
+                         }
+                         fm.wrench[i] = wrench[static_cast<std::size_t>(i)];
+                         fm.limits[i] = limits[static_cast<std::size_t>(i)];
                        }
+                       fm.type = static_cast<int>(type);
+                       self->force_mode_.start(fm);
                        self->working_.force_mode_active = true;
                        return {};
                      }};
   t["end_force_mode"] = {{}, 0, false, [=](CallContext&, std::vector<Value>&) -> Value {
+                           self->fold_force_mode_offset();
+                           self->force_mode_.stop();
                            self->working_.force_mode_active = false;
                            return {};
                          }};
   t["force_mode_set_damping"] = {
-      {"damping"}, 1, false, [](CallContext& c, std::vector<Value>& a) -> Value {
+      {"damping"}, 1, false, [=](CallContext& c, std::vector<Value>& a) -> Value {
         const double d = c.number(a[0], "damping");
         if (d < 0.0 || d > 1.0) {
           c.fail("runtime_error_value", "damping must be in [0, 1]");
         }
+        self->force_mode_.set_damping(d);
         return {};
       }};
   if (model.controller == kinematics::ControllerGeneration::kESeries) {
     t["force_mode_set_gain_scaling"] = {
-        {"scaling"}, 1, false, [](CallContext& c, std::vector<Value>& a) -> Value {
-          const double s = c.number(a[0], "scaling");
-          if (s < 0.0 || s > 2.0) {
+        {"scaling"}, 1, false, [=](CallContext& c, std::vector<Value>& a) -> Value {
+          const double scaling = c.number(a[0], "scaling");
+          if (scaling < 0.0 || scaling > 2.0) {
             c.fail("runtime_error_value", "scaling must be in [0, 2]");
           }
+          self->force_mode_.set_gain_scaling(scaling);
           return {};
         }};
   }
-  t["zero_ftsensor"] = {
-      {}, 0, false, [](CallContext&, std::vector<Value>&) -> Value { return {}; }};
+  t["zero_ftsensor"] = {{}, 0, false, [=](CallContext&, std::vector<Value>&) -> Value {
+                          self->cell_->zero_sensor();
+                          return {};
+                        }};
   return t;
 }
 
 // ------------------------------------------------------------------------------------------
 
+namespace {
+Scenario empty_cell_for(kinematics::RobotModel model) {
+  Scenario s = empty_scenario();
+  s.robot = std::move(model);
+  return s;
+}
+}  // namespace
+
 SimController::SimController(kinematics::RobotModel model, ControllerOptions options)
-    : model_(std::move(model)),
+    : SimController(empty_cell_for(std::move(model)), options) {}
+
+SimController::SimController(const Scenario& scenario, ControllerOptions options)
+    : model_(scenario.robot),
       options_(options),
       dt_(1.0 / (options.rate_hz > 0.0 ? options.rate_hz : model_.controller_rate_hz())) {
-  target_.q = options_.initial_q;
+  cell_ = std::make_unique<SimCell>(scenario);
+  target_.q = scenario.initial_q ? *scenario.initial_q : options_.initial_q;
+  actual_q_ = previous_actual_q_ = target_.q;
+  previous_program_flange_ = previous_command_flange_ =
+      kinematics::forward_kinematics(model_, target_.q);
   working_.robot_mode = options_.initial_robot_mode;
+  cell_->cycle(dt_, actual_q_, previous_command_flange_);
+  cell_->advance_sensor(dt_, previous_command_flange_);
   update_actual_state();  // clients connecting before the first cycle see the real pose
   publish_state();
 }
@@ -489,6 +523,8 @@ bool SimController::send_program(const std::string& source) {
 void SimController::end_program(Program* p) {
   // Threads end with their program; the robot stops.
   for (int t : p->tasks) scheduler_.kill(t);
+  fold_force_mode_offset();
+  force_mode_.stop();
   motion_ = make_stopj(10.0);
   working_.force_mode_active = false;
   if (program_.get() == p) {
@@ -560,6 +596,24 @@ bool SimController::brake_release() {
 
 void SimController::trigger_protective_stop(const std::string& reason) {
   std::lock_guard step_lock(step_mutex_);
+  protective_stop_locked(reason);
+  publish_state();
+}
+
+void SimController::fold_force_mode_offset() {
+  if (!force_mode_.has_offset()) return;
+  target_.q = actual_q_;
+  target_.qd = {};
+  previous_program_flange_ = kinematics::forward_kinematics(model_, target_.q);
+  force_mode_.clear_offset();
+  if (motion_) motion_ = make_stopj(10.0);
+}
+
+void SimController::protective_stop_locked(const std::string& reason) {
+  fold_force_mode_offset();
+  force_mode_.stop();
+  working_.force_mode_active = false;
+  last_protective_stop_ = reason;
   working_.safety_mode = SafetyMode::kProtectiveStop;
   protective_stop_time_ = working_.timestamp;
   paused_ = false;
@@ -572,7 +626,6 @@ void SimController::trigger_protective_stop(const std::string& reason) {
   ev.kind = ControllerEvent::Kind::kRuntimeException;
   ev.text = "protective_stop:" + reason;
   emit(std::move(ev));
-  publish_state();
 }
 
 bool SimController::unlock_protective_stop() {
@@ -613,9 +666,10 @@ void SimController::control_cycle() {
   } else {
     target_.qd = {};
   }
-  // 2. Actual state.
+  // 2. The cell (contacts, drawers, grasp, sensor) and force mode, then the actual state.
   working_.cycle = ++cycle_;  // controller time runs on while paused; script time does not
   working_.timestamp = static_cast<double>(working_.cycle) * dt_;
+  physics(dt_);
   update_actual_state();
   // 3. Scripts react to this cycle's state (not while paused).
   if (!paused_) scheduler_.run_cycle();
@@ -624,25 +678,139 @@ void SimController::control_cycle() {
   publish_state();
 }
 
+void SimController::physics(double dt) {
+  const Eigen::Isometry3d program_flange = kinematics::forward_kinematics(model_, target_.q);
+  const SafetySpec& safety = cell_->scenario().safety;
+  // Sub-steps of at most 0.5 ms keep the contact and coupling springs stable.
+  const int n = std::max(1, static_cast<int>(std::ceil(dt / 0.0005 - 1e-9)));
+  const double h = dt / n;
+  const Eigen::Isometry3d tcp_inv = tcp_.inverse();
+  const Eigen::Quaterniond q0(previous_program_flange_.linear());
+  const Eigen::Quaterniond q1(program_flange.linear());
+  Eigen::Isometry3d command = previous_command_flange_;
+  std::string stop_reason;
+  for (int k = 1; k <= n; ++k) {
+    const double s = static_cast<double>(k) / n;
+    Eigen::Isometry3d program = Eigen::Isometry3d::Identity();
+    program.linear() = q0.slerp(s, q1).toRotationMatrix();
+    program.translation() =
+        (1.0 - s) * previous_program_flange_.translation() + s * program_flange.translation();
+    const Eigen::Isometry3d program_tcp = program * tcp_;
+    command = force_mode_.active() || force_mode_.has_offset()
+                  ? Eigen::Isometry3d(force_mode_.apply(program_tcp) * tcp_inv)
+                  : program;
+    const Eigen::Vector3d v = (command.translation() - previous_command_flange_.translation()) / h;
+    const Eigen::AngleAxisd dr(command.linear() * previous_command_flange_.linear().transpose());
+    const Eigen::Vector3d w = dr.angle() * dr.axis() / h;
+    cell_->step(h, command, v, w);
+    cell_->advance_sensor(h, command);
+    previous_command_flange_ = command;
+    const Vector6d measured = cell_->measured_tcp_wrench(command, tcp_);
+    if (force_mode_.active()) {
+      const Eigen::Vector3d v_tcp =
+          v + w.cross((command * tcp_).translation() - command.translation());
+      const std::string violation = force_mode_.update(h, measured, program_tcp, v_tcp);
+      if (!violation.empty() && stop_reason.empty()) stop_reason = violation;
+    }
+    const CellReport& r = cell_->report();
+    const double external = r.flange_wrench.head<3>().norm();
+    if (external > safety.force_limit_n && stop_reason.empty()) {
+      stop_reason = r.contact_force_n > r.coupling_force_n
+                        ? "collision: " + r.contact_part + ", " +
+                              std::to_string(static_cast<int>(external)) + " N"
+                        : "force limit: " + std::to_string(static_cast<int>(external)) +
+                              " N at the tool exceeds " +
+                              std::to_string(static_cast<int>(safety.force_limit_n)) + " N";
+    }
+    if (r.slipped) {
+      ControllerEvent ev;
+      ev.kind = ControllerEvent::Kind::kTextMessage;
+      ev.text = "gripper: the handle slipped out of the fingers";
+      emit(std::move(ev));
+    }
+    if (!stop_reason.empty()) break;
+  }
+  previous_program_flange_ = program_flange;
+  // The true (noise-free) external wrench at the TCP.
+  const CellReport& r = cell_->report();
+  const Eigen::Vector3d p_tcp = (command * tcp_).translation();
+  true_tcp_wrench_.head<3>() = r.flange_wrench.head<3>();
+  true_tcp_wrench_.tail<3>() =
+      r.flange_wrench.tail<3>() - (p_tcp - command.translation()).cross(r.flange_wrench.head<3>());
+
+  // The joints that put the flange where the compliant command is.
+  previous_actual_q_ = actual_q_;
+  if (force_mode_.has_offset()) {
+    const auto q = kinematics::inverse_kinematics_near(model_, command, actual_q_);
+    if (q) {
+      actual_q_ = *q;
+    } else if (stop_reason.empty()) {
+      stop_reason = "force mode: the compliant pose is out of reach";
+    }
+  } else {
+    actual_q_ = target_.q;
+  }
+  cell_->cycle(dt, actual_q_, command);
+  if (cell_->report().self_collision && stop_reason.empty()) {
+    stop_reason = "self-collision: " + cell_->report().self_collision_part;
+  }
+  if (!stop_reason.empty() && working_.safety_mode == SafetyMode::kNormal) {
+    protective_stop_locked(stop_reason);
+    // The robot stops where it is.
+    previous_command_flange_ = kinematics::forward_kinematics(model_, actual_q_);
+    previous_program_flange_ = previous_command_flange_;
+  }
+}
+
 void SimController::update_actual_state() {
-  // Without the cell's physics the servos track the target exactly.
   working_.target_q = target_.q;
   working_.target_qd = target_.qd;
-  working_.actual_q = target_.q;
-  working_.actual_qd = target_.qd;
-  const Eigen::Isometry3d tcp = kinematics::forward_kinematics(model_, target_.q) * tcp_;
-  working_.target_tcp_pose = geometry::to_ur_pose(tcp);  // rotation angle in [0, pi]
-  working_.actual_tcp_pose = working_.target_tcp_pose;
+  working_.actual_q = actual_q_;
+  const bool compliant = actual_q_ != target_.q;
+  for (std::size_t i = 0; i < 6; ++i) {
+    working_.actual_qd[i] =
+        compliant ? (actual_q_[i] - previous_actual_q_[i]) / dt_ : target_.qd[i];
+  }
+  const Eigen::Isometry3d target_tcp = kinematics::forward_kinematics(model_, target_.q) * tcp_;
+  working_.target_tcp_pose = geometry::to_ur_pose(target_tcp);  // rotation angle in [0, pi]
+  working_.actual_tcp_pose =
+      compliant ? geometry::to_ur_pose(kinematics::forward_kinematics(model_, actual_q_) * tcp_)
+                : working_.target_tcp_pose;
   Eigen::Matrix<double, 6, 1> qd;
-  for (int i = 0; i < 6; ++i) qd[i] = target_.qd[i];
-  const Eigen::Matrix<double, 6, 1> twist = kinematics::jacobian(model_, target_.q) * qd;
-  for (int i = 0; i < 6; ++i) working_.actual_tcp_speed[i] = twist[i];
+  for (int i = 0; i < 6; ++i) qd[i] = working_.actual_qd[static_cast<std::size_t>(i)];
+  const Eigen::Matrix<double, 6, 1> twist = kinematics::jacobian(model_, actual_q_) * qd;
+  for (int i = 0; i < 6; ++i) working_.actual_tcp_speed[static_cast<std::size_t>(i)] = twist[i];
+  const Eigen::Isometry3d flange = kinematics::forward_kinematics(model_, actual_q_);
+  const Vector6d measured = cell_->measured_tcp_wrench(flange, tcp_);
+  const Vector6d sensor = cell_->sensor_wrench();
+  for (int i = 0; i < 6; ++i) {
+    working_.actual_tcp_force[static_cast<std::size_t>(i)] = measured[i];
+    working_.ft_sensor_wrench[static_cast<std::size_t>(i)] = sensor[i];
+  }
+}
+
+CellSnapshot SimController::cell_state() const {
+  std::lock_guard lock(state_mutex_);
+  return published_cell_;
 }
 
 void SimController::publish_state() {
+  CellSnapshot cell;
+  cell.cycle = working_.cycle;
+  cell.articulations = cell_->articulations();
+  const CellReport& r = cell_->report();
+  cell.grasping = r.grasping;
+  cell.grasped = r.grasped;
+  cell.coupling_force_n = r.coupling_force_n;
+  cell.contact_force_n = r.contact_force_n;
+  cell.contact_part = r.contact_part;
+  for (int i = 0; i < 6; ++i)
+    cell.true_tcp_wrench[static_cast<std::size_t>(i)] = true_tcp_wrench_[i];
+  cell.last_protective_stop = last_protective_stop_;
   {
     std::lock_guard lock(state_mutex_);
     published_ = working_;
+    published_cell_ = std::move(cell);
     history_[static_cast<std::size_t>(working_.cycle) % kHistory] = working_;
   }
   cycle_cv_.notify_all();

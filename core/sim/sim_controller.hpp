@@ -15,8 +15,11 @@
 
 #include "core/geometry/ur_pose.hpp"
 #include "core/kinematics/robot_model.hpp"
+#include "core/sim/cell.hpp"
 #include "core/sim/cycle_scheduler.hpp"
+#include "core/sim/force_mode.hpp"
 #include "core/sim/motion.hpp"
+#include "core/sim/scenario.hpp"
 
 namespace drawerbench::sim {
 
@@ -66,7 +69,8 @@ struct ControllerState {
   Joints actual_q{}, actual_qd{}, target_q{}, target_qd{};
   geometry::UrPose actual_tcp_pose, target_tcp_pose;  // base frame, active TCP
   std::array<double, 6> actual_tcp_speed{};
-  std::array<double, 6> actual_tcp_force{};
+  std::array<double, 6> actual_tcp_force{};  // base frame, at the TCP, zeroed sensor
+  std::array<double, 6> ft_sensor_wrench{};  // FT 300-S, sensor frame, zeroed
   RobotMode robot_mode = RobotMode::kRunning;
   SafetyMode safety_mode = SafetyMode::kNormal;
   RuntimeState runtime_state = RuntimeState::kStopped;
@@ -77,6 +81,19 @@ struct ControllerState {
   std::array<double, kRegisterCount> input_double{}, output_double{};
   bool force_mode_active = false;
   std::string program_name;  // empty when no program runs
+};
+
+// The cell's state at the end of a cycle (drawers, doors, grasp, contacts).
+struct CellSnapshot {
+  std::int64_t cycle = 0;
+  std::vector<ArticulationState> articulations;
+  bool grasping = false;
+  std::string grasped;
+  double coupling_force_n = 0.0;
+  double contact_force_n = 0.0;
+  std::string contact_part;
+  std::array<double, 6> true_tcp_wrench{};  // noise-free external wrench at the TCP, base frame
+  std::string last_protective_stop;         // reason of the latest protective stop
 };
 
 // What happened, in order: program start/stop (PROGRAM_XXX_STARTED/STOPPED key messages),
@@ -119,6 +136,9 @@ struct ControllerOptions {
 class SimController {
  public:
   SimController(kinematics::RobotModel model, ControllerOptions options = {});
+  // A controller in a cell; the scenario's robot model and initial joints are used (the
+  // options' initial_q only when the scenario has none).
+  explicit SimController(const Scenario& scenario, ControllerOptions options = {});
   ~SimController();
   SimController(const SimController&) = delete;
   SimController& operator=(const SimController&) = delete;
@@ -142,6 +162,12 @@ class SimController {
   void trigger_protective_stop(const std::string& reason);
   // Unlocking is refused during the first 5 s after the stop (returns false then).
   bool unlock_protective_stop();
+
+  // The simulated cell: drawers, doors, contacts, the gripper and the F/T sensor.
+  CellSnapshot cell_state() const;
+  // The gripper the Modbus server talks to (thread-safe on its own).
+  RobotiqGripper& gripper() { return cell_->gripper(); }
+  const Scenario& scenario() const { return cell_->scenario(); }
 
   // Advances the controller by `cycles` control cycles.
   void step(std::int64_t cycles = 1);
@@ -178,6 +204,9 @@ class SimController {
 
   void control_cycle();        // one cycle: motion, actual state, scripts, publication
   void update_actual_state();  // actual/target joints, TCP pose and speed from target_
+  void physics(double dt);     // sub-stepped cell and force mode
+  void protective_stop_locked(const std::string& reason);
+  void fold_force_mode_offset();  // the program continues from where the robot is
   void publish_state();
   void emit(ControllerEvent event);
   void report_error(const urscript::ScriptError& e);
@@ -201,6 +230,15 @@ class SimController {
   double protective_stop_time_ = -1.0;
   std::vector<std::unique_ptr<Program>> retired_;  // replaced programs whose threads unwind
   Eigen::Isometry3d tcp_ = Eigen::Isometry3d::Identity();
+  std::unique_ptr<SimCell> cell_;
+  ForceModeController force_mode_;
+  Joints actual_q_{};
+  Joints previous_actual_q_{};
+  Eigen::Isometry3d previous_program_flange_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d previous_command_flange_ = Eigen::Isometry3d::Identity();
+  Vector6d true_tcp_wrench_ = Vector6d::Zero();
+  std::string last_protective_stop_;
+  CellSnapshot published_cell_;
 
   mutable std::mutex state_mutex_;
   mutable std::condition_variable cycle_cv_;

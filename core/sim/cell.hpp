@@ -1,0 +1,89 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/kinematics/robot_model.hpp"
+#include "core/sim/devices/robotiq_gripper.hpp"
+#include "core/sim/force_mode.hpp"
+#include "core/sim/scenario.hpp"
+
+namespace drawerbench::sim {
+
+// One moving part of a cabinet: a drawer (prismatic, opens along -x_A) or a door (revolute).
+struct ArticulationState {
+  std::string name;  // "cabinet/drawer"
+  bool door = false;
+  double position = 0.0;  // m (drawer opening) or rad (door angle)
+  double velocity = 0.0;
+  double min = 0.0, max = 0.0;
+  Eigen::Isometry3d front_pose = Eigen::Isometry3d::Identity();  // T_B_A now
+  Eigen::Vector3d rail_force = Eigen::Vector3d::Zero();  // load on the rails or hinges, base frame
+};
+
+// What the cell did in the last step.
+struct CellReport {
+  Vector6d flange_wrench = Vector6d::Zero();  // environment on the tool, base frame, about flange
+  double contact_force_n = 0.0;               // largest contact force this step
+  std::string contact_part;                   // "gripper finger A / cabinet/drawer0 front"
+  bool self_collision = false;
+  std::string self_collision_part;
+  bool grasping = false;
+  std::string grasped;  // articulation name
+  double coupling_force_n = 0.0;
+  bool slipped = false;  // the grasp was lost this step
+};
+
+// The simulated cell's mechanics at the controller rate (sub-stepped internally): cabinets with
+// drawers and doors, the tool (gripper fingers and body, camera and its holder) as sphere sets,
+// contacts as penalty springs, the gripper's grasp as a spring-damper to the handle, and the
+// FT 300-S sensor. All poses are in the robot's base frame B. Deterministic: the same inputs
+// and seed give the same results.
+class SimCell {
+ public:
+  explicit SimCell(const Scenario& scenario);
+  ~SimCell();
+  SimCell(const SimCell&) = delete;
+  SimCell& operator=(const SimCell&) = delete;
+
+  // Advances the world by h seconds with the flange at T_B_F moving with linear velocity v and
+  // angular velocity w (base frame).
+  void step(double h, const Eigen::Isometry3d& T_B_F, const Eigen::Vector3d& v,
+            const Eigen::Vector3d& w);
+  // Once per controller cycle: the gripper's fingers and grasp, and the self-collision check of
+  // the camera holder against the forearm.
+  void cycle(double dt, const kinematics::Joints& q, const Eigen::Isometry3d& T_B_F);
+
+  const CellReport& report() const { return report_; }
+  std::vector<ArticulationState> articulations() const;
+  RobotiqGripper& gripper() { return *gripper_; }
+  const RobotiqGripper& gripper() const { return *gripper_; }
+  const Scenario& scenario() const { return scenario_; }
+
+  // The FT 300-S: the wrench in the sensor frame (N, N m) with gravity of the tool, bias, drift
+  // and noise, minus the offset taken by zero(). advance_sensor() draws this cycle's noise.
+  void advance_sensor(double dt, const Eigen::Isometry3d& T_B_F);
+  Vector6d sensor_wrench() const { return sensor_reading_ - sensor_zero_; }
+  // The wrench at a TCP (base frame, torque about the TCP) as the controller measures it through
+  // the sensor.
+  Vector6d measured_tcp_wrench(const Eigen::Isometry3d& T_B_F,
+                               const Eigen::Isometry3d& T_F_TCP) const;
+  void zero_sensor() { sensor_zero_ = sensor_reading_; }
+
+  struct Impl;
+
+ private:
+  Scenario scenario_;
+  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<RobotiqGripper> gripper_;
+  CellReport report_;
+  Vector6d sensor_reading_ = Vector6d::Zero();
+  Vector6d sensor_zero_ = Vector6d::Zero();
+};
+
+}  // namespace drawerbench::sim

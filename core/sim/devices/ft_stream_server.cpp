@@ -1,0 +1,300 @@
+#include "core/sim/devices/ft_stream_server.hpp"
+
+#include <asio.hpp>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "core/sim/tcp_server.hpp"
+
+namespace drawerbench::sim {
+
+using asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr int kDecimals = 6;
+// Bytes a client may have waiting in its queue (beyond the kernel's send buffer) before new
+// samples are skipped for it; only whole tuples are ever queued, so the stream stays parseable.
+constexpr std::size_t kMaxQueuedBytes = 4096;
+// How long a connection thread waits for the next sample before it looks at its socket again.
+constexpr auto kClientWait = std::chrono::milliseconds(10);
+constexpr double kMaxRateHz = 10000.0;
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+std::string_view trim(std::string_view s, bool (*pred)(char)) {
+  while (!s.empty() && pred(s.front())) s.remove_prefix(1);
+  while (!s.empty() && pred(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::optional<double> parse_number(std::string_view field) {
+  field = trim(field, is_blank);
+  if (field.empty()) return std::nullopt;
+  double value = 0.0;
+  const char* first = field.data();
+  const char* last = field.data() + field.size();
+  const auto [end, ec] = std::from_chars(first, last, value, std::chars_format::general);
+  if (ec != std::errc() || end != last || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Format and parser
+
+std::string format_ft_stream_tuple(const FtWrench& wrench) {
+  std::string out = "(";
+  for (std::size_t i = 0; i < wrench.size(); ++i) {
+    if (!std::isfinite(wrench[i])) {
+      throw std::invalid_argument("format_ft_stream_tuple: values must be finite");
+    }
+    if (i > 0) out += " , ";
+    std::array<char, 400> buf{};  // enough for any finite double in fixed notation
+    const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), wrench[i],
+                                         std::chars_format::fixed, kDecimals);
+    if (ec != std::errc()) throw std::invalid_argument("format_ft_stream_tuple: value too long");
+    out.append(buf.data(), end);
+  }
+  out += ")";
+  return out;
+}
+
+std::optional<FtWrench> parse_ft_stream_tuple(std::string_view text) {
+  text = trim(text, is_space);
+  if (text.size() < 2 || text.front() != '(' || text.back() != ')') return std::nullopt;
+  std::string_view body = text.substr(1, text.size() - 2);
+  FtWrench wrench{};
+  for (std::size_t i = 0; i < wrench.size(); ++i) {
+    const std::size_t comma = body.find(',');
+    const bool last = i + 1 == wrench.size();
+    if (last != (comma == std::string_view::npos)) return std::nullopt;  // too few or too many
+    const auto value = parse_number(body.substr(0, comma));
+    if (!value) return std::nullopt;
+    wrench[i] = *value;
+    if (!last) body.remove_prefix(comma + 1);
+  }
+  return wrench;
+}
+
+FtStreamParser::FtStreamParser(std::size_t max_tuple_length) : max_length_(max_tuple_length) {}
+
+void FtStreamParser::reset() {
+  pending_.clear();
+  in_tuple_ = false;
+  in_junk_ = false;
+  malformed_ = 0;
+  tuples_ = 0;
+}
+
+void FtStreamParser::reject() {
+  ++malformed_;
+  pending_.clear();
+  in_tuple_ = false;
+}
+
+std::vector<FtWrench> FtStreamParser::feed(std::string_view bytes) {
+  std::vector<FtWrench> out;
+  for (const char c : bytes) {
+    if (!in_tuple_) {
+      if (c == '(') {
+        in_tuple_ = true;
+        in_junk_ = false;
+        pending_ = "(";
+      } else if (!is_space(c) && !in_junk_) {
+        in_junk_ = true;  // bytes outside a tuple: one malformed run up to the next '('
+        ++malformed_;
+      }
+      continue;
+    }
+    if (c == '(') {  // the previous tuple never closed: drop it, start again here
+      ++malformed_;
+      pending_ = "(";
+      continue;
+    }
+    pending_ += c;
+    if (c == ')') {
+      if (auto t = parse_ft_stream_tuple(pending_)) {
+        out.push_back(*t);
+        ++tuples_;
+        pending_.clear();
+        in_tuple_ = false;
+      } else {
+        reject();
+      }
+      continue;
+    }
+    if (pending_.size() > max_length_) {
+      reject();
+      in_junk_ = true;  // the rest of it, up to the next '(', is part of this malformed run
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Server
+
+struct FtStreamServer::Impl {
+  Source source;
+  FtStreamServerOptions options;
+  std::unique_ptr<TcpServer> tcp;
+
+  std::mutex mutex;
+  std::condition_variable sample_cv;  // a new sample is out
+  std::condition_variable clock_cv;   // the clock must stop
+  std::uint64_t sequence = 0;
+  std::string latest;
+  bool clock_stopping = false;
+  std::thread clock;
+
+  std::atomic<std::uint64_t> published{0};
+  std::atomic<std::uint64_t> dropped{0};
+
+  Impl(Source s, FtStreamServerOptions o) : source(std::move(s)), options(std::move(o)) {}
+  void run_clock();
+  void serve(tcp::socket& socket, const std::atomic<bool>& stopping);
+  void stop_clock();
+};
+
+void FtStreamServer::Impl::run_clock() {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / options.rate_hz));
+  auto next = Clock::now();
+  std::unique_lock lock(mutex);
+  while (!clock_stopping) {
+    next += period;  // absolute deadlines: no drift from the time each tick takes
+    if (clock_cv.wait_until(lock, next, [this] { return clock_stopping; })) break;
+    const auto now = Clock::now();
+    if (now - next > 10 * period) next = now;  // far behind (suspended, overloaded): re-anchor
+    if (tcp->client_count() == 0) continue;
+    lock.unlock();
+    std::optional<std::string> tuple;
+    try {
+      tuple = format_ft_stream_tuple(source());
+    } catch (const std::exception&) {
+      // A failing source or a non-finite value: this tick sends nothing (never a bad tuple).
+    }
+    lock.lock();
+    if (tuple) {
+      latest = std::move(*tuple);
+      ++sequence;
+      ++published;
+      sample_cv.notify_all();
+    }
+  }
+}
+
+void FtStreamServer::Impl::stop_clock() {
+  {
+    std::lock_guard lock(mutex);
+    clock_stopping = true;
+  }
+  clock_cv.notify_all();
+  if (clock.joinable()) clock.join();
+}
+
+void FtStreamServer::Impl::serve(tcp::socket& socket, const std::atomic<bool>& stopping) {
+  asio::error_code ec;
+  socket.non_blocking(true, ec);
+  if (ec) return;
+  if (options.socket_send_buffer_bytes > 0) {
+    socket.set_option(asio::socket_base::send_buffer_size(options.socket_send_buffer_bytes), ec);
+  }
+  std::uint64_t seen = 0;
+  {
+    std::lock_guard lock(mutex);
+    seen = sequence;  // start with the next sample
+  }
+  std::string outbox;
+  std::optional<Clock::time_point> stalled_since;
+  std::array<char, 512> in{};
+  while (!stopping.load()) {
+    std::string sample;
+    {
+      std::unique_lock lock(mutex);
+      sample_cv.wait_for(lock, kClientWait, [&] { return sequence != seen; });
+      if (sequence != seen) {
+        seen = sequence;
+        sample = latest;
+      }
+    }
+    // Whatever the client sends is read and ignored; EOF or an error ends the connection.
+    while (true) {
+      socket.read_some(asio::buffer(in), ec);
+      if (ec == asio::error::would_block || ec == asio::error::try_again) {
+        ec.clear();
+        break;
+      }
+      if (ec) return;
+    }
+    if (!sample.empty() && outbox.size() < kMaxQueuedBytes) outbox += sample;
+    while (!outbox.empty()) {
+      const std::size_t n = socket.write_some(asio::buffer(outbox), ec);
+      if (ec == asio::error::would_block || ec == asio::error::try_again) {
+        ec.clear();
+        break;
+      }
+      if (ec) return;
+      outbox.erase(0, n);
+      stalled_since.reset();  // progress
+    }
+    if (outbox.empty()) {
+      stalled_since.reset();
+      continue;
+    }
+    const auto now = Clock::now();
+    if (!stalled_since) {
+      stalled_since = now;
+    } else if (std::chrono::duration<double>(now - *stalled_since).count() >
+               options.slow_client_timeout_s) {
+      ++dropped;  // its send buffer stayed full: drop it rather than queue without end
+      return;
+    }
+  }
+}
+
+FtStreamServer::FtStreamServer(Source source, FtStreamServerOptions options)
+    : impl_(std::make_unique<Impl>(std::move(source), std::move(options))) {
+  if (!impl_->source) throw std::invalid_argument("FtStreamServer: source is empty");
+  const double rate = impl_->options.rate_hz;
+  if (!std::isfinite(rate) || rate <= 0.0 || rate > kMaxRateHz) {
+    throw std::invalid_argument("FtStreamServerOptions: rate_hz must be in (0, 10000]");
+  }
+  const double timeout = impl_->options.slow_client_timeout_s;
+  if (!std::isfinite(timeout) || timeout < 0.0) {
+    throw std::invalid_argument("FtStreamServerOptions: slow_client_timeout_s must be >= 0");
+  }
+  Impl* impl = impl_.get();
+  impl_->tcp =
+      std::make_unique<TcpServer>(impl_->options.bind_address, impl_->options.port,
+                                  [impl](tcp::socket& socket, const std::atomic<bool>& stopping) {
+                                    impl->serve(socket, stopping);
+                                  });
+  port_ = impl_->tcp->port();
+  impl_->clock = std::thread([impl] { impl->run_clock(); });
+}
+
+FtStreamServer::~FtStreamServer() { stop(); }
+
+void FtStreamServer::stop() {
+  impl_->tcp->stop();
+  impl_->stop_clock();
+}
+
+std::size_t FtStreamServer::client_count() const { return impl_->tcp->client_count(); }
+
+std::uint64_t FtStreamServer::samples_published() const { return impl_->published.load(); }
+
+std::uint64_t FtStreamServer::dropped_slow_clients() const { return impl_->dropped.load(); }
+
+}  // namespace drawerbench::sim
