@@ -134,7 +134,8 @@ struct SimCell::Impl {
   // Grasp coupling.
   int grasped = -1;
   Eigen::Isometry3d T_A_G0 = Eigen::Isometry3d::Identity();
-  bool slip_lockout = false;
+  bool slip_lockout = false;  // after a slip, until the fingers get a new position request
+  std::uint8_t slip_request = 0;
   int candidate = -1;
 
   // Sensor noise state.
@@ -328,8 +329,10 @@ void SimCell::cycle(double dt, const kinematics::Joints& q, const Eigen::Isometr
   int best = -1;
   int best_count = 0;
   if (m.grasped >= 0) {
+    // The fingers stay on the handle while the grasp holds (their compliance is the coupling
+    // spring); only a slip lets go.
     best = m.grasped;
-    contact = m.finger_contacts(best, T_B_G);
+    contact = m.finger_contacts(best, m.arts[static_cast<std::size_t>(best)].pose() * m.T_A_G0);
   } else if (!m.slip_lockout) {
     for (int i = 0; i < static_cast<int>(m.arts.size()); ++i) {
       const auto c = m.finger_contacts(i, T_B_G);
@@ -345,9 +348,7 @@ void SimCell::cycle(double dt, const kinematics::Joints& q, const Eigen::Isometr
   gripper_->step(dt, contact);
   m.finger_positions = gripper_->finger_positions();
   m.rebuild_fingers();
-  if (m.slip_lockout && m.finger_positions[0] < 5.0 && m.finger_positions[1] < 5.0) {
-    m.slip_lockout = false;
-  }
+  if (m.slip_lockout && gripper_->output_bytes()[3] != m.slip_request) m.slip_lockout = false;
   if (m.grasped < 0 && best >= 0 && gripper_->holding_object()) {
     m.grasped = best;
     m.T_A_G0 = m.arts[static_cast<std::size_t>(best)].pose().inverse() * T_B_G;
@@ -505,6 +506,7 @@ void SimCell::step(double h, const Eigen::Isometry3d& T_B_F, const Eigen::Vector
       // Pulled out of the fingers: the grasp is lost.
       m.grasped = -1;
       m.slip_lockout = true;
+      m.slip_request = gripper_->output_bytes()[3];
       gripper_->release_object();
       report_.slipped = true;
       report_.grasping = false;
@@ -562,9 +564,9 @@ void SimCell::advance_sensor(double dt, const Eigen::Isometry3d& T_B_F) {
   // Correlated noise: AR(1) whose lag-1 correlation at 100 Hz is the calibrated one.
   Vector6d sigma;
   sigma << s.noise_force_n, s.noise_torque_nm;
-  const double phi = std::pow(s.noise_correlation_100hz, dt / 0.01);
-  const double gain = std::sqrt(std::max(0.0, 1.0 - phi * phi));
   for (int i = 0; i < 6; ++i) {
+    const double phi = std::pow(s.noise_correlation_100hz[i], dt / 0.01);
+    const double gain = std::sqrt(std::max(0.0, 1.0 - phi * phi));
     const double e = m.unit(m.rng);
     m.noise[i] = m.noise_started ? phi * m.noise[i] + gain * sigma[i] * e : sigma[i] * e;
     const double rate = i < 3 ? s.drift_force_n_per_s : s.drift_torque_nm_per_s;

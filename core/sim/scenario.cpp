@@ -325,7 +325,7 @@ void read_ft_sensor(const json& v, const JsonContext& ctx, FtSensorSpec& s) {
   pose_field(v, "mount", ctx, s.mount);
   vector_field<3>(v, "noise_force_n", ctx, s.noise_force_n, kNonNegative);
   vector_field<3>(v, "noise_torque_nm", ctx, s.noise_torque_nm, kNonNegative);
-  number(v, "noise_correlation_100hz", ctx, s.noise_correlation_100hz, {0.0, 0.99}, "");
+  vector_field<6>(v, "noise_correlation_100hz", ctx, s.noise_correlation_100hz, {0.0, 0.99});
   vector_field<3>(v, "bias_force_n", ctx, s.bias_force_n);
   vector_field<3>(v, "bias_torque_nm", ctx, s.bias_torque_nm);
   number(v, "drift_force_n_per_s", ctx, s.drift_force_n_per_s, kNonNegative, "N/s");

@@ -86,13 +86,15 @@ struct ObstacleSpec {
   Eigen::Vector3d size_m{1.0, 1.0, 0.02};
 };
 
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
 struct FtSensorSpec {
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();  // T_F_S, sensor in the flange frame
   // Noise calibrated to the real FT 300-S logs (docs/formats.md says how): standard deviation
-  // per axis at rest, and the lag-1 correlation of consecutive 100 Hz samples.
-  Eigen::Vector3d noise_force_n{0.55, 0.65, 0.60};
-  Eigen::Vector3d noise_torque_nm{0.040, 0.033, 0.006};
-  double noise_correlation_100hz = 0.4;
+  // per axis at rest, and the lag-1 correlation of consecutive 100 Hz samples (Fx..Mz).
+  Eigen::Vector3d noise_force_n{0.54, 0.66, 0.63};
+  Eigen::Vector3d noise_torque_nm{0.040, 0.035, 0.006};
+  Vector6 noise_correlation_100hz = (Vector6() << 0.43, 0.44, 0.54, 0.38, 0.26, 0.67).finished();
   Eigen::Vector3d bias_force_n = Eigen::Vector3d::Zero();
   Eigen::Vector3d bias_torque_nm = Eigen::Vector3d::Zero();
   double drift_force_n_per_s = 0.0;  // random-walk rate of the bias (per sqrt(s))
