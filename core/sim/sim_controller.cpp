@@ -131,17 +131,24 @@ BuiltinTable ControllerBuiltins::table(SimController& sc) {
     return *q;
   };
 
+  const auto blend_radius = [](const CallContext& c, const Value& v) {
+    const double r = opt_number(c, v, 0.0, "r");
+    if (r < 0.0) c.fail("runtime_error_value", "blend radius r must not be negative");
+    return r;
+  };
+
   // --- motion
   t["movej"] = {
       {"q", "a", "v", "t", "r"},
       1,
       true,
       [=, &model](CallContext& c, std::vector<Value>& a) -> Value {
-        const Joints q =
-            a[0].is_pose() ? ik(c, c.pose(a[0], "q"), self->target_.q) : joints_of(c, a[0], "q");
+        const Joints start = self->motion_start();
+        const Joints q = a[0].is_pose() ? ik(c, c.pose(a[0], "q"), start) : joints_of(c, a[0], "q");
         check_limits(c, q);
-        self->run_motion(make_movej(model, self->target_.q, q, opt_number(c, a[1], 1.4, "a"),
-                                    opt_number(c, a[2], 1.05, "v"), opt_number(c, a[3], 0.0, "t")));
+        self->run_motion(make_movej(model, start, q, opt_number(c, a[1], 1.4, "a"),
+                                    opt_number(c, a[2], 1.05, "v"), opt_number(c, a[3], 0.0, "t")),
+                         q, blend_radius(c, a[4]));
         motion_done(c);
         return {};
       }};
@@ -150,10 +157,13 @@ BuiltinTable ControllerBuiltins::table(SimController& sc) {
       const Eigen::Isometry3d goal =
           a[0].is_pose() ? flange_of(c.pose(a[0], "pose"))
                          : kinematics::forward_kinematics(model, joints_of(c, a[0], "pose"));
-      ik(c, geometry::to_ur_pose(goal * self->tcp_).to_array(), self->target_.q);  // reachable?
-      self->run_motion(make_movel(model, self->target_.q, goal, opt_number(c, a[1], default_a, "a"),
-                                  opt_number(c, a[2], default_v, "v"),
-                                  opt_number(c, a[3], 0.0, "t")));
+      const Joints start = self->motion_start();
+      const Joints q_goal =
+          ik(c, geometry::to_ur_pose(goal * self->tcp_).to_array(), start);  // reachable?
+      self->run_motion(
+          make_movel(model, start, goal, opt_number(c, a[1], default_a, "a"),
+                     opt_number(c, a[2], default_v, "v"), opt_number(c, a[3], 0.0, "t")),
+          q_goal, blend_radius(c, a[4]));
       motion_done(c);
       return {};
     };
@@ -165,6 +175,7 @@ BuiltinTable ControllerBuiltins::table(SimController& sc) {
         const Joints qd = joints_of(c, a[0], "qd");
         const double acc = c.number(a[1], "a");
         const double dur = opt_number(c, a[2], 0.0, "t");
+        self->blend_goal_.reset();
         self->motion_ = make_speedj(qd, acc, 0.0);
         self->scheduler_.wait_cycles(std::max<std::int64_t>(1, std::llround(dur / self->dt_)));
         return {};
@@ -181,6 +192,7 @@ BuiltinTable ControllerBuiltins::table(SimController& sc) {
         for (int i = 0; i < 6; ++i) twist[i] = xd[i];
         auto speed =
             std::make_shared<Eigen::Matrix<double, 6, 1>>(Eigen::Matrix<double, 6, 1>::Zero());
+        self->blend_goal_.reset();
         self->motion_ = std::make_unique<FunctionMotion>(
             [&model, twist, acc, speed](double dt, JointState& s, std::string& err) {
               // Ramp the tool twist, then joint speeds from the Jacobian.
@@ -526,6 +538,7 @@ void SimController::end_program(Program* p) {
   fold_force_mode_offset();
   force_mode_.stop();
   motion_ = make_stopj(10.0);
+  blend_goal_.reset();
   working_.force_mode_active = false;
   if (program_.get() == p) {
     working_.program_name.clear();
@@ -581,6 +594,7 @@ void SimController::power_off() {
       for (int t : program_->tasks) scheduler_.kill(t);
     }
     motion_.reset();
+    blend_goal_.reset();
     target_.qd = {};
     publish_state();
   }
@@ -607,6 +621,7 @@ void SimController::fold_force_mode_offset() {
   previous_program_flange_ = kinematics::forward_kinematics(model_, target_.q);
   force_mode_.clear_offset();
   if (motion_) motion_ = make_stopj(10.0);
+  blend_goal_.reset();
 }
 
 void SimController::protective_stop_locked(const std::string& reason) {
@@ -621,6 +636,7 @@ void SimController::protective_stop_locked(const std::string& reason) {
     for (int t : program_->tasks) scheduler_.kill(t);
   }
   motion_.reset();
+  blend_goal_.reset();
   target_.qd = {};
   ControllerEvent ev;
   ev.kind = ControllerEvent::Kind::kRuntimeException;
@@ -642,9 +658,70 @@ bool SimController::program_running() const {
   return !published_.program_name.empty();
 }
 
-void SimController::run_motion(std::unique_ptr<Motion> motion) {
+namespace {
+
+// Two motions at once: the previous one runs out its blend while the next one starts from the
+// previous goal; the commanded joints are their sum minus that goal, so speed changes smoothly
+// and the path cuts the corner inside the blend radius.
+class BlendedMotion final : public Motion {
+ public:
+  BlendedMotion(std::unique_ptr<Motion> previous, const JointState& previous_state,
+                std::unique_ptr<Motion> next, const Joints& previous_goal)
+      : a_(std::move(previous)), b_(std::move(next)), sa_(previous_state), goal_(previous_goal) {
+    sb_.q = previous_goal;
+  }
+  bool step(double dt, JointState& state) override {
+    if (a_ && !a_->step(dt, sa_)) {
+      if (!a_->error().empty()) {
+        error_ = a_->error();
+        return false;
+      }
+      a_.reset();
+    }
+    const bool more = b_->step(dt, sb_);
+    if (!more && !b_->error().empty()) error_ = b_->error();
+    for (std::size_t i = 0; i < 6; ++i) {
+      state.q[i] = a_ ? sa_.q[i] + sb_.q[i] - goal_[i] : sb_.q[i];
+      state.qd[i] = a_ ? sa_.qd[i] + sb_.qd[i] : sb_.qd[i];
+    }
+    return more || (a_ != nullptr && error_.empty());
+  }
+
+ private:
+  std::unique_ptr<Motion> a_, b_;
+  JointState sa_, sb_;
+  Joints goal_;
+};
+
+}  // namespace
+
+Joints SimController::motion_start() const {
+  return blend_goal_ && motion_ ? *blend_goal_ : target_.q;
+}
+
+void SimController::run_motion(std::unique_ptr<Motion> motion, std::optional<Joints> goal,
+                               double blend_radius) {
+  if (blend_goal_ && motion_ && goal) {
+    // The previous move is inside its blend radius: blend into this one.
+    motion = std::make_unique<BlendedMotion>(std::move(motion_), target_, std::move(motion),
+                                             *blend_goal_);
+  }
+  blend_goal_.reset();
   motion_ = std::move(motion);
   Motion* m = motion_.get();
+  if (blend_radius > 0.0 && goal) {
+    // Return (and let the next move blend in) once the tool is within r of this move's goal.
+    const Eigen::Vector3d goal_tcp =
+        (kinematics::forward_kinematics(model_, *goal) * tcp_).translation();
+    scheduler_.wait_until([this, m, &goal_tcp, blend_radius] {
+      if (motion_.get() != m) return true;
+      const Eigen::Vector3d now =
+          (kinematics::forward_kinematics(model_, target_.q) * tcp_).translation();
+      return (now - goal_tcp).norm() < blend_radius;
+    });
+    if (motion_.get() == m) blend_goal_ = goal;
+    return;
+  }
   scheduler_.wait_until([this, m] { return motion_.get() != m; });
 }
 
@@ -662,6 +739,7 @@ void SimController::control_cycle() {
     if (!more) {
       motion_error_ = motion_->error();
       motion_.reset();
+      blend_goal_.reset();
     }
   } else {
     target_.qd = {};

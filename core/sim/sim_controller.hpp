@@ -211,7 +211,11 @@ class SimController {
   void emit(ControllerEvent event);
   void report_error(const urscript::ScriptError& e);
   void end_program(Program* program);
-  void run_motion(std::unique_ptr<Motion> motion);  // from a script thread; blocks until done
+  // From a script thread: blocks until the motion is done, or, with a blend radius, until the
+  // tool is within it of the goal (the next move then blends in).
+  void run_motion(std::unique_ptr<Motion> motion, std::optional<Joints> goal = std::nullopt,
+                  double blend_radius = 0.0);
+  Joints motion_start() const;  // where the next move starts: a blended move's goal, or target
 
   kinematics::RobotModel model_;
   ControllerOptions options_;
@@ -222,6 +226,7 @@ class SimController {
   // the baton; never concurrently).
   JointState target_;
   std::unique_ptr<Motion> motion_;
+  std::optional<Joints> blend_goal_;  // goal of the move being blended out of
   std::string motion_error_;
   ControllerState working_;
   std::unique_ptr<Program> program_;

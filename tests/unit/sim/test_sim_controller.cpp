@@ -298,3 +298,71 @@ TEST(SimController, ESeriesOnlyBuiltins) {
   SimController e = make("ur5e");
   EXPECT_TRUE(e.send_program("def g():\n  force_mode_set_gain_scaling(1.0)\nend\n"));
 }
+
+namespace {
+
+struct BlendRun {
+  std::int64_t cycles = 0;
+  double min_speed_near_corner = 1e9;  // TCP speed while within 5 cm of the corner
+  double min_distance_to_corner = 1e9;
+  Joints final_q{};
+};
+
+BlendRun run_corner(const std::string& move, double r) {
+  SimController c = make();
+  const std::string rr = r > 0.0 ? ", r=" + std::to_string(r) : "";
+  const std::string program =
+      "def corner():\n"
+      "  " +
+      move + "(p[-0.35, -0.25, 0.40, 0, 3.1416, 0], a=1.2, v=0.25" + rr +
+      ")\n"
+      "  " +
+      move +
+      "(p[-0.35, -0.25, 0.25, 0, 3.1416, 0], a=1.2, v=0.25)\n"
+      "end\n";
+  // Start at the first goal's neighbourhood: a straight move from the home pose.
+  EXPECT_TRUE(c.send_program("def start():\n  movej(p[-0.20, -0.25, 0.40, 0, 3.1416, 0])\nend\n"));
+  run_to_end(c);
+  EXPECT_TRUE(c.send_program(program));
+  BlendRun out;
+  const Eigen::Vector3d corner(-0.35, -0.25, 0.40);
+  c.step(1);
+  while (c.program_running() && out.cycles < 20000) {
+    c.step(1);
+    ++out.cycles;
+    const ControllerState s = c.state();
+    const Eigen::Vector3d p(s.actual_tcp_pose.x, s.actual_tcp_pose.y, s.actual_tcp_pose.z);
+    const double d = (p - corner).norm();
+    out.min_distance_to_corner = std::min(out.min_distance_to_corner, d);
+    const double speed =
+        Eigen::Vector3d(s.actual_tcp_speed[0], s.actual_tcp_speed[1], s.actual_tcp_speed[2]).norm();
+    if (d < 0.05) out.min_speed_near_corner = std::min(out.min_speed_near_corner, speed);
+  }
+  out.final_q = c.state().actual_q;
+  return out;
+}
+
+}  // namespace
+
+TEST(SimController, BlendRadiusCutsTheCornerWithoutStopping) {
+  for (const std::string move : {"movel", "movej"}) {
+    const BlendRun sharp = run_corner(move, 0.0);
+    const BlendRun blended = run_corner(move, 0.03);
+    EXPECT_LT(sharp.min_speed_near_corner, 1e-3) << move;    // stops at the corner
+    EXPECT_GT(blended.min_speed_near_corner, 0.02) << move;  // keeps moving through it
+    EXPECT_LT(blended.cycles, sharp.cycles) << move;
+    EXPECT_LT(sharp.min_distance_to_corner, 1e-4) << move;
+    EXPECT_GT(blended.min_distance_to_corner, 1e-3) << move;  // cut the corner
+    EXPECT_LT(blended.min_distance_to_corner, 0.03) << move;  // within the radius
+    for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(blended.final_q[i], sharp.final_q[i], 1e-9);
+  }
+}
+
+TEST(SimController, NegativeBlendRadiusIsARuntimeError) {
+  SimController c = make();
+  EXPECT_TRUE(c.send_program("def b():\n  movej([0, -1.5, 1.5, -1.5, -1.5, 0], r=-0.1)\nend\n"));
+  run_to_end(c);
+  const auto errors = of_kind(c, ControllerEvent::Kind::kRuntimeException);
+  ASSERT_EQ(errors.size(), 1U);
+  EXPECT_NE(errors[0].text.find("blend radius"), std::string::npos);
+}
