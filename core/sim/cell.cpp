@@ -578,12 +578,23 @@ void SimCell::advance_sensor(double dt, const Eigen::Isometry3d& T_B_F) {
   sensor_reading_ = reading + bias + m.drift + m.noise;
 }
 
-Vector6d SimCell::measured_tcp_wrench(const Eigen::Isometry3d& T_B_F,
-                                      const Eigen::Isometry3d& T_F_TCP) const {
+Vector6d SimCell::payload_wrench(const Eigen::Isometry3d& T_B_F, double mass_kg,
+                                 const Eigen::Vector3d& cog_m) const {
   const Eigen::Isometry3d T_B_S = T_B_F * impl_->T_F_S;
-  const Vector6d s = sensor_wrench();
-  const Eigen::Vector3d f = T_B_S.linear() * s.head<3>();
-  const Eigen::Vector3d t_s = T_B_S.linear() * s.tail<3>();
+  const Eigen::Vector3d weight(0.0, 0.0, -mass_kg * kGravity);
+  const Eigen::Vector3d arm = T_B_F * cog_m - T_B_S.translation();
+  const Eigen::Matrix3d r_sb = T_B_S.linear().transpose();
+  Vector6d out;
+  out.head<3>() = r_sb * weight;
+  out.tail<3>() = r_sb * arm.cross(weight);
+  return out;
+}
+
+Vector6d SimCell::sensor_to_tcp(const Eigen::Isometry3d& T_B_F, const Eigen::Isometry3d& T_F_TCP,
+                                const Vector6d& sensor) const {
+  const Eigen::Isometry3d T_B_S = T_B_F * impl_->T_F_S;
+  const Eigen::Vector3d f = T_B_S.linear() * sensor.head<3>();
+  const Eigen::Vector3d t_s = T_B_S.linear() * sensor.tail<3>();
   const Eigen::Vector3d p_tcp = (T_B_F * T_F_TCP).translation();
   Vector6d out;
   out.head<3>() = f;

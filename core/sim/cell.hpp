@@ -65,15 +65,16 @@ class SimCell {
   const RobotiqGripper& gripper() const { return *gripper_; }
   const Scenario& scenario() const { return scenario_; }
 
-  // The FT 300-S: the wrench in the sensor frame (N, N m) with gravity of the tool, bias, drift
-  // and noise, minus the offset taken by zero(). advance_sensor() draws this cycle's noise.
+  // The FT 300-S's raw reading in the sensor frame (N, N m): external wrench on the tool plus the
+  // tool's weight, bias, drift and noise. advance_sensor() draws this step's noise.
   void advance_sensor(double dt, const Eigen::Isometry3d& T_B_F);
-  Vector6d sensor_wrench() const { return sensor_reading_ - sensor_zero_; }
-  // The wrench at a TCP (base frame, torque about the TCP) as the controller measures it through
-  // the sensor.
-  Vector6d measured_tcp_wrench(const Eigen::Isometry3d& T_B_F,
-                               const Eigen::Isometry3d& T_F_TCP) const;
-  void zero_sensor() { sensor_zero_ = sensor_reading_; }
+  Vector6d sensor_wrench() const { return sensor_reading_; }
+  // The weight of a payload (mass at cog in F, as set_payload gives it) in the sensor frame.
+  Vector6d payload_wrench(const Eigen::Isometry3d& T_B_F, double mass_kg,
+                          const Eigen::Vector3d& cog_m) const;
+  // A sensor-frame wrench as a base-frame wrench at a TCP (torque about the TCP).
+  Vector6d sensor_to_tcp(const Eigen::Isometry3d& T_B_F, const Eigen::Isometry3d& T_F_TCP,
+                         const Vector6d& sensor) const;
 
   struct Impl;
 
@@ -83,7 +84,6 @@ class SimCell {
   std::unique_ptr<RobotiqGripper> gripper_;
   CellReport report_;
   Vector6d sensor_reading_ = Vector6d::Zero();
-  Vector6d sensor_zero_ = Vector6d::Zero();
 };
 
 }  // namespace drawerbench::sim

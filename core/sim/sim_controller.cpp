@@ -297,9 +297,16 @@ BuiltinTable ControllerBuiltins::table(SimController& sc) {
                         geometry::to_isometry(geometry::UrPose::from_array(c.pose(a[0], "pose")));
                     return {};
                   }};
-  t["set_payload"] = {{"m", "cog"}, 1, false, [](CallContext& c, std::vector<Value>& a) -> Value {
-                        if (c.number(a[0], "m") < 0.0)
-                          c.fail("runtime_error_value", "negative mass");
+  // The payload the controller compensates in its TCP force (mass kg, centre of gravity in the
+  // flange frame, m).
+  t["set_payload"] = {{"m", "cog"}, 1, false, [=](CallContext& c, std::vector<Value>& a) -> Value {
+                        const double m = c.number(a[0], "m");
+                        if (m < 0.0) c.fail("runtime_error_value", "negative mass");
+                        self->payload_kg_ = m;
+                        if (!a[1].is_none()) {
+                          const auto cog = c.numbers(a[1], 3, "cog");
+                          self->payload_cog_ = Eigen::Vector3d(cog[0], cog[1], cog[2]);
+                        }
                         return {};
                       }};
 
@@ -426,7 +433,11 @@ BuiltinTable ControllerBuiltins::table(SimController& sc) {
         }};
   }
   t["zero_ftsensor"] = {{}, 0, false, [=](CallContext&, std::vector<Value>&) -> Value {
-                          self->cell_->zero_sensor();
+                          const Eigen::Isometry3d flange =
+                              kinematics::forward_kinematics(self->model_, self->actual_q_);
+                          self->sensor_zero_ = self->cell_->sensor_wrench() -
+                                               self->cell_->payload_wrench(
+                                                   flange, self->payload_kg_, self->payload_cog_);
                           return {};
                         }};
   return t;
@@ -450,6 +461,8 @@ SimController::SimController(const Scenario& scenario, ControllerOptions options
       options_(options),
       dt_(1.0 / (options.rate_hz > 0.0 ? options.rate_hz : model_.controller_rate_hz())) {
   cell_ = std::make_unique<SimCell>(scenario);
+  payload_kg_ = scenario.tool.payload_kg;  // as set on the pendant
+  payload_cog_ = scenario.tool.payload_cog_m;
   target_.q = scenario.initial_q ? *scenario.initial_q : options_.initial_q;
   actual_q_ = previous_actual_q_ = target_.q;
   previous_program_flange_ = previous_command_flange_ =
@@ -783,7 +796,7 @@ void SimController::physics(double dt) {
     cell_->step(h, command, v, w);
     cell_->advance_sensor(h, command);
     previous_command_flange_ = command;
-    const Vector6d measured = cell_->measured_tcp_wrench(command, tcp_);
+    const Vector6d measured = measured_tcp_wrench(command);
     if (force_mode_.active()) {
       const Eigen::Vector3d v_tcp =
           v + w.cross((command * tcp_).translation() - command.translation());
@@ -859,12 +872,19 @@ void SimController::update_actual_state() {
   const Eigen::Matrix<double, 6, 1> twist = kinematics::jacobian(model_, actual_q_) * qd;
   for (int i = 0; i < 6; ++i) working_.actual_tcp_speed[static_cast<std::size_t>(i)] = twist[i];
   const Eigen::Isometry3d flange = kinematics::forward_kinematics(model_, actual_q_);
-  const Vector6d measured = cell_->measured_tcp_wrench(flange, tcp_);
+  const Vector6d measured = measured_tcp_wrench(flange);
   const Vector6d sensor = cell_->sensor_wrench();
   for (int i = 0; i < 6; ++i) {
     working_.actual_tcp_force[static_cast<std::size_t>(i)] = measured[i];
     working_.ft_sensor_wrench[static_cast<std::size_t>(i)] = sensor[i];
   }
+}
+
+Vector6d SimController::measured_tcp_wrench(const Eigen::Isometry3d& T_B_F) const {
+  const Vector6d compensated = cell_->sensor_wrench() -
+                               cell_->payload_wrench(T_B_F, payload_kg_, payload_cog_) -
+                               sensor_zero_;
+  return cell_->sensor_to_tcp(T_B_F, tcp_, compensated);
 }
 
 CellSnapshot SimController::cell_state() const {

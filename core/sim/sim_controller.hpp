@@ -69,8 +69,10 @@ struct ControllerState {
   Joints actual_q{}, actual_qd{}, target_q{}, target_qd{};
   geometry::UrPose actual_tcp_pose, target_tcp_pose;  // base frame, active TCP
   std::array<double, 6> actual_tcp_speed{};
-  std::array<double, 6> actual_tcp_force{};  // base frame, at the TCP, zeroed sensor
-  std::array<double, 6> ft_sensor_wrench{};  // FT 300-S, sensor frame, zeroed
+  // Base frame, at the TCP: the sensor's reading less the payload set with set_payload (the
+  // scenario's by default) and the offset taken by zero_ftsensor().
+  std::array<double, 6> actual_tcp_force{};
+  std::array<double, 6> ft_sensor_wrench{};  // FT 300-S raw reading, sensor frame
   RobotMode robot_mode = RobotMode::kRunning;
   SafetyMode safety_mode = SafetyMode::kNormal;
   RuntimeState runtime_state = RuntimeState::kStopped;
@@ -242,6 +244,11 @@ class SimController {
   Eigen::Isometry3d previous_program_flange_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d previous_command_flange_ = Eigen::Isometry3d::Identity();
   Vector6d true_tcp_wrench_ = Vector6d::Zero();
+  double payload_kg_ = 0.0;
+  Eigen::Vector3d payload_cog_ = Eigen::Vector3d::Zero();
+  Vector6d sensor_zero_ = Vector6d::Zero();  // zero_ftsensor(), sensor frame
+  // The TCP wrench the controller measures with the flange at T_B_F.
+  Vector6d measured_tcp_wrench(const Eigen::Isometry3d& T_B_F) const;
   std::string last_protective_stop_;
   CellSnapshot published_cell_;
 

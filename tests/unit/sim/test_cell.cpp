@@ -127,7 +127,7 @@ TEST(Cell, CameraHolderAgainstTheForearmIsASelfCollision) {
   EXPECT_NE(cell.report().self_collision_part.find("forearm"), std::string::npos);
 }
 
-TEST(Cell, ZeroingRemovesTheToolWeightAndBias) {
+TEST(Cell, TheRawSensorReadingCarriesTheToolWeightAndBias) {
   Scenario s = empty_scenario();
   s.tool.ft_sensor.bias_force_n = Eigen::Vector3d(3.0, -2.0, 1.0);
   s.tool.ft_sensor.noise_force_n.setZero();
@@ -139,9 +139,9 @@ TEST(Cell, ZeroingRemovesTheToolWeightAndBias) {
   // z_F up: the sensor sees the payload's weight along -z plus the bias.
   EXPECT_NEAR(cell.sensor_wrench()[2], 1.0 - s.tool.payload_kg * 9.81, 1e-9);
   EXPECT_NEAR(cell.sensor_wrench()[0], 3.0, 1e-9);
-  cell.zero_sensor();
-  cell.advance_sensor(0.008, flange);
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(cell.sensor_wrench()[i], 0.0, 1e-9);
+  const Vector6d weight = cell.payload_wrench(flange, s.tool.payload_kg, s.tool.payload_cog_m);
+  EXPECT_NEAR(weight[2], -s.tool.payload_kg * 9.81, 1e-9);
+  EXPECT_NEAR((cell.sensor_wrench() - weight)[2], 1.0, 1e-9);
 }
 
 // Per-axis standard deviation and lag-1 autocorrelation of a series of wrenches.

@@ -366,3 +366,34 @@ TEST(SimController, NegativeBlendRadiusIsARuntimeError) {
   ASSERT_EQ(errors.size(), 1U);
   EXPECT_NE(errors[0].text.find("blend radius"), std::string::npos);
 }
+
+// get_tcp_force: the sensor less the payload the controller was told about, less the zero.
+TEST(SimController, TcpForceCompensatesThePayloadAndZeroes) {
+  Scenario s = empty_scenario();
+  s.tool.ft_sensor.noise_force_n.setZero();
+  s.tool.ft_sensor.noise_torque_nm.setZero();
+  s.tool.ft_sensor.bias_force_n = Eigen::Vector3d(0.0, 0.0, 2.0);
+  SimController c(s);
+  ASSERT_TRUE(
+      c.send_program("def f():\n"
+                     "  a = get_tcp_force()\n"
+                     "  write_output_float_register(0, norm([a[0], a[1], a[2]]))\n"
+                     "  zero_ftsensor()\n"
+                     "  sync()\n"
+                     "  b = get_tcp_force()\n"
+                     "  write_output_float_register(1, norm([b[0], b[1], b[2]]))\n"
+                     "  set_payload(0.0)\n"
+                     "  sync()\n"
+                     "  d = get_tcp_force()\n"
+                     "  write_output_float_register(2, norm([d[0], d[1], d[2]]))\n"
+                     "end\n"));
+  run_to_end(c);
+  const ControllerState st = c.state();
+  EXPECT_NEAR(st.output_double[0], 2.0, 1e-6);  // the bias only: the weight is compensated
+  EXPECT_NEAR(st.output_double[1], 0.0, 1e-6);  // zeroed
+  EXPECT_NEAR(st.output_double[2], s.tool.payload_kg * 9.81, 1e-6);  // told the tool weighs 0
+  // The raw FT 300 reading keeps the weight (the stream on port 63351 shows it).
+  EXPECT_GT(std::abs(st.ft_sensor_wrench[0]) + std::abs(st.ft_sensor_wrench[1]) +
+                std::abs(st.ft_sensor_wrench[2]),
+            s.tool.payload_kg * 9.81 - 3.0);
+}
