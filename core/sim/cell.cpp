@@ -576,6 +576,9 @@ void SimCell::advance_sensor(double dt, const Eigen::Isometry3d& T_B_F) {
   Vector6d bias;
   bias << s.bias_force_n, s.bias_torque_nm;
   sensor_reading_ = reading + bias + m.drift + m.noise;
+  const double a = sensor_started_ ? dt / (0.1 + dt) : 1.0;
+  sensor_filtered_ += a * (sensor_reading_ - sensor_filtered_);
+  sensor_started_ = true;
 }
 
 Vector6d SimCell::payload_wrench(const Eigen::Isometry3d& T_B_F, double mass_kg,

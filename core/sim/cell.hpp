@@ -69,6 +69,8 @@ class SimCell {
   // tool's weight, bias, drift and noise. advance_sensor() draws this step's noise.
   void advance_sensor(double dt, const Eigen::Isometry3d& T_B_F);
   Vector6d sensor_wrench() const { return sensor_reading_; }
+  // The reading low-passed over about 0.1 s: what zeroing the sensor averages.
+  Vector6d sensor_wrench_filtered() const { return sensor_filtered_; }
   // The weight of a payload (mass at cog in F, as set_payload gives it) in the sensor frame.
   Vector6d payload_wrench(const Eigen::Isometry3d& T_B_F, double mass_kg,
                           const Eigen::Vector3d& cog_m) const;
@@ -84,6 +86,8 @@ class SimCell {
   std::unique_ptr<RobotiqGripper> gripper_;
   CellReport report_;
   Vector6d sensor_reading_ = Vector6d::Zero();
+  Vector6d sensor_filtered_ = Vector6d::Zero();
+  bool sensor_started_ = false;
 };
 
 }  // namespace drawerbench::sim

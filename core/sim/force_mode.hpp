@@ -28,7 +28,7 @@ class ForceModeController {
  public:
   // Admittance damping (the wrench error that gives 1 m/s or 1 rad/s) and the stiffness of the
   // non-compliant axes while force mode runs.
-  static constexpr double kTranslationalDamping = 100.0;      // N s/m
+  static constexpr double kTranslationalDamping = 200.0;      // N s/m
   static constexpr double kRotationalDamping = 3.0;           // N m s/rad
   static constexpr double kServoStiffness = 20000.0;          // N/m
   static constexpr double kServoRotationalStiffness = 300.0;  // N m/rad

@@ -435,7 +435,8 @@ BuiltinTable ControllerBuiltins::table(SimController& sc) {
   t["zero_ftsensor"] = {{}, 0, false, [=](CallContext&, std::vector<Value>&) -> Value {
                           const Eigen::Isometry3d flange =
                               kinematics::forward_kinematics(self->model_, self->actual_q_);
-                          self->sensor_zero_ = self->cell_->sensor_wrench() -
+                          // Zeroing averages the reading (about 0.1 s), not one noisy sample.
+                          self->sensor_zero_ = self->cell_->sensor_wrench_filtered() -
                                                self->cell_->payload_wrench(
                                                    flange, self->payload_kg_, self->payload_cog_);
                           return {};

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -174,7 +175,11 @@ TEST(Drawerctl, SimRunDryRunsAGeneratedProgram) {
   Result r = run("script open-close --grasp -0.28492,-0.72485,0.50144,1.5515,0.41584,-0.56722 -o " +
                  script.string());
   ASSERT_EQ(r.status, 0) << r.out;
-  r = run("sim run --program " + script.string() + " --json");
+  // An empty cell with a noise-free F/T sensor: force mode then has nothing to comply with.
+  const auto quiet = dir / "quiet.json";
+  std::ofstream(quiet) << R"({"name": "quiet", "tool": {"ft_sensor": {"noise_force_n": [0, 0, 0],
+                              "noise_torque_nm": [0, 0, 0]}}})";
+  r = run("sim run --program " + script.string() + " --scenario " + quiet.string() + " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["result"], "ok");
@@ -183,6 +188,12 @@ TEST(Drawerctl, SimRunDryRunsAGeneratedProgram) {
   // The robot ends at the grasp pose (the closing path's last waypoint).
   EXPECT_NEAR(j["final_tcp_pose"][0].get<double>(), -0.28492, 1e-9);
   EXPECT_NEAR(j["final_tcp_pose"][1].get<double>(), -0.72485, 1e-9);
+  // With the default (calibrated) sensor noise, what zeroing leaves of it lets force mode's
+  // compliant axes creep: the robot ends near the grasp pose, not on it.
+  r = run("sim run --program " + script.string() + " --json");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto noisy = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(noisy["final_tcp_pose"][1].get<double>(), -0.72485, 0.1);
 
   // The thesis's own program names tool_pose(), which the controller does not know.
   const auto thesis = dir / "thesis.script";
@@ -210,7 +221,8 @@ TEST(Drawerctl, SimRunDryRunsAGeneratedProgram) {
 TEST(Drawerctl, SimServeAnswersRtdeOnLoopback) {
   FILE* pipe = popen((std::string(DRAWERCTL_PATH) +
                       " sim serve --robot ur5e --rtde-port 0 --dashboard-port 0 --primary-port 0 "
-                      "--secondary-port 0 --realtime-port 0 --duration 2 2>&1")
+                      "--secondary-port 0 --realtime-port 0 --gripper-port 0 --ft-port 0 "
+                      "--duration 2 2>&1")
                          .c_str(),
                      "r");
   ASSERT_NE(pipe, nullptr);
@@ -265,4 +277,124 @@ TEST(Drawerctl, SimServeAnswersRtdeOnLoopback) {
   while (fgets(line, sizeof line, pipe)) rest += line;
   EXPECT_EQ(pclose(pipe), 0);
   EXPECT_NE(rest.find("stopped after"), std::string::npos) << rest;
+}
+
+namespace {
+
+int port_after(const std::string& banner, const std::string& marker) {
+  const auto at = banner.find(marker);
+  if (at == std::string::npos) return -1;
+  return std::stoi(banner.substr(at + marker.size()));
+}
+
+int connect_loopback(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+std::string recv_exactly(int fd, std::size_t n) {
+  std::string out;
+  char buf[256];
+  while (out.size() < n) {
+    const ssize_t got = ::recv(fd, buf, std::min(sizeof buf, n - out.size()), 0);
+    if (got <= 0) break;
+    out.append(buf, static_cast<std::size_t>(got));
+  }
+  return out;
+}
+
+}  // namespace
+
+// The cell's devices next to the controller: the FT 300 stream carries the tool's weight (raw
+// reading), the gripper answers Modbus TCP with the manual's bytes.
+TEST(Drawerctl, SimServeWithAScenarioServesTheGripperAndTheFtStream) {
+  FILE* pipe = popen((std::string(DRAWERCTL_PATH) +
+                      " sim serve --scenario thesis_two_drawers --rtde-port 0 --dashboard-port 0 "
+                      "--primary-port 0 --secondary-port 0 --realtime-port 0 --gripper-port 0 "
+                      "--ft-port 0 --duration 2 2>&1")
+                         .c_str(),
+                     "r");
+  ASSERT_NE(pipe, nullptr);
+  char line[1024] = {};
+  ASSERT_NE(fgets(line, sizeof line, pipe), nullptr);
+  const std::string banner(line);
+  EXPECT_NE(banner.find("thesis two-drawer cabinet"), std::string::npos) << banner;
+  const int ft_port = port_after(banner, "FT 300 stream on 127.0.0.1:");
+  const int gripper_port = port_after(banner, "gripper (Modbus) on 127.0.0.1:");
+  ASSERT_GT(ft_port, 0) << banner;
+  ASSERT_GT(gripper_port, 0) << banner;
+
+  const int ft = connect_loopback(ft_port);
+  ASSERT_GE(ft, 0);
+  std::string stream = recv_exactly(ft, 400);
+  ::close(ft);
+  // "(Fx , Fy , Fz , Mx , My , Mz)": take the second complete tuple.
+  const auto open = stream.find('(', stream.find(')'));
+  const auto close = stream.find(')', open);
+  ASSERT_NE(close, std::string::npos) << stream;
+  std::string tuple = stream.substr(open + 1, close - open - 1);
+  std::array<double, 3> f{};
+  std::stringstream ss(tuple);
+  std::string field;
+  for (int i = 0; i < 3 && std::getline(ss, field, ','); ++i)
+    f[static_cast<std::size_t>(i)] = std::stod(field);
+  const double weight = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  EXPECT_NEAR(weight, 3.2 * 9.81, 4.0) << tuple;  // the 3.2 kg tool hangs on the sensor
+
+  const int g = connect_loopback(gripper_port);
+  ASSERT_GE(g, 0);
+  const unsigned char activate[] = {0x33, 0x9A, 0x00, 0x00, 0x00, 0x0D, 0x02, 0x10, 0x00, 0x00,
+                                    0x00, 0x03, 0x06, 0x01, 0x00, 0x00, 0x00, 0x00, 0x00};
+  ASSERT_EQ(::send(g, activate, sizeof activate, 0), static_cast<ssize_t>(sizeof activate));
+  const std::string reply = recv_exactly(g, 12);
+  ::close(g);
+  const unsigned char expected[] = {0x33, 0x9A, 0x00, 0x00, 0x00, 0x06,
+                                    0x02, 0x10, 0x00, 0x00, 0x00, 0x03};
+  EXPECT_EQ(reply, std::string(reinterpret_cast<const char*>(expected), sizeof expected));
+  std::string rest;
+  while (fgets(line, sizeof line, pipe)) rest += line;
+  EXPECT_EQ(pclose(pipe), 0) << rest;
+}
+
+TEST(Drawerctl, ForceDemoComparesPositionControlWithForceMode) {
+  const nlohmann::json j = run_json("sim force-demo --drawer cabinet/lower --json");
+  for (const char* mode : {"position_only", "force_mode"}) {
+    ASSERT_TRUE(j.contains(mode)) << j.dump();
+    for (const char* key : {"peak_lateral_n", "rms_lateral_n", "opening_m", "protective_stop"}) {
+      EXPECT_TRUE(j[mode].contains(key)) << mode << "." << key;
+    }
+  }
+  EXPECT_TRUE(j["position_only"]["peak_lateral_n"].get<double>() > 50.0 ||
+              j["position_only"]["protective_stop"].get<bool>());
+  EXPECT_LT(j["force_mode"]["rms_lateral_n"].get<double>(), 5.0);
+  EXPECT_GT(j["force_mode"]["opening_m"].get<double>(), 0.19);
+  EXPECT_FALSE(j["force_mode"]["protective_stop"].get<bool>());
+}
+
+TEST(Drawerctl, BadScenariosNameTheFieldAndExit2) {
+  const auto dir = temp_dir();
+  const auto bad = dir / "bad_scenario.json";
+  std::ofstream(bad) << R"({"cabinets": [{"pose": {"ur_pose": [0, -0.6, 0.5, 0, 0, 0]},
+                            "size_m": [0.5, 0.6, 0.7],
+                            "drawers": [{"width_m": 0.5, "height_m": 0.3, "mass_kg": -2}]}]})";
+  const Result r = run("sim check-scenario " + bad.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("bad_scenario.json"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cabinets[0].drawers[0].mass_kg"), std::string::npos) << r.out;
+  const Result missing =
+      run("sim serve --scenario " + (dir / "nope.json").string() + " --duration 1");
+  EXPECT_EQ(missing.status, 2) << missing.out;
+  EXPECT_NE(missing.out.find("nope.json"), std::string::npos) << missing.out;
+  const Result ok = run("sim check-scenario thesis_two_drawers");
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NE(ok.out.find("cabinet/lower"), std::string::npos) << ok.out;
+  std::filesystem::remove_all(dir);
 }

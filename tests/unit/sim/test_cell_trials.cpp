@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "core/sim/cell_trials.hpp"
+#include "core/sim/dashboard_server.hpp"
 #include "core/sim/sim_controller.hpp"
 
 namespace drawerbench::sim {
@@ -146,6 +147,34 @@ TEST(CellTrial, RealTimeAndFastClockGiveIdenticalResults) {
   // The push reached the front: about 20 N along the approach axis, measured.
   const Eigen::Vector3d f(fast.output_double[0], fast.output_double[1], fast.output_double[2]);
   EXPECT_NEAR(f.norm(), 20.0, 4.0);
+}
+
+// Driving the tool into the cabinet: a collision, a protective stop, and every interface says so.
+TEST(CellTrial, ACollisionProtectiveStopsAndTheDashboardSaysSo) {
+  SimController c(builtin_scenario("thesis_two_drawers"));
+  DashboardServerOptions o;
+  o.port = 0;
+  DashboardServer dashboard(c, o);
+  // From the start pose (0.17 m in front of the lower handle) 0.3 m straight in, along -y_B.
+  ASSERT_TRUE(
+      c.send_program("def ram():\n"
+                     "  p0 = get_actual_tcp_pose()\n"
+                     "  movel(pose_add(p0, p[0, -0.3, 0, 0, 0, 0]), a=0.5, v=0.1)\n"
+                     "end\n"));
+  c.step(1);
+  while (c.program_running()) c.step(1);
+  const ControllerState st = c.state();
+  EXPECT_EQ(st.safety_mode, SafetyMode::kProtectiveStop);
+  EXPECT_EQ(dashboard.execute("safetymode"), "Safetymode: PROTECTIVE_STOP");
+  EXPECT_NE(c.cell_state().last_protective_stop.find("collision"), std::string::npos);
+  bool exception = false;
+  for (const auto& e : c.events_after(0)) {
+    exception = exception || (e.kind == ControllerEvent::Kind::kRuntimeException &&
+                              e.text.find("protective_stop:collision") == 0);
+  }
+  EXPECT_TRUE(exception);
+  // Programs are refused until the stop is unlocked (not before 5 s have passed).
+  EXPECT_FALSE(c.send_program("def again():\n  sleep(0.1)\nend\n"));
 }
 
 }  // namespace
