@@ -8,6 +8,7 @@
 #include "core/planning/opening_trajectory.hpp"
 #include "core/planning/tcp_to_gripper.hpp"
 #include "core/robot/drawer_program.hpp"
+#include "core/sim/cell_trials.hpp"
 #include "core/sim/sim_controller.hpp"
 
 using namespace drawerbench;
@@ -49,3 +50,21 @@ void BM_SimFastClockOpenClose_ESeries_500Hz(benchmark::State& state) {
 BENCHMARK(BM_SimFastClockOpenClose_ESeries_500Hz)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// The cell at work: the thesis scenario's approach, grasp and 0.2 m opening of the lower drawer
+// along a 5 degree misaligned direction in force mode (contacts, grasp coupling, drawer, sensor
+// at 0.5 ms sub-steps), as `drawerctl sim force-demo` runs it.
+void BM_CellTrialForceMode_CB3(benchmark::State& state) {
+  const sim::Scenario scenario = sim::builtin_scenario("thesis_two_drawers");
+  sim::CellTrialOptions o;
+  o.drawer = "cabinet/lower";
+  o.misalignment_deg = 5.0;
+  double simulated = 0.0;
+  for (auto _ : state) {
+    const sim::CellTrialResult r = sim::run_cell_trial(scenario, o);
+    benchmark::DoNotOptimize(r.rms_lateral_n);
+    simulated += r.sim_time_s;
+  }
+  state.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_CellTrialForceMode_CB3)->Unit(benchmark::kMillisecond);

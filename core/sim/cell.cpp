@@ -67,24 +67,23 @@ struct Articulation {
   }
 };
 
-// Signed distance from p to a box (negative inside) and the outward normal at the closest point.
-double box_distance(const Eigen::Isometry3d& box, const Eigen::Vector3d& half,
-                    const Eigen::Vector3d& p, Eigen::Vector3d& normal) {
-  const Eigen::Vector3d local = box.inverse() * p;
+// Signed distance from a point (given in the box's frame) to a box centred there (negative
+// inside) and the outward normal at the closest point, in the box's frame.
+double box_distance_local(const Eigen::Vector3d& half, const Eigen::Vector3d& local,
+                          Eigen::Vector3d& n_local) {
   const Eigen::Vector3d q = local.cwiseAbs() - half;
   if ((q.array() > 0.0).any()) {
     const Eigen::Vector3d outside = q.cwiseMax(0.0);
-    Eigen::Vector3d n_local = outside;
+    n_local = outside;
     for (int i = 0; i < 3; ++i) n_local[i] = local[i] < 0.0 ? -n_local[i] : n_local[i];
     const double d = outside.norm();
-    normal = box.linear() * (n_local / d);
+    n_local /= d;
     return d;
   }
   int axis = 0;
   q.maxCoeff(&axis);
-  Eigen::Vector3d n_local = Eigen::Vector3d::Zero();
+  n_local.setZero();
   n_local[axis] = local[axis] < 0.0 ? -1.0 : 1.0;
-  normal = box.linear() * n_local;
   return q[axis];
 }
 
@@ -144,6 +143,13 @@ struct SimCell::Impl {
   Vector6d noise = Vector6d::Zero();
   Vector6d drift = Vector6d::Zero();
   bool noise_started = false;
+
+  struct World {
+    Eigen::Vector3d p;
+    double r;
+    int part;
+  };
+  std::vector<World> world;  // tool spheres in the base frame (reused every step)
 
   // Last flange state (for finger sphere poses between cycles).
   Eigen::Isometry3d T_B_F = Eigen::Isometry3d::Identity();
@@ -397,13 +403,8 @@ void SimCell::step(double h, const Eigen::Isometry3d& T_B_F, const Eigen::Vector
   report_.contact_part.clear();
   const Eigen::Isometry3d T_B_G = T_B_F * m.T_F_G;
   const Eigen::Isometry3d T_B_C = T_B_F * m.T_F_C;
-  struct World {
-    Eigen::Vector3d p;
-    double r;
-    int part;
-  };
-  std::vector<World> world;
-  world.reserve(m.spheres.size() + m.fingers.size());
+  std::vector<Impl::World>& world = m.world;
+  world.clear();
   for (const Sphere& s : m.fingers) world.push_back({T_B_G * s.local, s.r, s.part});
   for (const Sphere& s : m.spheres) {
     const Eigen::Vector3d p =
@@ -412,44 +413,51 @@ void SimCell::step(double h, const Eigen::Isometry3d& T_B_F, const Eigen::Vector
   }
   // Broad phase: one sphere around the whole tool.
   Eigen::Vector3d tool_center = Eigen::Vector3d::Zero();
-  for (const World& s : world) tool_center += s.p;
+  for (const Impl::World& s : world) tool_center += s.p;
   tool_center /= static_cast<double>(world.size());
   double tool_radius = 0.0;
-  for (const World& s : world)
+  for (const Impl::World& s : world)
     tool_radius = std::max(tool_radius, (s.p - tool_center).norm() + s.r);
 
   for (const Box& b : m.boxes) {
     const bool held = b.handle && b.art >= 0 && b.art == m.grasped;
     const Eigen::Isometry3d pose = m.box_pose(b);
-    if ((pose.translation() - tool_center).norm() > tool_radius + b.half.norm()) continue;
-    for (int part = 0; part < kPartCount; ++part) {
-      if (held && part <= kFingerC) continue;  // the grasp coupling holds the handle
-      double deepest = 0.0;
-      Eigen::Vector3d at, normal;
-      double radius = 0.0;
-      for (const World& s : world) {
-        if (s.part != part) continue;
-        Eigen::Vector3d n;
-        const double pen = s.r - box_distance(pose, b.half, s.p, n);
-        if (pen > deepest) {
-          deepest = pen;
-          at = s.p;
-          normal = n;
-          radius = s.r;
-        }
+    const double box_radius = b.half.norm();
+    if ((pose.translation() - tool_center).norm() > tool_radius + box_radius) continue;
+    const Eigen::Matrix3d r_inv = pose.linear().transpose();
+    const Eigen::Vector3d origin = pose.translation();
+    // The deepest sphere of each part against this box.
+    std::array<double, kPartCount> deepest{};
+    std::array<Eigen::Vector3d, kPartCount> at, normal;
+    std::array<double, kPartCount> radius{};
+    for (const Impl::World& s : world) {
+      if (held && s.part <= kFingerC) continue;  // the grasp coupling holds the handle
+      const Eigen::Vector3d rel = s.p - origin;
+      if (rel.squaredNorm() > (box_radius + s.r) * (box_radius + s.r)) continue;
+      Eigen::Vector3d n_local;
+      const double pen = s.r - box_distance_local(b.half, r_inv * rel, n_local);
+      const auto part = static_cast<std::size_t>(s.part);
+      if (pen > deepest[part]) {
+        deepest[part] = pen;
+        at[part] = s.p;
+        normal[part] = pose.linear() * n_local;
+        radius[part] = s.r;
       }
-      if (deepest <= 0.0) continue;
-      const Eigen::Vector3d contact_point = at - normal * (radius - deepest);
+    }
+    for (std::size_t part = 0; part < kPartCount; ++part) {
+      if (deepest[part] <= 0.0) continue;
+      const Eigen::Vector3d contact_point =
+          at[part] - normal[part] * (radius[part] - deepest[part]);
       Eigen::Vector3d v_env = Eigen::Vector3d::Zero();
       if (b.art >= 0) {
         const Articulation& a = m.arts[static_cast<std::size_t>(b.art)];
         v_env = a.j_linear(contact_point) * a.qd;
       }
       const Eigen::Vector3d v_robot = v + w.cross(contact_point - flange);
-      const double vn = (v_robot - v_env).dot(normal);
-      const double magnitude = std::max(
-          0.0, safety.contact_stiffness_n_per_m * deepest - safety.contact_damping_n_s_per_m * vn);
-      const Eigen::Vector3d f = magnitude * normal;  // on the robot
+      const double vn = (v_robot - v_env).dot(normal[part]);
+      const double magnitude = std::max(0.0, safety.contact_stiffness_n_per_m * deepest[part] -
+                                                 safety.contact_damping_n_s_per_m * vn);
+      const Eigen::Vector3d f = magnitude * normal[part];  // on the robot
       add_robot_force(contact_point, f);
       if (b.art >= 0) {
         Articulation& a = m.arts[static_cast<std::size_t>(b.art)];
