@@ -15,7 +15,7 @@ drawerbench_test(test_robot
   SOURCES robot/test_urscript.cpp robot/test_drawer_program.cpp robot/test_rtde_protocol.cpp robot/test_primary_protocol.cpp
   LIBS DrawerBench::robot DrawerBench::planning)
 drawerbench_test(test_sim
-  SOURCES sim/test_scenario.cpp sim/test_cell.cpp sim/test_cell_trials.cpp sim/test_urscript_parser.cpp sim/test_urscript_interpreter.cpp sim/test_sim_controller.cpp sim/test_rtde_server.cpp sim/test_dashboard_server.cpp sim/test_primary_server.cpp
+  SOURCES sim/test_scenario.cpp sim/test_cell.cpp sim/test_force_mode.cpp sim/test_cell_trials.cpp sim/test_urscript_parser.cpp sim/test_urscript_interpreter.cpp sim/test_sim_controller.cpp sim/test_rtde_server.cpp sim/test_dashboard_server.cpp sim/test_primary_server.cpp
   LIBS DrawerBench::sim DrawerBench::robot DrawerBench::planning)
 drawerbench_test(test_sim_devices
   SOURCES sim_devices/test_robotiq_gripper.cpp sim_devices/test_robotiq_modbus_server.cpp
