@@ -13,12 +13,14 @@
 #include "cli_args.hpp"
 #include "commands.hpp"
 #include "core/common/input_error.hpp"
+#include "core/kinematics/forward_kinematics.hpp"
 #include "core/sim/cell_trials.hpp"
 #include "core/sim/dashboard_server.hpp"
 #include "core/sim/devices/ft_stream_server.hpp"
 #include "core/sim/devices/robotiq_modbus_server.hpp"
 #include "core/sim/primary_server.hpp"
 #include "core/sim/rtde_server.hpp"
+#include "core/sim/sim_camera.hpp"
 #include "core/sim/sim_controller.hpp"
 
 #include <csignal>
@@ -381,7 +383,114 @@ int check_scenario(const std::string& path, std::int64_t seed) {
   return 0;
 }
 
+struct DemoCliOptions {
+  std::string scenario = "thesis_two_drawers";
+  std::int64_t seed = -1;
+  std::string out;
+  std::string part;
+  int frames = 30;
+  double fps = 10.0;
+  double opening = 0.25;
+  bool close_again = false;
+  std::string q;
+  bool ideal = false;
+  double light = 1.0;
+};
+
+int run_demo(const DemoCliOptions& o) {
+  const sim::Scenario s = select_scenario(o.scenario, o.seed, "ur5", "", "");
+  sim::DemoOptions d;
+  d.part = o.part;
+  d.frames = o.frames;
+  d.fps = o.fps;
+  d.opening = o.opening;
+  d.close_again = o.close_again;
+  if (!o.q.empty()) d.q = parse_array<6>(o.q, "--q", kHomeQ);
+  d.camera.depth.enabled = !o.ideal;
+  d.camera.colour.enabled = !o.ideal;
+  if (!(o.light >= 0.0 && o.light <= 2.0)) {
+    throw InputError("--light", "", std::to_string(o.light),
+                     "use a level in [0, 2] (1 = lab lighting)");
+  }
+  d.camera.colour.light_level = o.light;
+  const std::string gt = sim::write_demonstration(s, d, o.out);
+  const auto j = nlohmann::json::parse(gt);
+  std::cout << "wrote " << j["frames"].size() << " frames of " << j["class"].get<std::string>()
+            << " " << j["part"].get<std::string>() << " to " << o.out
+            << " (meta.json, color/, depth/, labels/, ground_truth.json)\n";
+  return 0;
+}
+
+struct BenchRenderOptions {
+  std::string scenario = "thesis_two_drawers";
+  int frames = 50;
+  bool json = false;
+};
+
+int bench_render(const BenchRenderOptions& o) {
+  const sim::Scenario s = select_scenario(o.scenario, -1, "ur5", "", "");
+  if (o.frames < 1 || o.frames > 100000) {
+    throw InputError("--frames", "", std::to_string(o.frames), "use 1..100000");
+  }
+  sim::SimCell cell(s);
+  sim::SimCamera camera;
+  camera.set_scene(cell);
+  const kinematics::Joints q = s.initial_q ? *s.initial_q : parse_array<6>(kHomeQ, "--q", kHomeQ);
+  const Eigen::Isometry3d T_B_C = kinematics::forward_kinematics(s.robot, q) * s.tool.camera_mount;
+  std::mt19937_64 rng(s.seed);
+  std::vector<double> ideal_ms, full_ms;
+  std::size_t valid = 0;
+  sim::render::IdealFrame ideal;
+  sim::render::RgbdFrame frame;
+  for (int i = 0; i < o.frames; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    camera.render_ideal_into(T_B_C, ideal);
+    const auto t1 = std::chrono::steady_clock::now();
+    const bool ok = sim::render::apply_sensor_into(ideal, camera.options().depth,
+                                                   camera.options().colour, rng, frame);
+    const auto t2 = std::chrono::steady_clock::now();
+    ideal_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    full_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t0).count());
+    if (ok) {
+      valid = static_cast<std::size_t>(std::count_if(frame.depth.begin(), frame.depth.end(),
+                                                     [](std::uint16_t d) { return d > 0; }));
+    }
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const auto k = camera.options().intrinsics;
+  if (o.json) {
+    print_json({{"scenario", s.name},
+                {"width", k.width},
+                {"height", k.height},
+                {"frames", o.frames},
+                {"raycast_ms_median", median(ideal_ms)},
+                {"frame_ms_median", median(full_ms)},
+                {"valid_depth_pixels", valid}});
+  } else {
+    std::cout << "scenario \"" << s.name << "\", " << k.width << "x" << k.height << ", " << o.frames
+              << " frames: ray casting " << std::fixed << std::setprecision(2) << median(ideal_ms)
+              << " ms, with the sensor model " << median(full_ms) << " ms per frame (median); "
+              << valid << " pixels with depth\n";
+  }
+  return 0;
+}
+
 }  // namespace
+
+void add_bench_commands(CLI::App& app, int& exit_code) {
+  auto* bench = app.add_subcommand("bench", "measure the speed of DrawerBench's own parts");
+  bench->require_subcommand(1);
+  auto bo = std::make_shared<BenchRenderOptions>();
+  auto* render = bench->add_subcommand("render", "time the simulated camera on a scenario");
+  render->add_option("--scenario", bo->scenario, "scenario file or built-in name")
+      ->capture_default_str();
+  render->add_option("--frames", bo->frames, "frames to time")->capture_default_str();
+  render->add_flag("--json", bo->json, "print JSON");
+  render->callback([bo, &exit_code] { exit_code = bench_render(*bo); });
+}
 
 void add_sim_commands(CLI::App& app, int& exit_code) {
   auto* simc = app.add_subcommand("sim", "the built-in simulated UR controller");
@@ -461,6 +570,27 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
   demo->add_option("--opening", fo->opening_m, "commanded opening (m)")->capture_default_str();
   demo->add_flag("--json", fo->json, "print JSON (keys position_only and force_mode)");
   demo->callback([fo, &exit_code] { exit_code = force_demo(*fo); });
+
+  auto dm = std::make_shared<DemoCliOptions>();
+  auto* dcmd = simc->add_subcommand(
+      "demo",
+      "render a human demonstration (drawer or door) from the robot's camera, with ground truth");
+  dcmd->add_option("--scenario", dm->scenario, "scenario file or built-in name")
+      ->capture_default_str();
+  dcmd->add_option("--seed", dm->seed, "seed (scenario's random values, sensor noise)");
+  dcmd->add_option("--out", dm->out, "new directory for the recording")->required();
+  dcmd->add_option("--part", dm->part,
+                   "cabinet/drawer or cabinet/door (default: the first drawer)");
+  dcmd->add_option("--frames", dm->frames, "number of frames")->capture_default_str();
+  dcmd->add_option("--fps", dm->fps, "frame rate")->capture_default_str();
+  dcmd->add_option("--opening", dm->opening, "how far it is opened (m, or rad for a door)")
+      ->capture_default_str();
+  dcmd->add_flag("--close", dm->close_again, "close it again before leaving");
+  dcmd->add_option("--q", dm->q, "robot joints (rad); default: the scenario's initial joints");
+  dcmd->add_flag("--ideal", dm->ideal, "no sensor noise or dropouts (depth only quantised)");
+  dcmd->add_option("--light", dm->light, "light level (1 = lab, 0.2 = lights off)")
+      ->capture_default_str();
+  dcmd->callback([dm, &exit_code] { exit_code = run_demo(*dm); });
 
   auto* list = simc->add_subcommand("scenarios", "list the built-in scenarios");
   list->callback([] {

@@ -9,5 +9,6 @@ void add_kin_commands(CLI::App& app);
 void add_plan_commands(CLI::App& app);
 // Sets exit_code to the program's outcome (see cmd_sim.cpp).
 void add_sim_commands(CLI::App& app, int& exit_code);
+void add_bench_commands(CLI::App& app, int& exit_code);
 
 }  // namespace drawerbench::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   drawerbench::cli::add_plan_commands(app);
   int exit_code = 0;
   drawerbench::cli::add_sim_commands(app, exit_code);
+  drawerbench::cli::add_bench_commands(app, exit_code);
 
   try {
     app.parse(argc, argv);

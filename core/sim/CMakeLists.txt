@@ -4,6 +4,7 @@ drawerbench_module(simnet SOURCES tcp_server.cpp PUBLIC_DEPS Threads::Threads)
 # simdevices: the cell's devices that speak their own protocols (Robotiq 3-Finger gripper over
 # Modbus TCP, the FT 300-S URCap stream); they know nothing of the controller.
 add_subdirectory(devices)
+add_subdirectory(render)
 
 # Built-in scenarios: resources/scenarios/*.json compiled in (drawerctl sim serve --scenario NAME).
 file(GLOB DRAWERBENCH_SCENARIO_JSON CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/resources/scenarios/*.json)
@@ -24,12 +25,13 @@ string(APPEND content "  };\n  return texts;\n}\n}  // namespace drawerbench::si
 file(GENERATE OUTPUT ${generated} CONTENT "${content}")
 
 drawerbench_module(sim
-  SOURCES scenario.cpp cell.cpp force_mode.cpp cell_trials.cpp ${generated}
+  SOURCES scenario.cpp cell.cpp force_mode.cpp cell_trials.cpp sim_camera.cpp ${generated}
           urscript_lexer.cpp urscript_parser.cpp urscript_interpreter.cpp urscript_builtins.cpp
           cycle_scheduler.cpp motion.cpp sim_controller.cpp rtde_server.cpp dashboard_server.cpp
           primary_server.cpp
   PUBLIC_DEPS DrawerBench::geometry DrawerBench::kinematics DrawerBench::planning DrawerBench::robot
-              DrawerBench::simnet DrawerBench::simdevices Threads::Threads)
+              DrawerBench::simnet DrawerBench::simdevices DrawerBench::simrender
+              DrawerBench::recording Threads::Threads)
 
 # libFuzzer target for the URScript front end (clang only): cmake -DDRAWERBENCH_FUZZ=ON
 # -DCMAKE_CXX_COMPILER=clang++ ..., then run bin/fuzz_urscript -max_total_time=600.

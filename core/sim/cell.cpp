@@ -32,10 +32,12 @@ struct Sphere {
 
 struct Box {
   std::string name;
+  CellBox::Kind kind = CellBox::Kind::kObstacle;
   Eigen::Isometry3d local = Eigen::Isometry3d::Identity();  // in its articulation's A (or B)
   Eigen::Vector3d half;
   int art = -1;  // articulation index, -1 static
   bool handle = false;
+  Appearance appearance;
 };
 
 struct Articulation {
@@ -171,7 +173,8 @@ void SimCell::Impl::build() {
   T_F_C = scenario.tool.camera_mount;
   T_F_S = scenario.tool.ft_sensor.mount;
   for (const auto& o : scenario.obstacles) {
-    boxes.push_back({o.name, T_B_W * o.pose, o.size_m / 2.0, -1, false});
+    boxes.push_back({o.name, CellBox::Kind::kObstacle, T_B_W * o.pose, o.size_m / 2.0, -1, false,
+                     o.appearance});
   }
   const auto add_handle = [this](const HandleSpec& h, int art, const std::string& name) {
     const Eigen::Vector3d c(-h.standoff_m, h.offset_m.x(), h.offset_m.y());
@@ -181,29 +184,31 @@ void SimCell::Impl::build() {
     a.handle_radius = r;
     a.handle_length = h.length_m;
     if (h.shape == HandleSpec::Shape::kBar) {
-      boxes.push_back({name + " handle", Eigen::Isometry3d(Eigen::Translation3d(c)),
-                       Eigen::Vector3d(r, h.length_m / 2.0, r), art, true});
+      boxes.push_back({name + " handle", CellBox::Kind::kHandle,
+                       Eigen::Isometry3d(Eigen::Translation3d(c)),
+                       Eigen::Vector3d(r, h.length_m / 2.0, r), art, true, h.appearance});
       for (double side : {-1.0, 1.0}) {
         const double y = c.y() + side * std::max(0.0, h.length_m / 2.0 - 0.008);
         const double post = h.standoff_m - r;
         if (post > 1e-4) {
-          boxes.push_back({name + " handle post",
+          boxes.push_back({name + " handle post", CellBox::Kind::kHandle,
                            Eigen::Isometry3d(Eigen::Translation3d(-post / 2.0, y, c.z())),
-                           Eigen::Vector3d(post / 2.0, 0.004, 0.004), art, true});
+                           Eigen::Vector3d(post / 2.0, 0.004, 0.004), art, true, h.appearance});
         }
       }
     } else {
       a.handle_radius = h.length_m / 2.0;
-      boxes.push_back({name + " knob",
+      boxes.push_back({name + " knob", CellBox::Kind::kHandle,
                        Eigen::Isometry3d(Eigen::Translation3d(-h.standoff_m / 2.0, c.y(), c.z())),
                        Eigen::Vector3d(h.standoff_m / 2.0, h.length_m / 2.0, h.length_m / 2.0), art,
-                       true});
+                       true, h.appearance});
     }
   };
   for (const auto& cab : scenario.cabinets) {
     const Eigen::Isometry3d T_B_K = T_B_W * cab.pose;
-    boxes.push_back({cab.name, T_B_K * Eigen::Translation3d(cab.size_m.x() / 2.0, 0.0, 0.0),
-                     cab.size_m / 2.0, -1, false});
+    boxes.push_back({cab.name, CellBox::Kind::kCarcass,
+                     T_B_K * Eigen::Translation3d(cab.size_m.x() / 2.0, 0.0, 0.0), cab.size_m / 2.0,
+                     -1, false, cab.appearance});
     for (const auto& d : cab.drawers) {
       Articulation a;
       a.name = cab.name + "/" + d.name;
@@ -219,14 +224,15 @@ void SimCell::Impl::build() {
       const int idx = static_cast<int>(arts.size());
       arts.push_back(a);
       const double t = d.front_thickness_m;
-      boxes.push_back({a.name + " front",
+      boxes.push_back({a.name + " front", CellBox::Kind::kFront,
                        Eigen::Isometry3d(Eigen::Translation3d(t / 2.0, 0.0, 0.0)),
-                       Eigen::Vector3d(t / 2.0, d.width_m / 2.0, d.height_m / 2.0), idx, false});
-      boxes.push_back({a.name + " box",
+                       Eigen::Vector3d(t / 2.0, d.width_m / 2.0, d.height_m / 2.0), idx, false,
+                       d.appearance});
+      boxes.push_back({a.name + " box", CellBox::Kind::kDrawerBox,
                        Eigen::Isometry3d(Eigen::Translation3d(t + d.depth_m / 2.0, 0.0, -0.01)),
                        Eigen::Vector3d(d.depth_m / 2.0, std::max(0.01, d.width_m / 2.0 - 0.02),
                                        std::max(0.01, d.height_m / 2.0 - 0.03)),
-                       idx, false});
+                       idx, false, d.appearance});
       add_handle(d.handle, idx, a.name);
     }
     for (const auto& d : cab.doors) {
@@ -248,10 +254,10 @@ void SimCell::Impl::build() {
       a.k_rotational = d.hinge_rotational_stiffness_nm_per_rad;
       const int idx = static_cast<int>(arts.size());
       arts.push_back(a);
-      boxes.push_back({a.name + " panel",
+      boxes.push_back({a.name + " panel", CellBox::Kind::kPanel,
                        Eigen::Isometry3d(Eigen::Translation3d(d.thickness_m / 2.0, 0.0, 0.0)),
                        Eigen::Vector3d(d.thickness_m / 2.0, d.width_m / 2.0, d.height_m / 2.0), idx,
-                       false});
+                       false, d.appearance});
       add_handle(d.handle, idx, a.name);
     }
   }
@@ -324,6 +330,32 @@ std::vector<ArticulationState> SimCell::articulations() const {
     out.push_back({a.name, a.door, a.q, a.qd, a.lo, a.hi, a.pose(), a.rail_force});
   }
   return out;
+}
+
+std::vector<CellBox> SimCell::boxes() const {
+  std::vector<CellBox> out;
+  for (const Box& b : impl_->boxes) {
+    CellBox c;
+    c.name = b.name;
+    c.kind = b.kind;
+    c.articulation = b.art >= 0 ? impl_->arts[static_cast<std::size_t>(b.art)].name : "";
+    c.pose = impl_->box_pose(b);
+    c.size = 2.0 * b.half;
+    c.appearance = b.appearance;
+    out.push_back(c);
+  }
+  return out;
+}
+
+void SimCell::set_articulation_position(const std::string& name, double position) {
+  for (auto& a : impl_->arts) {
+    if (a.name == name) {
+      a.q = std::clamp(position, a.lo, a.hi);
+      a.qd = 0.0;
+      return;
+    }
+  }
+  throw std::invalid_argument("no drawer or door called \"" + name + "\"");
 }
 
 void SimCell::cycle(double dt, const kinematics::Joints& q, const Eigen::Isometry3d& T_B_F) {

@@ -26,6 +26,18 @@ struct ArticulationState {
   Eigen::Vector3d rail_force = Eigen::Vector3d::Zero();  // load on the rails or hinges, base frame
 };
 
+// One box of the cell's geometry as it is now (base frame): a carcass, a front, a drawer box,
+// a handle part, a door panel or an obstacle. Cameras render these; contacts use them.
+struct CellBox {
+  std::string name;          // "cabinet/lower front", "cabinet/lower handle", "table"
+  std::string articulation;  // the drawer or door it moves with ("" = static)
+  enum class Kind { kCarcass, kFront, kDrawerBox, kHandle, kPanel, kObstacle };
+  Kind kind = Kind::kObstacle;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // centre, base frame
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();          // full extents
+  Appearance appearance;
+};
+
 // What the cell did in the last step.
 struct CellReport {
   Vector6d flange_wrench = Vector6d::Zero();  // environment on the tool, base frame, about flange
@@ -61,6 +73,10 @@ class SimCell {
 
   const CellReport& report() const { return report_; }
   std::vector<ArticulationState> articulations() const;
+  std::vector<CellBox> boxes() const;
+  // Puts a drawer or door at a position (clamped to its range), at rest; for demonstrations
+  // and tests. Throws std::invalid_argument for an unknown name.
+  void set_articulation_position(const std::string& name, double position);
   RobotiqGripper& gripper() { return *gripper_; }
   const RobotiqGripper& gripper() const { return *gripper_; }
   const Scenario& scenario() const { return scenario_; }

@@ -149,9 +149,18 @@ const json& array_member(const json& obj, std::string_view key, const JsonContex
   return *it;
 }
 
+// "color": [r, g, b] in 0..1 and "ir_reflectivity" in 0..1, both optional.
+void read_appearance(const json& v, const JsonContext& ctx, Appearance& a) {
+  vector_field<3>(v, "color", ctx, a.color, {0.0, 1.0});
+  number(v, "ir_reflectivity", ctx, a.ir_reflectivity, {0.0, 1.0}, "");
+}
+
 HandleSpec read_handle(const json& v, const JsonContext& ctx) {
   HandleSpec h;
-  reject_unknown_members(v, {"shape", "length_m", "diameter_m", "standoff_m", "offset_m"}, ctx);
+  reject_unknown_members(
+      v, {"shape", "length_m", "diameter_m", "standoff_m", "offset_m", "color", "ir_reflectivity"},
+      ctx);
+  read_appearance(v, ctx, h.appearance);
   if (v.contains("shape")) {
     const std::string s = read_string(v["shape"], ctx.member("shape"));
     if (s == "bar") {
@@ -247,8 +256,10 @@ DoorSpec read_door(const json& v, const JsonContext& ctx, std::size_t index,
       v,
       {"name", "hinge", "center_m", "width_m", "height_m", "thickness_m", "range_rad", "mass_kg",
        "coulomb_friction_nm", "viscous_friction_nm_s_per_rad", "hinge_stiffness_n_per_m",
-       "hinge_rotational_stiffness_nm_per_rad", "initial_angle_rad", "handle"},
+       "hinge_rotational_stiffness_nm_per_rad", "initial_angle_rad", "handle", "color",
+       "ir_reflectivity"},
       ctx);
+  read_appearance(v, ctx, d.appearance);
   d.name = name_field(v, ctx, "door" + std::to_string(index));
   const std::string hinge = read_string(require_member(v, "hinge", ctx), ctx.member("hinge"));
   if (hinge == "left") {
@@ -297,7 +308,9 @@ DoorSpec read_door(const json& v, const JsonContext& ctx, std::size_t index,
 
 CabinetSpec read_cabinet(const json& v, const JsonContext& ctx, std::size_t index) {
   CabinetSpec c;
-  reject_unknown_members(v, {"name", "pose", "size_m", "drawers", "doors"}, ctx);
+  reject_unknown_members(
+      v, {"name", "pose", "size_m", "drawers", "doors", "color", "ir_reflectivity"}, ctx);
+  read_appearance(v, ctx, c.appearance);
   c.name = name_field(v, ctx, "cabinet" + std::to_string(index));
   require_member(v, "pose", ctx);
   pose_field(v, "pose", ctx, c.pose);
@@ -376,12 +389,14 @@ void read_tool(const json& v, const JsonContext& ctx, ToolSpec& t) {
 }
 
 // The thesis's tool: gripper 0.28 m along z_F, rotated -135 deg about z_F (thesis eq. 3-2..3-4),
-// camera on the side of the flange looking along z_F.
+// camera above the gripper looking along z_F.
 ToolSpec default_tool() {
   ToolSpec t;
   t.gripper_mount = Eigen::Translation3d(0.0, 0.0, 0.28) *
                     Eigen::AngleAxisd(-3.0 * M_PI / 4.0, Eigen::Vector3d::UnitZ());
-  t.camera_mount = Eigen::Translation3d(0.0, -0.085, 0.06) * Eigen::Isometry3d::Identity();
+  // The camera above the gripper (8.5 cm along -y_G), image axes aligned with the gripper's.
+  t.camera_mount = Eigen::Translation3d(-0.0601, 0.0601, 0.06) *
+                   Eigen::AngleAxisd(-3.0 * M_PI / 4.0, Eigen::Vector3d::UnitZ());
   t.ft_sensor.mount = Eigen::Translation3d(0.0, 0.0, 0.0375) * Eigen::Isometry3d::Identity();
   return t;
 }
@@ -440,7 +455,8 @@ Scenario scenario_from_json(const json& original, const std::string& source,
   std::string robot_name = "ur5";
   if (doc.contains("robot")) {
     const json& r = require_object(doc["robot"], rctx);
-    reject_unknown_members(r, {"model", "model_file", "base_pose", "initial_q"}, rctx);
+    reject_unknown_members(r, {"model", "model_file", "base_pose", "initial_q", "recording_q"},
+                           rctx);
     if (r.contains("model") && r.contains("model_file")) {
       rctx.fail("both \"model\" and \"model_file\" given", "use one of them");
     }
@@ -459,19 +475,20 @@ Scenario scenario_from_json(const json& original, const std::string& source,
             ? kinematics::load_robot_model(read_string(r["model_file"], rctx.member("model_file")))
             : kinematics::builtin_robot_model(robot_name);
     pose_field(r, "base_pose", rctx, s.base_pose);
-    if (r.contains("initial_q")) {
-      const auto q = read_finite_array(r["initial_q"], 6, rctx.member("initial_q"));
+    for (const char* key : {"initial_q", "recording_q"}) {
+      if (!r.contains(key)) continue;
+      const auto q = read_finite_array(r[key], 6, rctx.member(key));
       kinematics::Joints j{};
       for (std::size_t i = 0; i < 6; ++i) j[i] = q[i];
       const int bad = kinematics::first_joint_outside_limits(s.robot, j);
       if (bad >= 0) {
-        rctx.member("initial_q")
+        rctx.member(key)
             .element(static_cast<std::size_t>(bad))
             .fail(std::to_string(j[static_cast<std::size_t>(bad)]) +
                       " rad is outside the joint's limits",
                   "use a value within the robot model's joint_limits");
       }
-      s.initial_q = j;
+      (std::string(key) == "initial_q" ? s.initial_q : s.recording_q) = j;
     }
   } else {
     s.robot = kinematics::builtin_robot_model(robot_name);
@@ -502,8 +519,9 @@ Scenario scenario_from_json(const json& original, const std::string& source,
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const JsonContext octx = ctx.member("obstacles").element(i);
     const json& o = require_object(obstacles[i], octx);
-    reject_unknown_members(o, {"name", "pose", "size_m"}, octx);
+    reject_unknown_members(o, {"name", "pose", "size_m", "color", "ir_reflectivity"}, octx);
     ObstacleSpec ob;
+    read_appearance(o, octx, ob.appearance);
     ob.name = name_field(o, octx, "obstacle" + std::to_string(i));
     require_member(o, "pose", octx);
     pose_field(o, "pose", octx, ob.pose);

@@ -26,6 +26,13 @@ namespace drawerbench::sim {
 //  A  a drawer front's frame (canonical drawer frame: origin at the centre of the front's outer
 //     face, x_A into the cabinet, the drawer opens along -x_A).
 
+// How a part looks to the camera: diffuse colour (linear RGB, 0..1) and infrared reflectivity
+// (0..1; the L515 returns no depth from surfaces below about 0.15: black fronts vanish).
+struct Appearance {
+  Eigen::Vector3d color{0.8, 0.8, 0.78};
+  double ir_reflectivity = 0.8;
+};
+
 struct HandleSpec {
   enum class Shape { kBar, kKnob };
   Shape shape = Shape::kBar;
@@ -33,6 +40,7 @@ struct HandleSpec {
   double diameter_m = 0.012;  // bar's cross-section; knob's neck
   double standoff_m = 0.035;  // from the front's outer face to the handle's axis (along -x_A)
   Eigen::Vector2d offset_m = Eigen::Vector2d::Zero();  // (y_A, z_A) of the handle on the front
+  Appearance appearance{{0.55, 0.55, 0.58}, 0.7};
 };
 
 struct DrawerSpec {
@@ -50,6 +58,7 @@ struct DrawerSpec {
   double rail_rotational_stiffness_nm_per_rad = 400.0;
   double initial_opening_m = 0.0;
   HandleSpec handle;
+  Appearance appearance{{0.85, 0.84, 0.8}, 0.85};
 };
 
 struct DoorSpec {
@@ -69,6 +78,7 @@ struct DoorSpec {
   double hinge_rotational_stiffness_nm_per_rad = 2000.0;
   double initial_angle_rad = 0.0;
   HandleSpec handle;  // offset measured from the door's centre; place it near the free edge
+  Appearance appearance{{0.85, 0.84, 0.8}, 0.85};
 };
 
 struct CabinetSpec {
@@ -77,6 +87,7 @@ struct CabinetSpec {
   Eigen::Vector3d size_m{0.5, 0.6, 0.7};                   // depth (x_K), width (y_K), height (z_K)
   std::vector<DrawerSpec> drawers;
   std::vector<DoorSpec> doors;
+  Appearance appearance{{0.72, 0.58, 0.42}, 0.8};  // the carcass
 };
 
 // A static box (wall, floor, table): centred at its pose.
@@ -84,6 +95,7 @@ struct ObstacleSpec {
   std::string name;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   Eigen::Vector3d size_m{1.0, 1.0, 0.02};
+  Appearance appearance{{0.5, 0.5, 0.5}, 0.6};
 };
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
@@ -138,6 +150,8 @@ struct Scenario {
   kinematics::RobotModel robot;
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();  // T_W_B
   std::optional<kinematics::Joints> initial_q;
+  // Where the robot records demonstrations from (drawerctl sim demo); default: initial_q.
+  std::optional<kinematics::Joints> recording_q;
   ToolSpec tool;
   SafetySpec safety;
   std::vector<CabinetSpec> cabinets;

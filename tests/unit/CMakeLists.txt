@@ -21,3 +21,6 @@ drawerbench_test(test_sim_devices
   SOURCES sim_devices/test_robotiq_gripper.cpp sim_devices/test_robotiq_modbus_server.cpp
           sim_devices/test_ft_stream_server.cpp
   LIBS DrawerBench::simdevices)
+drawerbench_test(test_render SOURCES render/test_render.cpp LIBS DrawerBench::simrender)
+drawerbench_test(test_recording SOURCES recording/test_demonstration.cpp
+  LIBS DrawerBench::recording DrawerBench::sim)

@@ -1,0 +1,273 @@
+#include "core/sim/sim_camera.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/common/input_error.hpp"
+#include "core/geometry/ur_pose.hpp"
+#include "core/kinematics/forward_kinematics.hpp"
+#include "core/recording/demonstration.hpp"
+
+namespace drawerbench::sim {
+
+SimCamera::SimCamera(CameraOptions options) : options_(std::move(options)) {}
+
+void SimCamera::set_scene(const SimCell& cell, std::vector<render::TriangleMesh> extra) {
+  std::vector<render::TriangleMesh> meshes;
+  labels_.clear();
+  std::uint32_t id = 1;
+  for (const CellBox& b : cell.boxes()) {
+    render::TriangleMesh m = render::box_mesh(b.pose, b.size);
+    m.name = b.name;
+    m.label = id;
+    m.material.albedo = b.appearance.color.cast<float>();
+    m.material.ir_reflectivity = static_cast<float>(b.appearance.ir_reflectivity);
+    labels_.push_back({id, b.name, b.articulation});
+    meshes.push_back(std::move(m));
+    ++id;
+  }
+  bool human = false;
+  for (auto& m : extra) {
+    if (m.label == kHumanLabel) human = true;
+    meshes.push_back(std::move(m));
+  }
+  if (human) labels_.push_back({kHumanLabel, "human arm", ""});
+  raycaster_.set_meshes(std::move(meshes));
+}
+
+render::IdealFrame SimCamera::render_ideal(const Eigen::Isometry3d& T_B_C) const {
+  return raycaster_.render(T_B_C, options_.intrinsics);
+}
+
+void SimCamera::render_ideal_into(const Eigen::Isometry3d& T_B_C, render::IdealFrame& out) const {
+  raycaster_.render_into(T_B_C, options_.intrinsics, out);
+}
+
+std::optional<render::RgbdFrame> SimCamera::capture(const Eigen::Isometry3d& T_B_C,
+                                                    std::mt19937_64& rng) const {
+  return render::apply_sensor(render_ideal(T_B_C), options_.depth, options_.colour, rng);
+}
+
+std::vector<render::TriangleMesh> human_arm(const Eigen::Vector3d& shoulder,
+                                            const Eigen::Vector3d& hand,
+                                            const Eigen::Vector3d& up) {
+  constexpr double kUpper = 0.30, kFore = 0.28;
+  Eigen::Vector3d to_hand = hand - shoulder;
+  double d = to_hand.norm();
+  const Eigen::Vector3d dir = d > 1e-9 ? Eigen::Vector3d(to_hand / d) : Eigen::Vector3d::UnitX();
+  d = std::min(d, kUpper + kFore - 1e-3);
+  // Elbow in the plane of the reach and "down", by the law of cosines.
+  const double a = (kUpper * kUpper - kFore * kFore + d * d) / (2.0 * d);
+  const double hgt = std::sqrt(std::max(0.0, kUpper * kUpper - a * a));
+  Eigen::Vector3d down = -up + up.dot(dir) * dir;
+  down = down.norm() > 1e-6 ? Eigen::Vector3d(down.normalized()) : dir.unitOrthogonal();
+  const Eigen::Vector3d elbow = shoulder + a * dir + hgt * down;
+  const Eigen::Vector3d wrist = hand - 0.06 * (hand - elbow).normalized();
+  std::vector<render::TriangleMesh> out;
+  for (auto m :
+       {render::capsule_mesh(shoulder, elbow, 0.045), render::capsule_mesh(elbow, wrist, 0.035)}) {
+    out.push_back(std::move(m));
+  }
+  // The hand: a flat box around the grip point, along the forearm.
+  const Eigen::Vector3d x = (hand - elbow).normalized();
+  const Eigen::Vector3d y =
+      x.cross(up).norm() > 1e-6 ? Eigen::Vector3d(x.cross(up).normalized()) : x.unitOrthogonal();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = x.cross(y);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = r;
+  pose.translation() = hand;
+  out.push_back(render::box_mesh(pose, Eigen::Vector3d(0.10, 0.085, 0.03)));
+  for (auto& m : out) {
+    m.label = kHumanLabel;
+    m.name = "human arm";
+    m.material.albedo = Eigen::Vector3f(0.85f, 0.65f, 0.55f);
+    m.material.ir_reflectivity = 0.6f;
+  }
+  return out;
+}
+
+namespace {
+
+using nlohmann::json;
+
+double min_jerk(double s) {
+  s = std::clamp(s, 0.0, 1.0);
+  return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+}
+
+json matrix_json(const Eigen::Isometry3d& t) {
+  json rows = json::array();
+  for (int r = 0; r < 4; ++r) {
+    json row = json::array();
+    for (int c = 0; c < 4; ++c) row.push_back(t.matrix()(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
+                                const std::filesystem::path& out) {
+  if (o.frames < 2 || o.frames > 10000) {
+    throw InputError("--frames", "", std::to_string(o.frames) + " frames", "use 2..10000");
+  }
+  if (!(o.fps > 0.0) || o.fps > 1000.0) {
+    throw InputError("--fps", "", std::to_string(o.fps) + " fps", "use a rate in (0, 1000]");
+  }
+  SimCell cell(scenario);
+  // The moving part and its spec.
+  const ArticulationState* target = nullptr;
+  const auto arts = cell.articulations();
+  for (const auto& a : arts) {
+    if ((o.part.empty() && !a.door && !target) || a.name == o.part) target = &a;
+  }
+  if (!target) {
+    std::string names;
+    for (const auto& a : arts) names += (names.empty() ? "" : ", ") + a.name;
+    throw InputError(
+        "--part", "", o.part.empty() ? "the scenario has no drawer" : "no part \"" + o.part + "\"",
+        names.empty() ? "add a drawer or door to the scenario" : "use one of: " + names);
+  }
+  const std::string name = target->name;
+  const bool door = target->door;
+  const HandleSpec* handle = nullptr;
+  double width = 0, height = 0, thickness = 0;
+  bool left_hinge = true;
+  for (const auto& c : scenario.cabinets) {
+    for (const auto& d : c.drawers) {
+      if (c.name + "/" + d.name == name) {
+        handle = &d.handle;
+        width = d.width_m;
+        height = d.height_m;
+      }
+    }
+    for (const auto& d : c.doors) {
+      if (c.name + "/" + d.name == name) {
+        handle = &d.handle;
+        width = d.width_m;
+        height = d.height_m;
+        thickness = d.thickness_m;
+        left_hinge = d.hinge == DoorSpec::Hinge::kLeft;
+      }
+    }
+  }
+  const double goal = std::clamp(o.opening, target->min, target->max);
+  const double start = target->position;
+  const kinematics::Joints q =
+      o.q ? *o.q
+          : (scenario.recording_q
+                 ? *scenario.recording_q
+                 : (scenario.initial_q
+                        ? *scenario.initial_q
+                        : kinematics::Joints{0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0}));
+  const Eigen::Isometry3d T_B_F = kinematics::forward_kinematics(scenario.robot, q);
+  const Eigen::Isometry3d T_B_C = T_B_F * scenario.tool.camera_mount;
+  const geometry::UrPose tcp = geometry::to_ur_pose(T_B_F);
+
+  recording::DemonstrationMeta meta;
+  meta.source = "simulator";
+  meta.scenario = scenario.name;
+  const auto& k = o.camera.intrinsics;
+  meta.intrinsics = {k.width, k.height, k.fx, k.fy, k.cx, k.cy};
+  meta.depth_scale_m = o.camera.depth.depth_scale_m;
+  recording::DemonstrationWriter writer(out, meta);
+
+  SimCamera camera(o.camera);
+  std::mt19937_64 rng(scenario.seed * 0x9E3779B97F4A7C15ULL + 17);
+  const Eigen::Isometry3d A0 = target->front_pose;  // closed (initial) front
+  const Eigen::Vector3d up = A0.linear().col(2);
+  const Eigen::Vector3d handle_A(-handle->standoff_m, handle->offset_m.x(), handle->offset_m.y());
+  // The demonstrator stands in front and to the side (away from the camera's line of sight).
+  const Eigen::Vector3d shoulder = A0 * Eigen::Vector3d(-0.50, 0.30, 0.30 + handle_A.z());
+  const Eigen::Vector3d rest = A0 * Eigen::Vector3d(-0.45, 0.45, handle_A.z() - 0.25);
+  const double duration = o.frames / o.fps;
+  std::vector<double> states;
+  json frames_gt = json::array();
+  for (int i = 0; i < o.frames; ++i) {
+    const double t = i / o.fps;
+    const double s = t / duration;
+    // Phases: reach, pull (and push back), leave.
+    double state = start;
+    Eigen::Vector3d hand;
+    const double reach_end = 0.2, pull_end = o.close_again ? 0.45 : 0.75, back_end = 0.75;
+    if (s < reach_end) {
+      state = start;
+    } else if (s < pull_end) {
+      state = start + (goal - start) * min_jerk((s - reach_end) / (pull_end - reach_end));
+    } else if (o.close_again && s < back_end) {
+      state = goal + (start - goal) * min_jerk((s - pull_end) / (back_end - pull_end));
+    } else {
+      state = o.close_again ? start : goal;
+    }
+    cell.set_articulation_position(name, state);
+    Eigen::Isometry3d front = Eigen::Isometry3d::Identity();
+    for (const auto& a : cell.articulations()) {
+      if (a.name == name) front = a.front_pose;
+    }
+    const Eigen::Vector3d grip = front * handle_A;
+    if (s < reach_end) {
+      hand = rest + (grip - rest) * min_jerk(s / reach_end);
+    } else if (s < 0.8) {
+      hand = grip;  // on the handle while pulling (and pushing back)
+    } else {
+      const double leave = std::clamp((s - 0.8) / 0.2, 0.0, 1.0);
+      hand = grip + (rest - grip) * min_jerk(leave);
+    }
+    camera.set_scene(cell, human_arm(shoulder, hand, up));
+    const auto frame = camera.capture(T_B_C, rng);
+    states.push_back(state);
+    if (!frame) continue;  // a dropped frame: nothing recorded, like a real camera
+    recording::Frame f;
+    f.width = frame->width;
+    f.height = frame->height;
+    f.rgb = frame->rgb;
+    f.depth = frame->depth;
+    if (o.write_labels) {
+      f.labels.resize(frame->label.size());
+      for (std::size_t p = 0; p < frame->label.size(); ++p) {
+        f.labels[p] = static_cast<std::uint16_t>(std::min<std::uint32_t>(frame->label[p], 65535U));
+      }
+    }
+    writer.add(f, t, tcp.to_array(), q);
+    frames_gt.push_back({{"index", static_cast<int>(writer.meta().frames.size()) - 1},
+                         {door ? "state_rad" : "state_m", state}});
+  }
+
+  // Ground truth: the front at its initial state, in the camera frame.
+  const Eigen::Isometry3d T_C_B = T_B_C.inverse();
+  const Eigen::Isometry3d T_C_A = T_C_B * A0;
+  json gt = {{"class", door ? "door" : "drawer"},
+             {"part", name},
+             {"T_C_A", matrix_json(T_C_A)},
+             {"width_m", width},
+             {"height_m", height},
+             {"handle_C", {(T_C_A * handle_A).x(), (T_C_A * handle_A).y(), (T_C_A * handle_A).z()}},
+             {"T_T_C", matrix_json(scenario.tool.camera_mount)},
+             {"frames", frames_gt}};
+  json labels = json::array();
+  for (const auto& l : camera.labels()) {
+    labels.push_back({{"id", l.id}, {"name", l.name}, {"articulation", l.articulation}});
+  }
+  gt["labels"] = labels;
+  json st = json::array();
+  for (const auto& f : frames_gt)
+    st.push_back(f.contains("state_m") ? f["state_m"] : f["state_rad"]);
+  gt[door ? "states_rad" : "states_m"] = st;
+  if (door) {
+    const double side = left_hinge ? 1.0 : -1.0;
+    const Eigen::Vector3d hinge_A(thickness, side * width / 2.0, 0.0);
+    gt["hinge_point_C"] = {(T_C_A * hinge_A).x(), (T_C_A * hinge_A).y(), (T_C_A * hinge_A).z()};
+    const Eigen::Vector3d axis = T_C_A.linear().col(2);
+    gt["hinge_axis_C"] = {axis.x(), axis.y(), axis.z()};
+  }
+  const std::string text = gt.dump(2) + "\n";
+  writer.write_json("ground_truth.json", text);
+  return text;
+}
+
+}  // namespace drawerbench::sim
