@@ -992,8 +992,14 @@ void SimController::start_realtime() {
     const auto period =
         std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(dt_));
     auto next = clock::now() + period;
+    // Sleep until shortly before the deadline, then spin: a timer wake-up on a VM can be
+    // hundreds of microseconds late, a spinning thread is not (it costs about 15 % of a core at
+    // 500 Hz).
+    const auto spin = std::chrono::microseconds(300);
     while (realtime_running_.load()) {
-      std::this_thread::sleep_until(next);
+      std::this_thread::sleep_until(next - spin);
+      while (clock::now() < next) {
+      }
       const auto start = clock::now();
       step(1);
       const auto end = clock::now();
