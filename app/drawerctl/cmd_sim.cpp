@@ -16,6 +16,7 @@
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/sim/cell_trials.hpp"
 #include "core/sim/dashboard_server.hpp"
+#include "core/sim/dataset.hpp"
 #include "core/sim/devices/ft_stream_server.hpp"
 #include "core/sim/devices/robotiq_modbus_server.hpp"
 #include "core/sim/primary_server.hpp"
@@ -591,6 +592,34 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
   dcmd->add_option("--light", dm->light, "light level (1 = lab, 0.2 = lights off)")
       ->capture_default_str();
   dcmd->callback([dm, &exit_code] { exit_code = run_demo(*dm); });
+
+  struct DatasetCli {
+    std::string out, preset = "mixed";
+    int count = 10;
+    std::int64_t seed = 1;
+    int frames = 20;
+  };
+  auto ds = std::make_shared<DatasetCli>();
+  std::string presets_help = "preset:";
+  for (const auto& p : sim::dataset_presets())
+    presets_help += " " + p.name + " (" + p.description + ");";
+  auto* dset = simc->add_subcommand(
+      "dataset", "write many generated demonstrations over the conditions that matter");
+  dset->add_option("--out", ds->out, "new directory for the dataset")->required();
+  dset->add_option("--count", ds->count, "number of demonstrations")->capture_default_str();
+  dset->add_option("--seed", ds->seed, "seed: the same seed gives the same dataset")
+      ->capture_default_str();
+  dset->add_option("--preset", ds->preset, presets_help)->capture_default_str();
+  dset->add_option("--frames", ds->frames, "frames per demonstration (10 fps)")
+      ->capture_default_str();
+  dset->callback([ds, &exit_code] {
+    if (ds->seed < 0) throw InputError("--seed", "", std::to_string(ds->seed), "use a seed >= 0");
+    const int n = sim::write_dataset(ds->out, ds->preset, ds->count,
+                                     static_cast<std::uint64_t>(ds->seed), ds->frames);
+    std::cout << "wrote " << n << " demonstrations (preset " << ds->preset << ") to " << ds->out
+              << " (index.json lists their conditions)\n";
+    exit_code = 0;
+  });
 
   auto* list = simc->add_subcommand("scenarios", "list the built-in scenarios");
   list->callback([] {

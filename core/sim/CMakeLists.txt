@@ -25,7 +25,8 @@ string(APPEND content "  };\n  return texts;\n}\n}  // namespace drawerbench::si
 file(GENERATE OUTPUT ${generated} CONTENT "${content}")
 
 drawerbench_module(sim
-  SOURCES scenario.cpp cell.cpp force_mode.cpp cell_trials.cpp sim_camera.cpp ${generated}
+  SOURCES scenario.cpp cell.cpp force_mode.cpp cell_trials.cpp sim_camera.cpp dataset.cpp
+          ${generated}
           urscript_lexer.cpp urscript_parser.cpp urscript_interpreter.cpp urscript_builtins.cpp
           cycle_scheduler.cpp motion.cpp sim_controller.cpp rtde_server.cpp dashboard_server.cpp
           primary_server.cpp

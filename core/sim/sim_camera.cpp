@@ -27,12 +27,14 @@ void SimCamera::set_scene(const SimCell& cell, std::vector<render::TriangleMesh>
     meshes.push_back(std::move(m));
     ++id;
   }
-  bool human = false;
+  std::vector<std::uint32_t> seen;
   for (auto& m : extra) {
-    if (m.label == kHumanLabel) human = true;
+    if (std::find(seen.begin(), seen.end(), m.label) == seen.end()) {
+      seen.push_back(m.label);
+      labels_.push_back({m.label, m.name, ""});
+    }
     meshes.push_back(std::move(m));
   }
-  if (human) labels_.push_back({kHumanLabel, "human arm", ""});
   raycaster_.set_meshes(std::move(meshes));
 }
 
@@ -218,7 +220,18 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
       const double leave = std::clamp((s - 0.8) / 0.2, 0.0, 1.0);
       hand = grip + (rest - grip) * min_jerk(leave);
     }
-    camera.set_scene(cell, human_arm(shoulder, hand, up));
+    std::vector<render::TriangleMesh> extra = human_arm(shoulder, hand, up);
+    if (o.distractor) {
+      const Eigen::Vector3d p = o.distractor->from + (o.distractor->to - o.distractor->from) * s;
+      render::TriangleMesh box =
+          render::box_mesh(Eigen::Isometry3d(Eigen::Translation3d(p)), o.distractor->size);
+      box.name = "distractor";
+      box.label = kDistractorLabel;
+      box.material.albedo = Eigen::Vector3f(0.2f, 0.4f, 0.8f);
+      extra.push_back(std::move(box));
+    }
+    extra.insert(extra.end(), o.clutter.begin(), o.clutter.end());
+    camera.set_scene(cell, std::move(extra));
     const auto frame = camera.capture(T_B_C, rng);
     states.push_back(state);
     if (!frame) continue;  // a dropped frame: nothing recorded, like a real camera

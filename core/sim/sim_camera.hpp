@@ -27,6 +27,7 @@ struct SceneLabel {
   std::string articulation;  // the drawer or door it belongs to ("" = none)
 };
 inline constexpr std::uint32_t kHumanLabel = 1000;
+inline constexpr std::uint32_t kDistractorLabel = 1001;
 
 // The simulated wrist camera: renders the cell's boxes (as they are now) and any extra meshes
 // from a camera pose in the robot's base frame.
@@ -63,6 +64,15 @@ struct DemoOptions {
                                         // its initial_q
   CameraOptions camera;
   bool write_labels = true;
+  // A second moving object: a box (size, base frame) that slides from `from` to `to` over the
+  // demonstration (label kDistractorLabel), to test that detectors pick the right motion.
+  struct Distractor {
+    Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
+    Eigen::Vector3d size{0.12, 0.12, 0.12};
+  };
+  std::optional<Distractor> distractor;
+  // Static extra meshes (clutter), base frame, labelled by the caller (ids >= 2000).
+  std::vector<render::TriangleMesh> clutter;
 };
 
 // Writes the demonstration (docs/formats.md, "Demonstration") and ground_truth.json to `out`.
