@@ -13,9 +13,10 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
-# OpenCV: only the modules we use (core, imgproc, imgcodecs for PNG recordings); Qt5 is banned
+# OpenCV: only the modules we use (core, imgproc, imgcodecs for PNG recordings, aruco for
+# calibration boards); Qt5 is banned
 # above.
-find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs aruco)
 
 if(DRAWERBENCH_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -417,7 +417,7 @@ Scenario scenario_from_json(const json& original, const std::string& source,
   require_object(original, ctx);
   reject_unknown_members(original,
                          {"format", "version", "name", "description", "seed", "robot", "tool",
-                          "safety", "cabinets", "obstacles"},
+                          "safety", "cabinets", "obstacles", "boards"},
                          ctx);
   if (original.contains("format") &&
       read_string(original["format"], ctx.member("format")) != "drawerbench-scenario") {
@@ -529,6 +529,47 @@ Scenario scenario_from_json(const json& original, const std::string& source,
     vector_field<3>(o, "size_m", octx, ob.size_m, kPositive);
     s.obstacles.push_back(ob);
   }
+  const json& boards = array_member(doc, "boards", ctx);
+  for (std::size_t i = 0; i < boards.size(); ++i) {
+    const JsonContext bctx = ctx.member("boards").element(i);
+    const json& b = require_object(boards[i], bctx);
+    reject_unknown_members(
+        b, {"name", "type", "squares", "square_m", "marker_m", "dictionary", "pose"}, bctx);
+    BoardSpec board;
+    board.name = name_field(b, bctx, "board" + std::to_string(i));
+    const std::string type = read_string(require_member(b, "type", bctx), bctx.member("type"));
+    if (type == "charuco") {
+      board.type = BoardSpec::Type::kCharuco;
+    } else if (type == "chessboard") {
+      board.type = BoardSpec::Type::kChessboard;
+    } else {
+      bctx.member("type").fail("unknown board type \"" + type + "\"",
+                               "use \"charuco\" or \"chessboard\"");
+    }
+    if (b.contains("squares")) {
+      const auto sq = read_finite_array(b["squares"], 2, bctx.member("squares"));
+      for (std::size_t k = 0; k < 2; ++k) {
+        if (sq[k] < 3 || sq[k] > 50 || sq[k] != std::floor(sq[k])) {
+          bctx.member("squares").element(k).fail(std::to_string(sq[k]) + " squares",
+                                                 "use a whole number in 3..50");
+        }
+      }
+      board.squares_x = static_cast<int>(sq[0]);
+      board.squares_y = static_cast<int>(sq[1]);
+    }
+    number(b, "square_m", bctx, board.square_m, {0.005, 0.5}, "m");
+    number(b, "marker_m", bctx, board.marker_m, {0.003, 0.5}, "m");
+    if (board.type == BoardSpec::Type::kCharuco && board.marker_m >= board.square_m) {
+      bctx.member("marker_m")
+          .fail("the marker must be smaller than its square", "use e.g. 0.75 x square_m");
+    }
+    if (b.contains("dictionary")) {
+      board.dictionary = read_string(b["dictionary"], bctx.member("dictionary"));
+    }
+    require_member(b, "pose", bctx);
+    pose_field(b, "pose", bctx, board.pose);
+    s.boards.push_back(board);
+  }
   // Names identify parts in messages and in the GUI: they must be unique.
   std::vector<std::string> names;
   for (const auto& c : s.cabinets) {
@@ -537,6 +578,7 @@ Scenario scenario_from_json(const json& original, const std::string& source,
     for (const auto& d : c.doors) names.push_back(c.name + "/" + d.name);
   }
   for (const auto& o : s.obstacles) names.push_back(o.name);
+  for (const auto& b : s.boards) names.push_back(b.name);
   for (std::size_t i = 0; i < names.size(); ++i) {
     for (std::size_t j = i + 1; j < names.size(); ++j) {
       if (names[i] == names[j]) {

@@ -100,6 +100,18 @@ struct ObstacleSpec {
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
+// A printed calibration board lying in its pose's x-y plane (centred, facing +z).
+struct BoardSpec {
+  enum class Type { kCharuco, kChessboard };
+  std::string name;
+  Type type = Type::kCharuco;
+  int squares_x = 5, squares_y = 7;
+  double square_m = 0.04;
+  double marker_m = 0.03;                                  // ChArUco only
+  std::string dictionary = "DICT_5X5_100";                 // ChArUco only
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world frame
+};
+
 struct FtSensorSpec {
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();  // T_F_S, sensor in the flange frame
   // Noise calibrated to the real FT 300-S logs (docs/formats.md says how): standard deviation
@@ -156,6 +168,7 @@ struct Scenario {
   SafetySpec safety;
   std::vector<CabinetSpec> cabinets;
   std::vector<ObstacleSpec> obstacles;
+  std::vector<BoardSpec> boards;
   // Where the scenario came from (file path or label), for messages.
   std::string source;
 };

@@ -27,6 +27,27 @@ void SimCamera::set_scene(const SimCell& cell, std::vector<render::TriangleMesh>
     meshes.push_back(std::move(m));
     ++id;
   }
+  // Calibration boards, in the base frame.
+  const Eigen::Isometry3d T_B_W = cell.scenario().base_pose.inverse();
+  for (const BoardSpec& b : cell.scenario().boards) {
+    std::shared_ptr<const render::Texture> texture;
+    try {
+      texture = b.type == BoardSpec::Type::kCharuco
+                    ? render::charuco_texture(b.squares_x, b.squares_y, b.square_m, b.marker_m,
+                                              b.dictionary)
+                    : render::chessboard_texture(b.squares_x, b.squares_y);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(cell.scenario().source, "boards: " + b.name, e.what(),
+                       "fix the board's type, squares, sizes or dictionary");
+    }
+    render::TriangleMesh m = render::textured_plane(T_B_W * b.pose, b.squares_x * b.square_m,
+                                                    b.squares_y * b.square_m, texture);
+    m.name = b.name;
+    m.label = id;
+    labels_.push_back({id, b.name, ""});
+    meshes.push_back(std::move(m));
+    ++id;
+  }
   std::vector<std::uint32_t> seen;
   for (auto& m : extra) {
     if (std::find(seen.begin(), seen.end(), m.label) == seen.end()) {

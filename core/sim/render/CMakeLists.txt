@@ -1,6 +1,6 @@
 # simrender: the simulated RGB-D camera (Embree ray casting, the L515's sensor model, meshes).
 find_package(embree 3 REQUIRED)
 drawerbench_module(simrender
-  SOURCES mesh.cpp raycaster.cpp sensor_model.cpp
+  SOURCES mesh.cpp boards.cpp raycaster.cpp sensor_model.cpp
   PUBLIC_DEPS DrawerBench::common Eigen3::Eigen Threads::Threads
-  PRIVATE_DEPS embree)
+  PRIVATE_DEPS embree opencv_core opencv_aruco)

@@ -1,12 +1,54 @@
 #include "core/sim/render/mesh.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/common/input_error.hpp"
 
 namespace drawerbench::sim::render {
+
+Eigen::Vector3f Texture::at(float u, float v) const {
+  if (width <= 0 || height <= 0) return Eigen::Vector3f::Zero();
+  const int x = std::clamp(static_cast<int>(u * static_cast<float>(width)), 0, width - 1);
+  const int y = std::clamp(static_cast<int>(v * static_cast<float>(height)), 0, height - 1);
+  return rgb[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
+             static_cast<std::size_t>(x)];
+}
+
+TriangleMesh textured_plane(const Eigen::Isometry3d& pose, double size_x, double size_y,
+                            std::shared_ptr<const Texture> texture) {
+  TriangleMesh m;
+  const double hx = size_x / 2.0, hy = size_y / 2.0;
+  const Eigen::Vector3d corners[4] = {{-hx, -hy, 0}, {hx, -hy, 0}, {hx, hy, 0}, {-hx, hy, 0}};
+  for (const auto& c : corners) m.vertices.push_back((pose * c).cast<float>());
+  m.uv = {{0.f, 0.f}, {1.f, 0.f}, {1.f, 1.f}, {0.f, 1.f}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  m.texture = std::move(texture);
+  return m;
+}
+
+std::shared_ptr<const Texture> chessboard_texture(int squares_x, int squares_y,
+                                                  int pixels_per_square) {
+  if (squares_x < 2 || squares_y < 2 || squares_x > 100 || squares_y > 100 ||
+      pixels_per_square < 2 || pixels_per_square > 1000) {
+    throw std::invalid_argument("chessboard: squares must be 2..100 and pixels per square 2..1000");
+  }
+  auto t = std::make_shared<Texture>();
+  t->width = squares_x * pixels_per_square;
+  t->height = squares_y * pixels_per_square;
+  t->rgb.resize(static_cast<std::size_t>(t->width) * static_cast<std::size_t>(t->height));
+  for (int y = 0; y < t->height; ++y) {
+    for (int x = 0; x < t->width; ++x) {
+      const bool black = ((x / pixels_per_square) + (y / pixels_per_square)) % 2 == 0;
+      t->rgb[static_cast<std::size_t>(y) * static_cast<std::size_t>(t->width) +
+             static_cast<std::size_t>(x)] = Eigen::Vector3f::Constant(black ? 0.03f : 0.9f);
+    }
+  }
+  return t;
+}
 
 void TriangleMesh::transform(const Eigen::Isometry3d& pose) {
   const Eigen::Isometry3f p = pose.cast<float>();

@@ -147,7 +147,16 @@ void Raycaster::render_into(const Eigen::Isometry3d& T_W_C, const Intrinsics& k,
           const TriangleMesh& m = meshes_[impl_->mesh_of_geometry[rh.hit.geomID[i]]];
           f.depth_m[p] = rh.ray.tfar[i];
           f.label[p] = m.label;
-          f.albedo[p] = m.material.albedo;
+          if (m.texture && m.uv.size() == m.vertices.size()) {
+            // Barycentric (u, v) of the hit on triangle primID: uv = (1-u-v) uv0 + u uv1 + v uv2.
+            const auto& tri = m.triangles[rh.hit.primID[i]];
+            const float bu = rh.hit.u[i], bv = rh.hit.v[i];
+            const Eigen::Vector2f uv =
+                (1.0f - bu - bv) * m.uv[tri[0]] + bu * m.uv[tri[1]] + bv * m.uv[tri[2]];
+            f.albedo[p] = m.texture->at(uv.x(), uv.y());
+          } else {
+            f.albedo[p] = m.material.albedo;
+          }
           f.ir_reflectivity[p] = m.material.ir_reflectivity;
           const Eigen::Vector3f ng(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
           const Eigen::Vector3f d(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
