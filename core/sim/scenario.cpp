@@ -417,7 +417,7 @@ Scenario scenario_from_json(const json& original, const std::string& source,
   require_object(original, ctx);
   reject_unknown_members(original,
                          {"format", "version", "name", "description", "seed", "robot", "tool",
-                          "safety", "cabinets", "obstacles", "boards"},
+                          "safety", "cabinets", "obstacles", "boards", "models"},
                          ctx);
   if (original.contains("format") &&
       read_string(original["format"], ctx.member("format")) != "drawerbench-scenario") {
@@ -570,6 +570,34 @@ Scenario scenario_from_json(const json& original, const std::string& source,
     pose_field(b, "pose", bctx, board.pose);
     s.boards.push_back(board);
   }
+  const json& models = array_member(doc, "models", ctx);
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const JsonContext mctx = ctx.member("models").element(i);
+    const json& mj = require_object(models[i], mctx);
+    reject_unknown_members(mj, {"name", "urdf", "scale", "pose", "joints"}, mctx);
+    ModelSpec m;
+    m.name = name_field(mj, mctx, "model" + std::to_string(i));
+    std::filesystem::path urdf = read_string(require_member(mj, "urdf", mctx), mctx.member("urdf"));
+    if (urdf.is_relative()) {
+      const std::filesystem::path base = std::filesystem::path(source).parent_path();
+      if (std::filesystem::exists(base / urdf)) urdf = base / urdf;
+    }
+    if (!std::filesystem::exists(urdf)) {
+      mctx.member("urdf").fail("no such file " + urdf.string(),
+                               "give the URDF's path relative to the scenario file");
+    }
+    m.urdf = urdf;
+    number(mj, "scale", mctx, m.scale, kPositive, "");
+    require_member(mj, "pose", mctx);
+    pose_field(mj, "pose", mctx, m.pose);
+    if (mj.contains("joints")) {
+      const json& js = require_object(mj["joints"], mctx.member("joints"));
+      for (const auto& [jn, jv] : js.items()) {
+        m.joints.emplace_back(jn, read_finite_number(jv, mctx.member("joints").member(jn)));
+      }
+    }
+    s.models.push_back(m);
+  }
   // Names identify parts in messages and in the GUI: they must be unique.
   std::vector<std::string> names;
   for (const auto& c : s.cabinets) {
@@ -579,6 +607,7 @@ Scenario scenario_from_json(const json& original, const std::string& source,
   }
   for (const auto& o : s.obstacles) names.push_back(o.name);
   for (const auto& b : s.boards) names.push_back(b.name);
+  for (const auto& m : s.models) names.push_back(m.name);
   for (std::size_t i = 0; i < names.size(); ++i) {
     for (std::size_t j = i + 1; j < names.size(); ++j) {
       if (names[i] == names[j]) {

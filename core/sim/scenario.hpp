@@ -112,6 +112,16 @@ struct BoardSpec {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world frame
 };
 
+// An articulated model from a URDF file (PartNet-Mobility layout) placed in the cell. The camera
+// renders it; the cell's mechanics do not touch it (no contacts, no grasp).
+struct ModelSpec {
+  std::string name;
+  std::filesystem::path urdf;  // resolved against the scenario file's directory
+  double scale = 1.0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world frame
+  std::vector<std::pair<std::string, double>> joints;      // positions (m or rad)
+};
+
 struct FtSensorSpec {
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();  // T_F_S, sensor in the flange frame
   // Noise calibrated to the real FT 300-S logs (docs/formats.md says how): standard deviation
@@ -169,6 +179,7 @@ struct Scenario {
   std::vector<CabinetSpec> cabinets;
   std::vector<ObstacleSpec> obstacles;
   std::vector<BoardSpec> boards;
+  std::vector<ModelSpec> models;
   // Where the scenario came from (file path or label), for messages.
   std::string source;
 };

@@ -8,6 +8,7 @@
 #include "core/geometry/ur_pose.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/recording/demonstration.hpp"
+#include "core/sim/render/urdf_model.hpp"
 
 namespace drawerbench::sim {
 
@@ -47,6 +48,16 @@ void SimCamera::set_scene(const SimCell& cell, std::vector<render::TriangleMesh>
     labels_.push_back({id, b.name, ""});
     meshes.push_back(std::move(m));
     ++id;
+  }
+  // URDF models (visual only), one label per link.
+  for (const ModelSpec& spec : cell.scenario().models) {
+    const render::UrdfModel model = render::UrdfModel::load(spec.urdf, spec.scale);
+    std::map<std::string, double> q(spec.joints.begin(), spec.joints.end());
+    for (auto& m : model.meshes(T_B_W * spec.pose, q, id, spec.name)) {
+      labels_.push_back({m.label, m.name, ""});
+      id = m.label + 1;
+      meshes.push_back(std::move(m));
+    }
   }
   std::vector<std::uint32_t> seen;
   for (auto& m : extra) {

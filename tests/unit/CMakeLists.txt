@@ -21,7 +21,7 @@ drawerbench_test(test_sim_devices
   SOURCES sim_devices/test_robotiq_gripper.cpp sim_devices/test_robotiq_modbus_server.cpp
           sim_devices/test_ft_stream_server.cpp
   LIBS DrawerBench::simdevices)
-drawerbench_test(test_render SOURCES render/test_render.cpp LIBS DrawerBench::simrender)
+drawerbench_test(test_render SOURCES render/test_render.cpp render/test_urdf.cpp LIBS DrawerBench::simrender)
 drawerbench_test(test_recording
   SOURCES recording/test_demonstration.cpp recording/test_dataset.cpp recording/test_boards.cpp
   LIBS DrawerBench::recording DrawerBench::sim opencv_core opencv_imgproc opencv_aruco)
