@@ -195,7 +195,8 @@ DatasetSample generate_sample(const std::string& preset, std::uint64_t seed, int
                          ? 0.03
                          : draw.uniform(0.096, std::min(0.3, width - 0.1));
         h.offset_m = Eigen::Vector2d(0.0, draw.uniform(-0.3, 0.3) * row_h);
-        if (i == moving && door_moves) {
+        const bool static_door = i != moving && draw.chance(0.2);
+        if ((i == moving && door_moves) || static_door) {
           DoorSpec d;
           d.name = "door" + std::to_string(i);
           d.hinge = draw.chance(0.5) ? DoorSpec::Hinge::kLeft : DoorSpec::Hinge::kRight;
@@ -210,8 +211,10 @@ DatasetSample generate_sample(const std::string& preset, std::uint64_t seed, int
           d.handle = h;
           d.appearance = front_look;
           cab.doors.push_back(d);
-          part = "cabinet/" + d.name;
-          out.door = true;
+          if (i == moving) {
+            part = "cabinet/" + d.name;
+            out.door = true;
+          }
         } else {
           DrawerSpec d;
           d.name = "drawer" + std::to_string(i);

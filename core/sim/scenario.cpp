@@ -417,7 +417,7 @@ Scenario scenario_from_json(const json& original, const std::string& source,
   require_object(original, ctx);
   reject_unknown_members(original,
                          {"format", "version", "name", "description", "seed", "robot", "tool",
-                          "safety", "cabinets", "obstacles", "boards", "models"},
+                          "safety", "cabinets", "obstacles", "boards", "models", "meshes"},
                          ctx);
   if (original.contains("format") &&
       read_string(original["format"], ctx.member("format")) != "drawerbench-scenario") {
@@ -598,6 +598,29 @@ Scenario scenario_from_json(const json& original, const std::string& source,
     }
     s.models.push_back(m);
   }
+  const json& meshes = array_member(doc, "meshes", ctx);
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    const JsonContext mctx = ctx.member("meshes").element(i);
+    const json& mj = require_object(meshes[i], mctx);
+    reject_unknown_members(mj, {"name", "obj", "scale", "pose", "color", "ir_reflectivity"}, mctx);
+    MeshSpec m;
+    m.name = name_field(mj, mctx, "mesh" + std::to_string(i));
+    std::filesystem::path obj = read_string(require_member(mj, "obj", mctx), mctx.member("obj"));
+    if (obj.is_relative()) {
+      const std::filesystem::path base = std::filesystem::path(source).parent_path();
+      if (std::filesystem::exists(base / obj)) obj = base / obj;
+    }
+    if (!std::filesystem::exists(obj)) {
+      mctx.member("obj").fail("no such file " + obj.string(),
+                              "give the OBJ's path relative to the scenario file");
+    }
+    m.obj = obj;
+    number(mj, "scale", mctx, m.scale, kPositive, "");
+    require_member(mj, "pose", mctx);
+    pose_field(mj, "pose", mctx, m.pose);
+    read_appearance(mj, mctx, m.appearance);
+    s.meshes.push_back(m);
+  }
   // Names identify parts in messages and in the GUI: they must be unique.
   std::vector<std::string> names;
   for (const auto& c : s.cabinets) {
@@ -608,6 +631,7 @@ Scenario scenario_from_json(const json& original, const std::string& source,
   for (const auto& o : s.obstacles) names.push_back(o.name);
   for (const auto& b : s.boards) names.push_back(b.name);
   for (const auto& m : s.models) names.push_back(m.name);
+  for (const auto& m : s.meshes) names.push_back(m.name);
   for (std::size_t i = 0; i < names.size(); ++i) {
     for (std::size_t j = i + 1; j < names.size(); ++j) {
       if (names[i] == names[j]) {

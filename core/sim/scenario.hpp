@@ -122,6 +122,15 @@ struct ModelSpec {
   std::vector<std::pair<std::string, double>> joints;      // positions (m or rad)
 };
 
+// A static triangle mesh from a Wavefront OBJ file (camera only).
+struct MeshSpec {
+  std::string name;
+  std::filesystem::path obj;  // resolved against the scenario file's directory
+  double scale = 1.0;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world frame
+  Appearance appearance{{0.6, 0.6, 0.6}, 0.7};
+};
+
 struct FtSensorSpec {
   Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();  // T_F_S, sensor in the flange frame
   // Noise calibrated to the real FT 300-S logs (docs/formats.md says how): standard deviation
@@ -180,6 +189,7 @@ struct Scenario {
   std::vector<ObstacleSpec> obstacles;
   std::vector<BoardSpec> boards;
   std::vector<ModelSpec> models;
+  std::vector<MeshSpec> meshes;
   // Where the scenario came from (file path or label), for messages.
   std::string source;
 };

@@ -49,6 +49,19 @@ void SimCamera::set_scene(const SimCell& cell, std::vector<render::TriangleMesh>
     meshes.push_back(std::move(m));
     ++id;
   }
+  // OBJ meshes (visual only).
+  for (const MeshSpec& spec : cell.scenario().meshes) {
+    render::TriangleMesh m = render::load_obj(spec.obj);
+    for (auto& v : m.vertices) v *= static_cast<float>(spec.scale);
+    m.transform(T_B_W * spec.pose);
+    m.name = spec.name;
+    m.label = id;
+    m.material.albedo = spec.appearance.color.cast<float>();
+    m.material.ir_reflectivity = static_cast<float>(spec.appearance.ir_reflectivity);
+    labels_.push_back({id, spec.name, ""});
+    meshes.push_back(std::move(m));
+    ++id;
+  }
   // URDF models (visual only), one label per link.
   for (const ModelSpec& spec : cell.scenario().models) {
     const render::UrdfModel model = render::UrdfModel::load(spec.urdf, spec.scale);

@@ -1,6 +1,9 @@
 // Calibration boards rendered by the simulated camera are detected by OpenCV like printed ones.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include <nlohmann/json.hpp>
 #include <opencv2/aruco.hpp>
 #include <opencv2/core.hpp>
@@ -80,6 +83,49 @@ TEST(Boards, BadBoardsAreRejected) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "boards[0].type");
   }
+}
+
+}  // namespace
+}  // namespace drawerbench::sim
+
+namespace drawerbench::sim {
+namespace {
+
+TEST(SceneMeshes, ObjMeshesFromTheScenarioAreRendered) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("mesh_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  // A 0.4 m square facing -x at x = 0.8 (in front of a camera looking along +x).
+  std::ofstream(dir / "square.obj")
+      << "v 0 -0.2 -0.2\nv 0 0.2 -0.2\nv 0 0.2 0.2\nv 0 -0.2 0.2\nf 1 2 3 4\n";
+  std::ofstream(dir / "scene.json") << R"({"meshes": [{"name": "square", "obj": "square.obj",
+      "pose": {"translation": [0.8, 0, 0.5], "rpy_deg": [0, 0, 0]}, "color": [1, 0, 0]}]})";
+  const Scenario s = load_scenario(dir / "scene.json");
+  SimCell cell(s);
+  CameraOptions o;
+  o.depth.enabled = false;
+  o.colour.enabled = false;
+  SimCamera camera(o);
+  camera.set_scene(cell);
+  Eigen::Isometry3d T_B_C = Eigen::Isometry3d::Identity();
+  T_B_C.linear() << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  T_B_C.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
+  std::mt19937_64 rng(1);
+  const auto f = camera.capture(T_B_C, rng);
+  ASSERT_TRUE(f);
+  const std::size_t centre = 240 * 640 + 320;
+  EXPECT_NEAR(f->depth[centre] * f->depth_scale_m, 0.8, 0.001);
+  EXPECT_GT(f->rgb[3 * centre], 200);  // red
+  EXPECT_LT(f->rgb[3 * centre + 1], 30);
+  std::ofstream(dir / "bad.json")
+      << R"({"meshes": [{"obj": "nothere.obj", "pose": {"ur_pose": [0,0,0,0,0,0]}}]})";
+  try {
+    load_scenario(dir / "bad.json");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "meshes[0].obj");
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
