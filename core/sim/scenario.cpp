@@ -155,6 +155,22 @@ void read_appearance(const json& v, const JsonContext& ctx, Appearance& a) {
   number(v, "ir_reflectivity", ctx, a.ir_reflectivity, {0.0, 1.0}, "");
 }
 
+// A file named by a field, resolved against the scenario file's directory; it must exist.
+std::filesystem::path existing_file(const json& obj, std::string_view key, const JsonContext& ctx,
+                                    const std::string& source, const char* what) {
+  std::filesystem::path path = read_string(require_member(obj, key, ctx), ctx.member(key));
+  if (path.is_relative()) {
+    const std::filesystem::path base = std::filesystem::path(source).parent_path();
+    if (std::filesystem::exists(base / path)) path = base / path;
+  }
+  if (!std::filesystem::exists(path)) {
+    ctx.member(key).fail(
+        "no such file " + path.string(),
+        std::string("give the ") + what + " file's path relative to the scenario file");
+  }
+  return path;
+}
+
 HandleSpec read_handle(const json& v, const JsonContext& ctx) {
   HandleSpec h;
   reject_unknown_members(
@@ -577,16 +593,7 @@ Scenario scenario_from_json(const json& original, const std::string& source,
     reject_unknown_members(mj, {"name", "urdf", "scale", "pose", "joints"}, mctx);
     ModelSpec m;
     m.name = name_field(mj, mctx, "model" + std::to_string(i));
-    std::filesystem::path urdf = read_string(require_member(mj, "urdf", mctx), mctx.member("urdf"));
-    if (urdf.is_relative()) {
-      const std::filesystem::path base = std::filesystem::path(source).parent_path();
-      if (std::filesystem::exists(base / urdf)) urdf = base / urdf;
-    }
-    if (!std::filesystem::exists(urdf)) {
-      mctx.member("urdf").fail("no such file " + urdf.string(),
-                               "give the URDF's path relative to the scenario file");
-    }
-    m.urdf = urdf;
+    m.urdf = existing_file(mj, "urdf", mctx, source, "URDF");
     number(mj, "scale", mctx, m.scale, kPositive, "");
     require_member(mj, "pose", mctx);
     pose_field(mj, "pose", mctx, m.pose);
@@ -605,16 +612,7 @@ Scenario scenario_from_json(const json& original, const std::string& source,
     reject_unknown_members(mj, {"name", "obj", "scale", "pose", "color", "ir_reflectivity"}, mctx);
     MeshSpec m;
     m.name = name_field(mj, mctx, "mesh" + std::to_string(i));
-    std::filesystem::path obj = read_string(require_member(mj, "obj", mctx), mctx.member("obj"));
-    if (obj.is_relative()) {
-      const std::filesystem::path base = std::filesystem::path(source).parent_path();
-      if (std::filesystem::exists(base / obj)) obj = base / obj;
-    }
-    if (!std::filesystem::exists(obj)) {
-      mctx.member("obj").fail("no such file " + obj.string(),
-                              "give the OBJ's path relative to the scenario file");
-    }
-    m.obj = obj;
+    m.obj = existing_file(mj, "obj", mctx, source, "OBJ");
     number(mj, "scale", mctx, m.scale, kPositive, "");
     require_member(mj, "pose", mctx);
     pose_field(mj, "pose", mctx, m.pose);
