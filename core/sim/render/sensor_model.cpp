@@ -35,6 +35,16 @@ struct RowRng {
     a = (static_cast<double>((r & 0xFFFF) + ((r >> 16) & 0xFFFF)) - 65535.0) * k;
     b = (static_cast<double>(((r >> 32) & 0xFFFF) + (r >> 48)) - 65535.0) * k;
   }
+  // Three from one draw, from pairs of 10-bit uniforms (enough for 8-bit colour noise).
+  void three_triangular(double out[3]) {
+    const std::uint64_t r = next();
+    constexpr double k = 2.449489742783178 / 1023.0;
+    for (int i = 0; i < 3; ++i) {
+      const auto a = static_cast<double>((r >> (20 * i)) & 0x3FF);
+      const auto b = static_cast<double>((r >> (20 * i + 10)) & 0x3FF);
+      out[i] = (a + b - 1023.0) * k;
+    }
+  }
 };
 
 int round_to_int(double x) { return static_cast<int>(std::floor(x + 0.5)); }
@@ -152,11 +162,8 @@ bool apply_sensor_into(const IdealFrame& ideal, const DepthSensorModel& dm, cons
         const std::size_t p = at(u, v);
         const bool hit = ideal.depth_m[p] > 0.0f;
         const double shade = hit ? (cm.ambient + (1.0 - cm.ambient) * ideal.cos_incidence[p]) : 1.0;
-        double noise[4] = {0.0, 0.0, 0.0, 0.0};
-        if (cm.enabled) {
-          r.two_triangular(noise[0], noise[1]);
-          r.two_triangular(noise[2], noise[3]);
-        }
+        double noise[3] = {0.0, 0.0, 0.0};
+        if (cm.enabled) r.three_triangular(noise);
         for (int ch = 0; ch < 3; ++ch) {
           const double albedo = hit ? ideal.albedo[p][ch] : (ch == 2 ? 0.09 : 0.08);
           const double value = 255.0 * albedo * shade * cm.light_level + cm.noise * noise[ch];
