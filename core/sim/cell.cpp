@@ -141,7 +141,13 @@ struct SimCell::Impl {
 
   // Sensor noise state.
   std::mt19937_64 rng;
-  std::normal_distribution<double> unit{0.0, 1.0};
+  // Unit normal deviates by Box-Muller on the engine's raw output: the same sequence with every
+  // standard library (std::normal_distribution's algorithm is implementation-defined).
+  double unit() {
+    const double u1 = 1.0 - static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
   Vector6d noise = Vector6d::Zero();
   Vector6d drift = Vector6d::Zero();
   bool noise_started = false;
@@ -607,10 +613,10 @@ void SimCell::advance_sensor(double dt, const Eigen::Isometry3d& T_B_F) {
   for (int i = 0; i < 6; ++i) {
     const double phi = std::pow(s.noise_correlation_100hz[i], dt / 0.01);
     const double gain = std::sqrt(std::max(0.0, 1.0 - phi * phi));
-    const double e = m.unit(m.rng);
+    const double e = m.unit();
     m.noise[i] = m.noise_started ? phi * m.noise[i] + gain * sigma[i] * e : sigma[i] * e;
     const double rate = i < 3 ? s.drift_force_n_per_s : s.drift_torque_nm_per_s;
-    if (rate > 0.0) m.drift[i] += rate * std::sqrt(dt) * m.unit(m.rng);
+    if (rate > 0.0) m.drift[i] += rate * std::sqrt(dt) * m.unit();
   }
   m.noise_started = true;
   Vector6d bias;
