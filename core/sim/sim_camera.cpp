@@ -167,9 +167,80 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
     throw InputError("--fps", "", std::to_string(o.fps) + " fps", "use a rate in (0, 1000]");
   }
   SimCell cell(scenario);
-  // The moving part and its spec.
+  // The moving part: a drawer or door of the scenario, or a prismatic joint of a URDF model
+  // ("model/joint"), whose moving link's outward bounding-box face is taken as the front.
   const ArticulationState* target = nullptr;
-  const auto arts = cell.articulations();
+  auto arts = cell.articulations();
+  const ModelSpec* model_spec = nullptr;
+  std::string model_joint;
+  double joint_lower = 0.0;
+  HandleSpec model_handle;
+  model_handle.standoff_m = 0.02;  // the hand grips the front's edge
+  double model_width = 0.0, model_height = 0.0;
+  for (const auto& m : scenario.models) {
+    if (o.part.rfind(m.name + "/", 0) != 0) continue;
+    const render::UrdfModel model = render::UrdfModel::load(m.urdf, m.scale);
+    const std::string jn = o.part.substr(m.name.size() + 1);
+    const render::UrdfModel::Joint* j = model.joint(jn);
+    if (!j || j->type != render::UrdfModel::Joint::Type::kPrismatic) {
+      throw InputError("--part", "",
+                       "\"" + o.part + "\" is not a prismatic joint of model " + m.name,
+                       "name a prismatic joint (a drawer) of the URDF");
+    }
+    const render::TriangleMesh* mesh = model.link_mesh(j->child);
+    if (!mesh) {
+      throw InputError(m.urdf.string(), "link " + j->child, "the drawer's link has no geometry",
+                       "give the link a visual");
+    }
+    std::map<std::string, double> q0(m.joints.begin(), m.joints.end());
+    joint_lower = std::min(j->lower, j->upper);
+    q0[jn] = joint_lower;
+    const Eigen::Isometry3d T_B_L =
+        scenario.base_pose.inverse() * m.pose * model.link_poses(q0).at(j->child);
+    Eigen::Vector3f lo = mesh->vertices.front(), hi = lo;
+    for (const auto& v : mesh->vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    // The face the drawer opens towards (largest component of the axis, in the link frame).
+    int ax = 0;
+    j->axis.cwiseAbs().maxCoeff(&ax);
+    const double sign = j->axis[ax] > 0 ? 1.0 : -1.0;
+    Eigen::Vector3d centre = 0.5 * (lo + hi).cast<double>();
+    centre[ax] = sign > 0 ? hi[ax] : lo[ax];
+    const Eigen::Vector3d x_A = -(T_B_L.linear() * j->axis).normalized();  // into the cabinet
+    // z_A: the in-plane box axis closest to up; y_A = z_A x x_A.
+    int zi = -1;
+    double best = -1.0;
+    for (int k = 0; k < 3; ++k) {
+      if (k == ax) continue;
+      const double c = std::abs((T_B_L.linear().col(k)).z());
+      if (c > best) {
+        best = c;
+        zi = k;
+      }
+    }
+    Eigen::Vector3d z_A = T_B_L.linear().col(zi);
+    if (z_A.z() < 0) z_A = -z_A;
+    z_A = (z_A - z_A.dot(x_A) * x_A).normalized();
+    const int yi = 3 - ax - zi;
+    Eigen::Isometry3d A0 = Eigen::Isometry3d::Identity();
+    A0.linear().col(0) = x_A;
+    A0.linear().col(1) = z_A.cross(x_A);
+    A0.linear().col(2) = z_A;
+    A0.translation() = T_B_L * centre;
+    model_width = hi[yi] - lo[yi];
+    model_height = hi[zi] - lo[zi];
+    ArticulationState a;
+    a.name = o.part;
+    a.position = 0.0;
+    a.min = 0.0;
+    a.max = std::abs(j->upper - j->lower);
+    a.front_pose = A0;
+    arts.push_back(a);
+    model_spec = &m;
+    model_joint = jn;
+  }
   for (const auto& a : arts) {
     if ((o.part.empty() && !a.door && !target) || a.name == o.part) target = &a;
   }
@@ -202,6 +273,11 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
         left_hinge = d.hinge == DoorSpec::Hinge::kLeft;
       }
     }
+  }
+  if (model_spec) {
+    handle = &model_handle;
+    width = model_width;
+    height = model_height;
   }
   const double goal = std::clamp(o.opening, target->min, target->max);
   const double start = target->position;
@@ -251,8 +327,19 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
     } else {
       state = o.close_again ? start : goal;
     }
-    cell.set_articulation_position(name, state);
-    Eigen::Isometry3d front = Eigen::Isometry3d::Identity();
+    std::unique_ptr<SimCell> model_cell;  // a URDF part: the model's joint set in a copy
+    if (model_spec) {
+      Scenario moved = scenario;
+      for (auto& m : moved.models) {
+        if (m.name != model_spec->name) continue;
+        std::erase_if(m.joints, [&](const auto& jq) { return jq.first == model_joint; });
+        m.joints.emplace_back(model_joint, joint_lower + state);
+      }
+      model_cell = std::make_unique<SimCell>(moved);
+    } else {
+      cell.set_articulation_position(name, state);
+    }
+    Eigen::Isometry3d front = A0 * Eigen::Translation3d(-state, 0.0, 0.0);
     for (const auto& a : cell.articulations()) {
       if (a.name == name) front = a.front_pose;
     }
@@ -276,7 +363,7 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
       extra.push_back(std::move(box));
     }
     extra.insert(extra.end(), o.clutter.begin(), o.clutter.end());
-    camera.set_scene(cell, std::move(extra));
+    camera.set_scene(model_cell ? *model_cell : cell, std::move(extra));
     const auto frame = camera.capture(T_B_C, rng);
     states.push_back(state);
     if (!frame) continue;  // a dropped frame: nothing recorded, like a real camera

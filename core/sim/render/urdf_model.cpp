@@ -155,6 +155,20 @@ UrdfModel UrdfModel::load(const std::filesystem::path& path, double scale) {
   return out;
 }
 
+const UrdfModel::Joint* UrdfModel::joint(const std::string& name) const {
+  for (const Joint& j : joints_) {
+    if (j.name == name) return &j;
+  }
+  return nullptr;
+}
+
+const TriangleMesh* UrdfModel::link_mesh(const std::string& name) const {
+  for (const Link& l : links_) {
+    if (l.name == name && !l.mesh.triangles.empty()) return &l.mesh;
+  }
+  return nullptr;
+}
+
 std::map<std::string, Eigen::Isometry3d> UrdfModel::link_poses(
     const std::map<std::string, double>& positions) const {
   std::map<std::string, Eigen::Isometry3d> poses;

@@ -32,6 +32,9 @@ class UrdfModel {
   static UrdfModel load(const std::filesystem::path& urdf, double scale = 1.0);
 
   const std::vector<Joint>& joints() const { return joints_; }
+  const Joint* joint(const std::string& name) const;
+  // A link's visual geometry in the link frame (nullptr: no such link or no geometry).
+  const TriangleMesh* link_mesh(const std::string& name) const;
   const std::string& root() const { return root_; }
   // Each link's pose in the model frame for the given joint positions (missing joints: 0;
   // values are clamped to the joint's limits).
