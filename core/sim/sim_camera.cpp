@@ -64,9 +64,13 @@ void SimCamera::set_scene(const SimCell& cell, std::vector<render::TriangleMesh>
   }
   // URDF models (visual only), one label per link.
   for (const ModelSpec& spec : cell.scenario().models) {
-    const render::UrdfModel model = render::UrdfModel::load(spec.urdf, spec.scale);
+    auto& cached = urdf_cache_[{spec.urdf.string(), spec.scale}];
+    if (!cached) {
+      cached =
+          std::make_shared<const render::UrdfModel>(render::UrdfModel::load(spec.urdf, spec.scale));
+    }
     std::map<std::string, double> q(spec.joints.begin(), spec.joints.end());
-    for (auto& m : model.meshes(T_B_W * spec.pose, q, id, spec.name)) {
+    for (auto& m : cached->meshes(T_B_W * spec.pose, q, id, spec.name)) {
       labels_.push_back({m.label, m.name, ""});
       id = m.label + 1;
       meshes.push_back(std::move(m));

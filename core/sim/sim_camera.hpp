@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <optional>
 #include <random>
 #include <string>
@@ -11,6 +13,7 @@
 #include "core/sim/cell.hpp"
 #include "core/sim/render/raycaster.hpp"
 #include "core/sim/render/sensor_model.hpp"
+#include "core/sim/render/urdf_model.hpp"
 
 namespace drawerbench::sim {
 
@@ -46,6 +49,8 @@ class SimCamera {
   CameraOptions options_;
   render::Raycaster raycaster_;
   std::vector<SceneLabel> labels_;
+  // URDF models parsed once (with their OBJ files) and reused for every frame.
+  std::map<std::pair<std::string, double>, std::shared_ptr<const render::UrdfModel>> urdf_cache_;
 };
 
 // A demonstrator's arm (upper arm, forearm, hand) from a shoulder to a hand position, the elbow
