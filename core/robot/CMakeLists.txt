@@ -1,3 +1,17 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBMODBUS REQUIRED IMPORTED_TARGET libmodbus)
+
+# Wire formats and program generation (shared with the simulator).
+set(robot_protocol_sources urscript.cpp drawer_program.cpp rtde_protocol.cpp primary_protocol.cpp)
+# Controller clients: sockets, RTDE, primary/secondary.
+set(robot_controller_sources tcp_connection.cpp)
+# Cell devices: Robotiq 3-Finger over Modbus TCP, FT 300-S (URCap stream, direct serial).
+set(robot_device_sources)
+# Dashboard client and force logs.
+set(robot_dashboard_log_sources)
+
 drawerbench_module(robot
-  SOURCES urscript.cpp drawer_program.cpp rtde_protocol.cpp primary_protocol.cpp
-  PUBLIC_DEPS DrawerBench::geometry)
+  SOURCES ${robot_protocol_sources} ${robot_controller_sources} ${robot_device_sources}
+          ${robot_dashboard_log_sources}
+  PUBLIC_DEPS DrawerBench::geometry Threads::Threads
+  PRIVATE_DEPS PkgConfig::LIBMODBUS)
