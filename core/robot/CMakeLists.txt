@@ -4,7 +4,7 @@ pkg_check_modules(LIBMODBUS REQUIRED IMPORTED_TARGET libmodbus)
 # Wire formats and program generation (shared with the simulator).
 set(robot_protocol_sources urscript.cpp drawer_program.cpp rtde_protocol.cpp primary_protocol.cpp)
 # Controller clients: sockets, RTDE, primary/secondary.
-set(robot_controller_sources tcp_connection.cpp)
+set(robot_controller_sources tcp_connection.cpp rtde_client.cpp)
 # Cell devices: Robotiq 3-Finger over Modbus TCP, FT 300-S (URCap stream, direct serial).
 set(robot_device_sources)
 # Dashboard client and force logs.

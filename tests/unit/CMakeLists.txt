@@ -25,3 +25,6 @@ drawerbench_test(test_render SOURCES render/test_render.cpp render/test_urdf.cpp
 drawerbench_test(test_recording
   SOURCES recording/test_demonstration.cpp recording/test_dataset.cpp recording/test_boards.cpp
   LIBS DrawerBench::recording DrawerBench::sim opencv_core opencv_imgproc opencv_aruco)
+drawerbench_test(test_robot_clients
+  SOURCES robot_clients/test_rtde_client.cpp
+  LIBS DrawerBench::robot DrawerBench::sim)
