@@ -131,6 +131,12 @@ std::optional<Message> MessageFramer::next() {
   Reader r(std::span<const std::uint8_t>(buf_.data(), 5));
   const std::uint32_t size = r.u32();
   if (size < 5) throw ProtocolError("primary message size " + std::to_string(size) + " below 5");
+  // Real messages are a few kilobytes; a size this large means the stream is not (or no longer)
+  // the primary interface, and waiting for that many bytes would never end.
+  if (size > kMaxMessageSize) {
+    throw ProtocolError("primary message size " + std::to_string(size) + " above " +
+                        std::to_string(kMaxMessageSize));
+  }
   if (buf_.size() < size) return std::nullopt;
   Message m{static_cast<MessageType>(buf_[4]),
             std::vector<std::uint8_t>(buf_.begin() + 5,

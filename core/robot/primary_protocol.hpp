@@ -84,9 +84,11 @@ struct Message {
   MessageType type;
   std::vector<std::uint8_t> body;  // after the 5-byte header
 };
-// Splits a byte stream into messages; throws rtde::ProtocolError on a size below 5.
+// Splits a byte stream into messages; throws rtde::ProtocolError on a size below 5 or above
+// kMaxMessageSize.
 class MessageFramer {
  public:
+  static constexpr std::uint32_t kMaxMessageSize = 1U << 20;
   void append(const std::uint8_t* data, std::size_t n) { buf_.insert(buf_.end(), data, data + n); }
   std::optional<Message> next();
 

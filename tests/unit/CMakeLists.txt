@@ -26,5 +26,5 @@ drawerbench_test(test_recording
   SOURCES recording/test_demonstration.cpp recording/test_dataset.cpp recording/test_boards.cpp
   LIBS DrawerBench::recording DrawerBench::sim opencv_core opencv_imgproc opencv_aruco)
 drawerbench_test(test_robot_clients
-  SOURCES robot_clients/test_rtde_client.cpp
+  SOURCES robot_clients/test_rtde_client.cpp robot_clients/test_primary_client.cpp
   LIBS DrawerBench::robot DrawerBench::sim)
