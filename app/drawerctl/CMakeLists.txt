@@ -1,4 +1,4 @@
-add_executable(drawerctl main.cpp cli_args.cpp cmd_kin.cpp cmd_plan.cpp cmd_sim.cpp)
+add_executable(drawerctl main.cpp cli_args.cpp cmd_kin.cpp cmd_plan.cpp cmd_sim.cpp cmd_robot.cpp)
 target_link_libraries(drawerctl PRIVATE DrawerBench::kinematics DrawerBench::planning
                                         DrawerBench::robot DrawerBench::sim CLI11::CLI11 nlohmann_json::nlohmann_json
                                         drawerbench_warnings)

@@ -10,5 +10,7 @@ void add_plan_commands(CLI::App& app);
 // Sets exit_code to the program's outcome (see cmd_sim.cpp).
 void add_sim_commands(CLI::App& app, int& exit_code);
 void add_bench_commands(CLI::App& app, int& exit_code);
+// robot status / run-script / record-forces, and bench rtde (after add_bench_commands).
+void add_robot_commands(CLI::App& app, int& exit_code);
 
 }  // namespace drawerbench::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   drawerbench::cli::add_sim_commands(app, exit_code);
   drawerbench::cli::add_bench_commands(app, exit_code);
+  drawerbench::cli::add_robot_commands(app, exit_code);
 
   try {
     app.parse(argc, argv);

@@ -22,6 +22,9 @@ struct ForceSample {
   // otherwise the steady-clock seconds since the source started.
   double source_time_s = 0.0;
   std::array<double, 6> wrench{};  // Fx, Fy, Fz in N; Mx, My, Mz in N m
+  // The TCP pose (x, y, z, rx, ry, rz in the base frame) at this sample, when the source knows
+  // it (RTDE does; the FT 300 alone does not).
+  std::optional<std::array<double, 6>> tcp_pose;
 };
 
 struct ForceSourceStats {

@@ -10,8 +10,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double unix_now_s() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace
@@ -22,10 +21,18 @@ std::string PrimaryEvent::describe() const {
     case Kind::kRuntimeException:
       out << "line " << line << ", column " << column << ": " << text;
       break;
-    case Kind::kProgramStarted: out << "program " << text << " started"; break;
-    case Kind::kProgramStopped: out << "program " << text << " stopped"; break;
-    case Kind::kKey: out << title << ": " << text; break;
-    default: out << text; break;
+    case Kind::kProgramStarted:
+      out << "program " << text << " started";
+      break;
+    case Kind::kProgramStopped:
+      out << "program " << text << " stopped";
+      break;
+    case Kind::kKey:
+      out << title << ": " << text;
+      break;
+    default:
+      out << text;
+      break;
   }
   return out.str();
 }
@@ -110,9 +117,8 @@ void PrimaryClient::connect() {
   stopping_ = false;
   reader_ = std::thread([this] { reader_loop(); });
   std::unique_lock lock(mutex_);
-  const bool got = state_changed_.wait_for(lock, options_.version_timeout, [&] {
-    return version_.has_value() || !stats_.connected;
-  });
+  const bool got = state_changed_.wait_for(
+      lock, options_.version_timeout, [&] { return version_.has_value() || !stats_.connected; });
   if (!got || !version_) {
     const std::string why = !stats_.connected ? stats_.last_error : std::string();
     lock.unlock();
@@ -230,8 +236,11 @@ ProgramRun PrimaryClient::run_program(const std::string& script, Millis start_ti
         run.exceptions.push_back(*e);
         if (!run.started) return run;  // a compile error: the program never starts
         break;
-      case PrimaryEvent::Kind::kText: run.texts.push_back(e->text); break;
-      default: break;
+      case PrimaryEvent::Kind::kText:
+        run.texts.push_back(e->text);
+        break;
+      default:
+        break;
     }
   }
 }
@@ -293,12 +302,24 @@ void PrimaryClient::on_message(primary::Message m) {
                  : rm.title == "PROGRAM_XXX_STOPPED" ? K::kProgramStopped
                                                      : K::kKey;
         break;
-      case primary::RobotMessageType::kRuntimeException: e.kind = K::kRuntimeException; break;
-      case primary::RobotMessageType::kText: e.kind = K::kText; break;
-      case primary::RobotMessageType::kPopup: e.kind = K::kPopup; break;
-      case primary::RobotMessageType::kSafetyMode: e.kind = K::kSafetyMode; break;
-      case primary::RobotMessageType::kErrorCode: e.kind = K::kErrorCode; break;
-      default: e.kind = K::kOther; break;
+      case primary::RobotMessageType::kRuntimeException:
+        e.kind = K::kRuntimeException;
+        break;
+      case primary::RobotMessageType::kText:
+        e.kind = K::kText;
+        break;
+      case primary::RobotMessageType::kPopup:
+        e.kind = K::kPopup;
+        break;
+      case primary::RobotMessageType::kSafetyMode:
+        e.kind = K::kSafetyMode;
+        break;
+      case primary::RobotMessageType::kErrorCode:
+        e.kind = K::kErrorCode;
+        break;
+      default:
+        e.kind = K::kOther;
+        break;
     }
     events_.push(std::move(e));
   } catch (const rtde::ProtocolError& err) {
@@ -351,11 +372,11 @@ void PrimaryClient::reader_loop() {
       while (auto m = framer.next()) on_message(std::move(*m));
     } catch (const std::exception& e) {
       if (stopping_) break;
-      const std::string reason =
-          dynamic_cast<const rtde::ProtocolError*>(&e) != nullptr
-              ? "primary interface stream from " + conn->endpoint() + " is out of step (" +
-                    e.what() + "); is this port 30001 or 30002?"
-              : std::string(e.what());
+      const std::string reason = dynamic_cast<const rtde::ProtocolError*>(&e) != nullptr
+                                     ? "primary interface stream from " + conn->endpoint() +
+                                           " is out of step (" + e.what() +
+                                           "); is this port 30001 or 30002?"
+                                     : std::string(e.what());
       conn->shutdown();
       framer = primary::MessageFramer{};
       {

@@ -15,8 +15,7 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 double unix_now_s() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
 double thread_cpu_s() {
@@ -27,14 +26,22 @@ double thread_cpu_s() {
 
 std::string packet_name(PacketType t) {
   switch (t) {
-    case PacketType::kRequestProtocolVersion: return "request protocol version";
-    case PacketType::kGetUrControlVersion: return "get URControl version";
-    case PacketType::kTextMessage: return "text message";
-    case PacketType::kDataPackage: return "data package";
-    case PacketType::kSetupOutputs: return "setup outputs";
-    case PacketType::kSetupInputs: return "setup inputs";
-    case PacketType::kStart: return "start";
-    case PacketType::kPause: return "pause";
+    case PacketType::kRequestProtocolVersion:
+      return "request protocol version";
+    case PacketType::kGetUrControlVersion:
+      return "get URControl version";
+    case PacketType::kTextMessage:
+      return "text message";
+    case PacketType::kDataPackage:
+      return "data package";
+    case PacketType::kSetupOutputs:
+      return "setup outputs";
+    case PacketType::kSetupInputs:
+      return "setup inputs";
+    case PacketType::kStart:
+      return "start";
+    case PacketType::kPause:
+      return "pause";
   }
   return "packet " + std::to_string(static_cast<int>(t));
 }
@@ -46,8 +53,10 @@ bool known_reply(PacketType t) {
     case PacketType::kSetupOutputs:
     case PacketType::kSetupInputs:
     case PacketType::kStart:
-    case PacketType::kPause: return true;
-    default: return false;
+    case PacketType::kPause:
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -65,8 +74,8 @@ bool ControllerVersion::has_external_registers() const {
 }
 
 std::string ControllerVersion::text() const {
-  return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(bugfix) +
-         "." + std::to_string(build);
+  return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(bugfix) + "." +
+         std::to_string(build);
 }
 
 std::size_t OutputRecipe::index_of(const std::string& name) const {
@@ -80,10 +89,14 @@ std::size_t OutputRecipe::index_of(const std::string& name) const {
 
 std::string RtdeTextMessage::level_name() const {
   switch (level) {
-    case 0: return "exception";
-    case 1: return "error";
-    case 2: return "warning";
-    default: return "info";
+    case 0:
+      return "exception";
+    case 1:
+      return "error";
+    case 2:
+      return "warning";
+    default:
+      return "info";
   }
 }
 
@@ -177,9 +190,9 @@ rtde::Packet RtdeClient::request(Session& s, PacketType type,
       throw RtdeError(RtdeError::Kind::kDisconnected, where + ": " + s.dead_reason);
     }
     if (s.reply_ready.wait_until(lock, deadline) == std::cv_status::timeout) {
-      throw ConnectionError(ConnectionError::Kind::kTimeout,
-                            where + ": no reply within " +
-                                std::to_string(options_.reply_timeout.count()) + " ms");
+      throw ConnectionError(
+          ConnectionError::Kind::kTimeout,
+          where + ": no reply within " + std::to_string(options_.reply_timeout.count()) + " ms");
     }
   }
 }
@@ -368,13 +381,11 @@ OutputRecipe RtdeClient::setup_outputs(const std::vector<std::string>& names, do
 }
 
 std::uint8_t RtdeClient::request_inputs(Session& s, InputRecipe& want) {
-  const rtde::Packet reply =
-      request(s, PacketType::kSetupInputs,
-              [&] {
-                rtde::Writer w;
-                w.text(rtde::join_names(want.names));
-                return w.bytes();
-              }());
+  const rtde::Packet reply = request(s, PacketType::kSetupInputs, [&] {
+    rtde::Writer w;
+    w.text(rtde::join_names(want.names));
+    return w.bytes();
+  }());
   rtde::Reader r(reply.payload);
   const std::uint8_t server_id = r.u8();
   const auto type_names = rtde::split_names(r.rest());
@@ -391,16 +402,15 @@ std::uint8_t RtdeClient::request_inputs(Session& s, InputRecipe& want) {
   }
   if (!in_use.empty()) {
     throw RtdeError(RtdeError::Kind::kInUse,
-                    "RTDE input(s) already in use at " + s.conn->endpoint() + ": " +
-                        join(in_use) +
+                    "RTDE input(s) already in use at " + s.conn->endpoint() + ": " + join(in_use) +
                         "; another RTDE client or a fieldbus (EtherNet/IP, PROFINET, Modbus) "
                         "owns them. Use registers 24-47, or disable the fieldbus adapter in "
                         "the installation");
   }
   if (!not_found.empty()) {
-    throw RtdeError(RtdeError::Kind::kNotFound,
-                    "RTDE input variable(s) not available at " + s.conn->endpoint() + ": " +
-                        join(not_found) + "; check the spelling against UR's RTDE guide");
+    throw RtdeError(RtdeError::Kind::kNotFound, "RTDE input variable(s) not available at " +
+                                                    s.conn->endpoint() + ": " + join(not_found) +
+                                                    "; check the spelling against UR's RTDE guide");
   }
   if (server_id == 0) {
     throw RtdeError(RtdeError::Kind::kRefused,
@@ -410,9 +420,9 @@ std::uint8_t RtdeClient::request_inputs(Session& s, InputRecipe& want) {
   for (std::size_t i = 0; i < type_names.size(); ++i) {
     const auto t = rtde::parse_type_name(type_names[i]);
     if (!t) {
-      throw RtdeError(RtdeError::Kind::kProtocol,
-                      "RTDE setup inputs: unknown type '" + type_names[i] + "' for '" +
-                          want.names[i] + "' from " + s.conn->endpoint());
+      throw RtdeError(RtdeError::Kind::kProtocol, "RTDE setup inputs: unknown type '" +
+                                                      type_names[i] + "' for '" + want.names[i] +
+                                                      "' from " + s.conn->endpoint());
     }
     want.types.push_back(*t);
   }
@@ -600,7 +610,8 @@ void RtdeClient::on_packet(Session& s, rtde::Packet p) {
       } catch (const rtde::ProtocolError& e) {
         std::lock_guard lock(mutex_);
         ++stats_.malformed;
-        stats_.last_error = "RTDE data package from " + s.conn->endpoint() + " skipped: " + e.what();
+        stats_.last_error =
+            "RTDE data package from " + s.conn->endpoint() + " skipped: " + e.what();
       }
       return;
     }
@@ -644,8 +655,9 @@ void RtdeClient::on_packet(Session& s, rtde::Packet p) {
       {
         std::lock_guard lock(mutex_);
         ++stats_.malformed;
-        stats_.last_error = "RTDE: unknown packet type " + std::to_string(static_cast<int>(p.type)) +
-                            " from " + s.conn->endpoint() + " skipped";
+        stats_.last_error = "RTDE: unknown packet type " +
+                            std::to_string(static_cast<int>(p.type)) + " from " +
+                            s.conn->endpoint() + " skipped";
       }
       return;
   }

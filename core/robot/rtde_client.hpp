@@ -65,8 +65,8 @@ struct InputRecipe {
 };
 
 struct DataPackage {
-  std::uint8_t recipe = 0;  // OutputRecipe::id
-  double host_time_s = 0.0;  // receive time, seconds since the Unix epoch
+  std::uint8_t recipe = 0;          // OutputRecipe::id
+  double host_time_s = 0.0;         // receive time, seconds since the Unix epoch
   std::vector<rtde::Value> values;  // in recipe order
   template <typename T>
   const T& get(const OutputRecipe& r, const std::string& name) const {
@@ -102,10 +102,10 @@ struct RtdeClientStats {
   std::uint64_t dropped = 0;          // dropped from the buffer because nobody took them
   std::uint64_t controller_gaps = 0;  // packages the controller skipped (timestamp gaps)
   std::uint64_t reconnects = 0;
-  std::uint64_t stalls = 0;           // times no package came within stall_timeout
+  std::uint64_t stalls = 0;  // times no package came within stall_timeout
   std::uint64_t bytes = 0;
-  std::uint64_t malformed = 0;        // packets that could not be decoded (skipped)
-  double reader_cpu_s = 0.0;  // CPU time of the reader thread
+  std::uint64_t malformed = 0;  // packets that could not be decoded (skipped)
+  double reader_cpu_s = 0.0;    // CPU time of the reader thread
   bool connected = false;
   bool started = false;
   std::string last_error;
@@ -164,7 +164,7 @@ class RtdeClient {
  private:
   struct Session;  // one TCP connection's protocol state
   void reader_loop();
-  void handshake_locked(Session& s);                       // version negotiation
+  void handshake_locked(Session& s);  // version negotiation
   OutputRecipe request_outputs(Session& s, const OutputRecipe& want, std::size_t index);
   std::uint8_t request_inputs(Session& s, InputRecipe& want);  // fills want.types
   void request_start(Session& s);
@@ -175,8 +175,8 @@ class RtdeClient {
   std::shared_ptr<Session> session() const;
 
   RtdeClientOptions options_;
-  mutable std::mutex mutex_;        // guards everything below except the buffers
-  std::mutex request_mutex_;        // one request/reply exchange at a time
+  mutable std::mutex mutex_;  // guards everything below except the buffers
+  std::mutex request_mutex_;  // one request/reply exchange at a time
   std::shared_ptr<Session> session_;
   std::thread reader_;
   std::atomic<bool> stopping_{false};

@@ -27,8 +27,7 @@ namespace {
 // Waits for `events` on fd until the deadline. Returns false on a timeout. EINTR restarts.
 bool wait_for(int fd, short events, Clock::time_point deadline) {
   for (;;) {
-    const auto left =
-        std::chrono::duration_cast<Millis>(deadline - Clock::now()).count();
+    const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now()).count();
     pollfd p{fd, events, 0};
     const int r = ::poll(&p, 1, static_cast<int>(std::max<long long>(left, 0)));
     if (r > 0) return true;
@@ -56,14 +55,14 @@ std::string TcpConnection::describe() const {
 std::unique_ptr<TcpConnection> TcpConnection::connect(const std::string& host, std::uint16_t port,
                                                       Millis timeout, std::string_view what) {
   const std::string endpoint = host + ":" + std::to_string(port);
-  const std::string label = (what.empty() ? std::string("connect") : std::string(what)) + " to " +
-                            endpoint;
+  const std::string label =
+      (what.empty() ? std::string("connect") : std::string(what)) + " to " + endpoint;
   auto impl = std::make_unique<Impl>();
   const auto deadline = Clock::now() + timeout;
   asio::error_code ec;
   tcp::resolver resolver(impl->io);
-  const auto results = resolver.resolve(host, std::to_string(port),
-                                        asio::ip::resolver_base::numeric_service, ec);
+  const auto results =
+      resolver.resolve(host, std::to_string(port), asio::ip::resolver_base::numeric_service, ec);
   if (ec || results.empty()) {
     throw ConnectionError(ConnectionError::Kind::kConnect,
                           label + ": cannot resolve host '" + host + "' (" + ec.message() +
@@ -170,8 +169,7 @@ std::size_t TcpConnection::read_some(std::uint8_t* out, std::size_t n, Millis ti
       continue;
     }
     if (errno == ECONNRESET) {
-      throw ConnectionError(ConnectionError::Kind::kClosed,
-                            describe() + " was reset by the peer");
+      throw ConnectionError(ConnectionError::Kind::kClosed, describe() + " was reset by the peer");
     }
     throw ConnectionError(ConnectionError::Kind::kIo,
                           describe() + ": receive failed: " + std::strerror(errno));

@@ -398,3 +398,108 @@ TEST(Drawerctl, BadScenariosNameTheFieldAndExit2) {
   EXPECT_NE(ok.out.find("cabinet/lower"), std::string::npos) << ok.out;
   std::filesystem::remove_all(dir);
 }
+
+// drawerctl robot ... against `drawerctl sim serve` in another process, as a lab would use it
+// against a real controller.
+TEST(Drawerctl, RobotCommandsTalkToASimulatedController) {
+  FILE* pipe = popen((std::string(DRAWERCTL_PATH) +
+                      " sim serve --scenario thesis_two_drawers --rtde-port 0 --dashboard-port 0 "
+                      "--primary-port 0 --secondary-port 0 --realtime-port 0 --gripper-port 0 "
+                      "--ft-port 0 --duration 15 2>&1")
+                         .c_str(),
+                     "r");
+  ASSERT_NE(pipe, nullptr);
+  char line[1024] = {};
+  ASSERT_NE(fgets(line, sizeof line, pipe), nullptr);
+  const std::string banner(line);
+  const std::string rtde = std::to_string(port_after(banner, "RTDE on 127.0.0.1:"));
+  const std::string dash = std::to_string(port_after(banner, "dashboard on 127.0.0.1:"));
+  const std::string prim = std::to_string(port_after(banner, "primary on 127.0.0.1:"));
+  const std::string ft = std::to_string(port_after(banner, "FT 300 stream on 127.0.0.1:"));
+  const std::string host = " --host 127.0.0.1";
+
+  const nlohmann::json status =
+      run_json("robot status" + host + " --rtde-port " + rtde + " --dashboard-port " + dash +
+               " --primary-port " + prim + " --json");
+  EXPECT_TRUE(status["reachable"].get<bool>()) << status.dump();
+  EXPECT_EQ(status["rtde"]["controller_version"], "3.15.7.106331");
+  EXPECT_EQ(status["rtde"]["robot_mode"], 7);
+  EXPECT_EQ(status["dashboard"]["robotmode"], "RUNNING");
+  EXPECT_EQ(status["dashboard"]["safetymode"], "NORMAL");
+  EXPECT_EQ(status["primary"]["project"], "URControl");
+  EXPECT_NEAR(status["rtde"]["actual_q"][0].get<double>(), -0.675142, 1e-5);
+
+  const auto dir = temp_dir() / "robot";
+  std::filesystem::create_directories(dir);
+  const auto ok = dir / "hello.script";
+  std::ofstream(ok) << "def hello():\n  textmsg(\"hello\")\n  sleep(0.2)\nend\n";
+  const nlohmann::json run_ok =
+      run_json("robot run-script " + ok.string() + host + " --port " + prim + " --json");
+  EXPECT_TRUE(run_ok["ok"].get<bool>()) << run_ok.dump();
+  EXPECT_EQ(run_ok["texts"], nlohmann::json::array({"hello"}));
+  EXPECT_GT(run_ok["duration_s"].get<double>(), 0.1);
+
+  const auto bad = dir / "bad.script";
+  std::ofstream(bad) << "def bad():\n  x = 1\n  no_such_function(x)\nend\n";
+  Result r = run("robot run-script " + bad.string() + host + " --port " + prim);
+  EXPECT_EQ(r.status, 3) << r.out;
+  EXPECT_NE(r.out.find("line 3, column 3: compile_error_name_not_found:no_such_function"),
+            std::string::npos)
+      << r.out;
+  r = run("robot run-script " + (dir / "missing.script").string() + host + " --port " + prim);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("missing.script"), std::string::npos) << r.out;
+  const auto layout = dir / "layout.script";
+  std::ofstream(layout) << "  def indented():\n  sync()\nend\n";
+  r = run("robot run-script " + layout.string() + host + " --port " + prim);
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("column 1"), std::string::npos) << r.out;
+
+  const auto log = dir / "forces.csv";
+  const nlohmann::json rec =
+      run_json("robot record-forces" + host + " --ft-port " + ft + " --rtde-port " + rtde +
+               " --out " + log.string() + " --seconds 1 --phase rest --json");
+  EXPECT_GE(rec["samples"].get<int>(), 60) << rec.dump();  // the URCap streams at 100 Hz
+  EXPECT_EQ(rec["malformed"], 0);
+  EXPECT_TRUE(rec["tcp_poses"].get<bool>());
+  std::ifstream in(log);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("# source: FT 300 URCap stream at 127.0.0.1:" + ft), std::string::npos);
+  EXPECT_NE(text.find(",rest,"), std::string::npos);
+  // The tool hangs on the sensor: about 3.2 kg * 9.81 N/kg of raw reading.
+  EXPECT_GT(rec["peak_force_n"].get<double>(), 25.0);
+  r = run("robot record-forces" + host + " --ft-port " + ft + " --out " + log.string() +
+          " --seconds 1");
+  EXPECT_EQ(r.status, 2) << r.out;  // an existing log is never overwritten by accident
+  EXPECT_NE(r.out.find("forces.csv"), std::string::npos) << r.out;
+  r = run("robot record-forces" + host + " --source ati --out " + (dir / "x.csv").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--source"), std::string::npos) << r.out;
+
+  // The log reads back, and the summary sees the tool's weight on the sensor.
+  const nlohmann::json summary = run_json("robot force-log " + log.string() + " --json");
+  EXPECT_EQ(summary["format"], "drawerbench");
+  EXPECT_EQ(summary["samples"], rec["samples"]);
+  EXPECT_EQ(summary["phases"], nlohmann::json::array({"rest"}));
+  EXPECT_GT(summary["peak_force_n"].get<double>(), 25.0);
+
+  // The gripper on its Modbus port: activate in pinch mode, close on nothing, open.
+  const std::string grip = std::to_string(port_after(banner, "gripper (Modbus) on 127.0.0.1:"));
+  const nlohmann::json act =
+      run_json("robot gripper activate" + host + " --port " + grip + " --mode pinch --json");
+  EXPECT_TRUE(act["status"]["ready"].get<bool>()) << act.dump();
+  EXPECT_EQ(act["status"]["mode"], "pinch");
+  const nlohmann::json closed =
+      run_json("robot gripper close" + host + " --port " + grip + " --json");
+  EXPECT_FALSE(closed["object_held"].get<bool>()) << closed.dump();
+  r = run("robot gripper close" + host + " --port " + grip + " --force 300");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("force"), std::string::npos) << r.out;
+
+  // Nothing listens on this port: a clear connection error, not a hang.
+  r = run("robot run-script " + ok.string() + " --host 127.0.0.1 --port 1 --connect-timeout 1");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_NE(r.out.find("127.0.0.1:1"), std::string::npos) << r.out;
+  pclose(pipe);
+  std::filesystem::remove_all(dir);
+}

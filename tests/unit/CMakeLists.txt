@@ -25,6 +25,11 @@ drawerbench_test(test_render SOURCES render/test_render.cpp render/test_urdf.cpp
 drawerbench_test(test_recording
   SOURCES recording/test_demonstration.cpp recording/test_dataset.cpp recording/test_boards.cpp
   LIBS DrawerBench::recording DrawerBench::sim opencv_core opencv_imgproc opencv_aruco)
+drawerbench_test(test_robot_devices
+  SOURCES robot/test_ft300_protocol.cpp robot/test_robotiq_gripper_client.cpp
+          robot/test_ft_sources.cpp
+  LIBS DrawerBench::robot DrawerBench::simdevices)
 drawerbench_test(test_robot_clients
   SOURCES robot_clients/test_rtde_client.cpp robot_clients/test_primary_client.cpp
   LIBS DrawerBench::robot DrawerBench::sim)
+drawerbench_test(test_robot_dashboard_log SOURCES robot/test_dashboard_client.cpp robot/test_force_log.cpp LIBS DrawerBench::robot DrawerBench::sim)

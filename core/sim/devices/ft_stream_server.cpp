@@ -2,7 +2,6 @@
 
 #include <asio.hpp>
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -19,7 +18,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr int kDecimals = 6;
 // Bytes a client may have waiting in its queue (beyond the kernel's send buffer) before new
 // samples are skipped for it; only whole tuples are ever queued, so the stream stays parseable.
 constexpr std::size_t kMaxQueuedBytes = 4096;
@@ -27,119 +25,7 @@ constexpr std::size_t kMaxQueuedBytes = 4096;
 constexpr auto kClientWait = std::chrono::milliseconds(10);
 constexpr double kMaxRateHz = 10000.0;
 
-bool is_blank(char c) { return c == ' ' || c == '\t'; }
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
-
-std::string_view trim(std::string_view s, bool (*pred)(char)) {
-  while (!s.empty() && pred(s.front())) s.remove_prefix(1);
-  while (!s.empty() && pred(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-std::optional<double> parse_number(std::string_view field) {
-  field = trim(field, is_blank);
-  if (field.empty()) return std::nullopt;
-  double value = 0.0;
-  const char* first = field.data();
-  const char* last = field.data() + field.size();
-  const auto [end, ec] = std::from_chars(first, last, value, std::chars_format::general);
-  if (ec != std::errc() || end != last || !std::isfinite(value)) return std::nullopt;
-  return value;
-}
-
 }  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// Format and parser
-
-std::string format_ft_stream_tuple(const FtWrench& wrench) {
-  std::string out = "(";
-  for (std::size_t i = 0; i < wrench.size(); ++i) {
-    if (!std::isfinite(wrench[i])) {
-      throw std::invalid_argument("format_ft_stream_tuple: values must be finite");
-    }
-    if (i > 0) out += " , ";
-    std::array<char, 400> buf{};  // enough for any finite double in fixed notation
-    const auto [end, ec] = std::to_chars(buf.data(), buf.data() + buf.size(), wrench[i],
-                                         std::chars_format::fixed, kDecimals);
-    if (ec != std::errc()) throw std::invalid_argument("format_ft_stream_tuple: value too long");
-    out.append(buf.data(), end);
-  }
-  out += ")";
-  return out;
-}
-
-std::optional<FtWrench> parse_ft_stream_tuple(std::string_view text) {
-  text = trim(text, is_space);
-  if (text.size() < 2 || text.front() != '(' || text.back() != ')') return std::nullopt;
-  std::string_view body = text.substr(1, text.size() - 2);
-  FtWrench wrench{};
-  for (std::size_t i = 0; i < wrench.size(); ++i) {
-    const std::size_t comma = body.find(',');
-    const bool last = i + 1 == wrench.size();
-    if (last != (comma == std::string_view::npos)) return std::nullopt;  // too few or too many
-    const auto value = parse_number(body.substr(0, comma));
-    if (!value) return std::nullopt;
-    wrench[i] = *value;
-    if (!last) body.remove_prefix(comma + 1);
-  }
-  return wrench;
-}
-
-FtStreamParser::FtStreamParser(std::size_t max_tuple_length) : max_length_(max_tuple_length) {}
-
-void FtStreamParser::reset() {
-  pending_.clear();
-  in_tuple_ = false;
-  in_junk_ = false;
-  malformed_ = 0;
-  tuples_ = 0;
-}
-
-void FtStreamParser::reject() {
-  ++malformed_;
-  pending_.clear();
-  in_tuple_ = false;
-}
-
-std::vector<FtWrench> FtStreamParser::feed(std::string_view bytes) {
-  std::vector<FtWrench> out;
-  for (const char c : bytes) {
-    if (!in_tuple_) {
-      if (c == '(') {
-        in_tuple_ = true;
-        in_junk_ = false;
-        pending_ = "(";
-      } else if (!is_space(c) && !in_junk_) {
-        in_junk_ = true;  // bytes outside a tuple: one malformed run up to the next '('
-        ++malformed_;
-      }
-      continue;
-    }
-    if (c == '(') {  // the previous tuple never closed: drop it, start again here
-      ++malformed_;
-      pending_ = "(";
-      continue;
-    }
-    pending_ += c;
-    if (c == ')') {
-      if (auto t = parse_ft_stream_tuple(pending_)) {
-        out.push_back(*t);
-        ++tuples_;
-        pending_.clear();
-        in_tuple_ = false;
-      } else {
-        reject();
-      }
-      continue;
-    }
-    if (pending_.size() > max_length_) {
-      reject();
-      in_junk_ = true;  // the rest of it, up to the next '(', is part of this malformed run
-    }
-  }
-  return out;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Server

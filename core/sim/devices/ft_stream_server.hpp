@@ -1,50 +1,21 @@
 #pragma once
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <optional>
 #include <string>
-#include <string_view>
-#include <vector>
+
+#include "core/robot/ft300_protocol.hpp"
 
 namespace drawerbench::sim {
 
-// One FT 300 sample: Fx, Fy, Fz (N), Mx, My, Mz (Nm), sensor frame.
-using FtWrench = std::array<double, 6>;
-
-// The Robotiq FT 300 URCap's ASCII stream as the controller serves it on port 63351: one tuple
-// "(Fx , Fy , Fz , Mx , My , Mz)" per sample, each value fixed-point with 6 decimals, the values
-// separated by " , ", no line end between tuples. Sources of the format: README.md.
-std::string format_ft_stream_tuple(const FtWrench& wrench);
-
-// Parses exactly one tuple (surrounding whitespace allowed): '(' then six finite decimal numbers
-// separated by ',' (spaces or tabs around them allowed) then ')'. Anything else - a missing or
-// extra value, an empty field, text, a '+' sign, nan/inf, trailing characters - gives nullopt.
-std::optional<FtWrench> parse_ft_stream_tuple(std::string_view text);
-
-// Incremental parser for the stream: feed the bytes as they arrive (any split), get the tuples
-// they complete. Whitespace between tuples is skipped; a malformed tuple, or bytes outside
-// parentheses, are counted and skipped (parsing resumes at the next '(').
-class FtStreamParser {
- public:
-  explicit FtStreamParser(std::size_t max_tuple_length = 256);
-  std::vector<FtWrench> feed(std::string_view bytes);
-  std::size_t malformed_count() const { return malformed_; }
-  std::size_t tuple_count() const { return tuples_; }
-  void reset();
-
- private:
-  void reject();
-  std::size_t max_length_;
-  std::string pending_;  // the tuple being read, from its '('
-  bool in_tuple_ = false;
-  bool in_junk_ = false;  // inside a run of bytes outside any tuple (counted once)
-  std::size_t malformed_ = 0;
-  std::size_t tuples_ = 0;
-};
+// The URCap stream's format and parser live in core/robot (the client reads the same stream);
+// these names keep the simulator's code and its users unchanged.
+using robot::format_ft_stream_tuple;
+using robot::FtStreamParser;
+using robot::FtWrench;
+using robot::parse_ft_stream_tuple;
 
 struct FtStreamServerOptions {
   std::string bind_address = "127.0.0.1";

@@ -75,7 +75,7 @@ std::vector<std::uint8_t> robot_mode_subpackage(std::size_t size, bool program_r
   for (bool b : {true, true, true, false, false, program_running, false}) w.u8(b ? 1 : 0);
   w.u8(7);  // RUNNING
   w.u8(0);
-  w.f64(0.5);  // target speed fraction
+  w.f64(0.5);   // target speed fraction
   w.f64(0.25);  // speed scaling (3.0+)
   if (size >= 46) w.f64(0.75);
   if (size >= 47) w.u8(0);
@@ -145,8 +145,8 @@ TEST(PrimaryClient, ReportsCompileAndRuntimeErrorsWithLineAndColumn) {
   SimRobot robot("ur5");
   PrimaryClient client(options_for(robot.server->primary_port()));
   client.connect();
-  const ProgramRun bad = client.run_program("def bad():\n  movej(tool_pose())\nend\n", 2000ms,
-                                            5000ms);
+  const ProgramRun bad =
+      client.run_program("def bad():\n  movej(tool_pose())\nend\n", 2000ms, 5000ms);
   EXPECT_FALSE(bad.started);
   ASSERT_EQ(bad.exceptions.size(), 1u) << bad.summary();
   EXPECT_EQ(bad.exceptions[0].line, 2);
@@ -258,8 +258,7 @@ TEST(PrimaryClient, SilentPeersGarbageAndLostConnectionsAreReported) {
     std::this_thread::sleep_for(300ms);
     robot->server->stop();
   });
-  const ProgramRun run =
-      c.run_program("def long():\n  sleep(30)\nend\n", 2000ms, 20000ms);
+  const ProgramRun run = c.run_program("def long():\n  sleep(30)\nend\n", 2000ms, 20000ms);
   killer.join();
   EXPECT_TRUE(run.connection_lost) << run.summary();
   EXPECT_FALSE(c.connected());
@@ -303,12 +302,19 @@ TEST(PrimaryParser, SurvivesMutatedInput) {
     for (int k = 0; k < edits && !bytes.empty(); ++k) {
       const std::size_t at = rng() % bytes.size();
       switch (rng() % 4) {
-        case 0: bytes[at] = static_cast<std::uint8_t>(rng()); break;
-        case 1: bytes.resize(at); break;
-        case 2: bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(at),
-                             static_cast<std::uint8_t>(rng()));
+        case 0:
+          bytes[at] = static_cast<std::uint8_t>(rng());
           break;
-        default: bytes[at] ^= static_cast<std::uint8_t>(1U << (rng() % 8)); break;
+        case 1:
+          bytes.resize(at);
+          break;
+        case 2:
+          bytes.insert(bytes.begin() + static_cast<std::ptrdiff_t>(at),
+                       static_cast<std::uint8_t>(rng()));
+          break;
+        default:
+          bytes[at] ^= static_cast<std::uint8_t>(1U << (rng() % 8));
+          break;
       }
     }
     primary::MessageFramer framer;

@@ -67,9 +67,9 @@ TEST(RtdeClient, StreamsEveryPackageAt500HzFromAnESeriesController) {
   EXPECT_EQ(client.controller_version().major, 5u);
   EXPECT_TRUE(client.controller_version().has_external_registers());
   EXPECT_DOUBLE_EQ(client.default_frequency_hz(), 500.0);
-  const OutputRecipe recipe = client.setup_outputs(
-      {"timestamp", "actual_q", "actual_TCP_pose", "robot_mode", "safety_mode", "runtime_state",
-       "speed_scaling", "actual_digital_input_bits"});
+  const OutputRecipe recipe =
+      client.setup_outputs({"timestamp", "actual_q", "actual_TCP_pose", "robot_mode", "safety_mode",
+                            "runtime_state", "speed_scaling", "actual_digital_input_bits"});
   EXPECT_DOUBLE_EQ(recipe.rate_hz, 500.0);
   ASSERT_EQ(recipe.types.size(), 8u);
   EXPECT_EQ(recipe.types[1], rtde::DataType::kVector6d);
@@ -82,8 +82,9 @@ TEST(RtdeClient, StreamsEveryPackageAt500HzFromAnESeriesController) {
     got.push_back(std::move(*p));
   }
   for (std::size_t i = 1; i < got.size(); ++i) {
-    EXPECT_NEAR(got[i].get<double>(recipe, "timestamp") - got[i - 1].get<double>(recipe, "timestamp"),
-                0.002, 1e-9);
+    EXPECT_NEAR(
+        got[i].get<double>(recipe, "timestamp") - got[i - 1].get<double>(recipe, "timestamp"),
+        0.002, 1e-9);
   }
   EXPECT_EQ(got.back().get<std::int32_t>(recipe, "robot_mode"), 7);  // RUNNING
   const auto q = got.back().get<std::array<double, 6>>(recipe, "actual_q");
@@ -231,8 +232,8 @@ TEST(RtdeClient, InputsReachUrScriptAndAreExclusivePerClient) {
     return p && p->get<std::int32_t>(out, "output_int_register_24") == 42 &&
            p->get<double>(out, "output_double_register_24") == 2.5;
   })) << a.stats().last_error;
-  EXPECT_THROW(a.send(in, {std::int32_t{1}}), std::invalid_argument);       // count
-  EXPECT_THROW(a.send(in, {1.0, 1.0}), std::invalid_argument);              // type
+  EXPECT_THROW(a.send(in, {std::int32_t{1}}), std::invalid_argument);  // count
+  EXPECT_THROW(a.send(in, {1.0, 1.0}), std::invalid_argument);         // type
   // A second client cannot take the same input; registers 0-23 belong to the fieldbus here.
   RtdeClient b(options_for(robot.port()));
   b.connect();
@@ -282,15 +283,13 @@ TEST(RtdeClient, ReconnectsWithAFullHandshakeAfterTheControllerGoesAway) {
   ASSERT_TRUE(client.wait_next(2000ms).has_value());
   robot.server->stop();  // the controller is killed mid-stream
   ASSERT_TRUE(eventually([&] { return !client.connected(); }));
-  EXPECT_NE(client.stats().last_error.find("127.0.0.1:" + std::to_string(port)),
-            std::string::npos)
+  EXPECT_NE(client.stats().last_error.find("127.0.0.1:" + std::to_string(port)), std::string::npos)
       << client.stats().last_error;
   // A new controller process on the same port: the client redoes the handshake by itself.
   sim::RtdeServerOptions so;
   so.port = port;
   robot.server = std::make_unique<sim::RtdeServer>(robot.controller, so);
-  ASSERT_TRUE(eventually([&] { return client.connected(); }, 10000ms))
-      << client.stats().last_error;
+  ASSERT_TRUE(eventually([&] { return client.connected(); }, 10000ms)) << client.stats().last_error;
   client.take_all();
   auto p = client.wait_next(3000ms);
   ASSERT_TRUE(p.has_value()) << client.stats().last_error;
@@ -360,7 +359,9 @@ TEST(RtdeClient, GarbageTextMessagesAndStallsAreSurfaced) {
       while (auto p = framer.next()) {
         rtde::Writer w;
         switch (p->type) {
-          case rtde::PacketType::kRequestProtocolVersion: w.u8(1); break;
+          case rtde::PacketType::kRequestProtocolVersion:
+            w.u8(1);
+            break;
           case rtde::PacketType::kGetUrControlVersion:
             for (std::uint32_t v : {5u, 11u, 0u, 1u}) w.u32(v);
             break;
@@ -368,9 +369,14 @@ TEST(RtdeClient, GarbageTextMessagesAndStallsAreSurfaced) {
             w.u8(1);
             w.text("DOUBLE");
             break;
-          case rtde::PacketType::kStart: w.u8(1); break;
-          case rtde::PacketType::kPause: w.u8(1); break;
-          default: continue;
+          case rtde::PacketType::kStart:
+            w.u8(1);
+            break;
+          case rtde::PacketType::kPause:
+            w.u8(1);
+            break;
+          default:
+            continue;
         }
         FakePeer::send_all(fd, rtde_packet(p->type, w));
         if (p->type == rtde::PacketType::kStart) {
