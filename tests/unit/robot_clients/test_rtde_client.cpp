@@ -9,6 +9,7 @@
 
 #include "core/kinematics/robot_model.hpp"
 #include "core/robot/rtde_client.hpp"
+#include "core/robot/rtde_force_source.hpp"
 #include "core/sim/rtde_server.hpp"
 #include "core/sim/sim_controller.hpp"
 
@@ -428,4 +429,29 @@ TEST(RtdeClient, GarbageTextMessagesAndStallsAreSurfaced) {
     }
     client.disconnect();
   }
+}
+
+TEST(RtdeForceSource, GivesTheControllersTcpWrenchWithPoseAndTimestamp) {
+  SimRobot robot("ur5e");
+  RtdeForceSource source(options_for(robot.port()));
+  EXPECT_EQ(source.frame(), WrenchFrame::kBase);
+  EXPECT_NE(source.name().find("actual_TCP_force at 127.0.0.1:"), std::string::npos);
+  ForceSource& as_interface = source;  // used through the common interface
+  as_interface.start();
+  EXPECT_DOUBLE_EQ(source.rate_hz(), 500.0);
+  const auto first = as_interface.wait_next(2000ms);
+  ASSERT_TRUE(first.has_value());
+  ASSERT_TRUE(first->tcp_pose.has_value());
+  EXPECT_GT(first->host_time_s, 1.7e9);  // Unix time
+  std::this_thread::sleep_for(100ms);
+  const auto batch = as_interface.take();
+  ASSERT_GE(batch.size(), 10u);
+  for (std::size_t i = 1; i < batch.size(); ++i) {
+    EXPECT_NEAR(batch[i].source_time_s - batch[i - 1].source_time_s, 0.002, 1e-9);
+  }
+  const ForceSourceStats s = as_interface.stats();
+  EXPECT_TRUE(s.connected);
+  EXPECT_EQ(s.dropped, 0u);
+  as_interface.stop();
+  EXPECT_FALSE(as_interface.wait_next(50ms).has_value());
 }
