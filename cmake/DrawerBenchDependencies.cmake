@@ -17,6 +17,9 @@ find_package(CLI11 REQUIRED)
 # calibration boards); Qt5 is banned
 # above.
 find_package(OpenCV 4.5 REQUIRED COMPONENTS core imgproc imgcodecs aruco)
+# PCL: only for the planar-segmentation baseline of `bench detect` (core/vision/baseline). Found
+# after the Qt5 ban above, which it inherits (its config asks VTK for GUISupportQt otherwise).
+find_package(PCL 1.12 REQUIRED COMPONENTS common features segmentation)
 
 if(DRAWERBENCH_BUILD_TESTS)
   find_package(GTest REQUIRED)

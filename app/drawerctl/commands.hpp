@@ -12,5 +12,8 @@ void add_sim_commands(CLI::App& app, int& exit_code);
 void add_bench_commands(CLI::App& app, int& exit_code);
 // robot status / run-script / record-forces, and bench rtde (after add_bench_commands).
 void add_robot_commands(CLI::App& app, int& exit_code);
+// detect, estimate-state (cmd_vision.cpp); eval detect and bench detect (cmd_eval.cpp).
+void add_vision_commands(CLI::App& app, int& exit_code);
+void add_eval_commands(CLI::App& app, int& exit_code);
 
 }  // namespace drawerbench::cli

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   drawerbench::cli::add_sim_commands(app, exit_code);
   drawerbench::cli::add_bench_commands(app, exit_code);
   drawerbench::cli::add_robot_commands(app, exit_code);
+  drawerbench::cli::add_vision_commands(app, exit_code);
+  drawerbench::cli::add_eval_commands(app, exit_code);
 
   try {
     app.parse(argc, argv);

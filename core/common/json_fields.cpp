@@ -37,6 +37,10 @@ nlohmann::json parse_json_text(const std::string& text, const std::string& sourc
     throw InputError(source, "",
                      "not valid JSON at byte " + std::to_string(e.byte) + ": " + e.what(),
                      "correct the JSON syntax (NaN and Infinity are not JSON)");
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number too large for a double (1e999): valid JSON syntax, but not a value we can use.
+    throw InputError(source, "", std::string("a number is out of range: ") + e.what(),
+                     "write numbers within the range of a double");
   }
 }
 

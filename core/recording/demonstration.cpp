@@ -188,10 +188,11 @@ DemonstrationMeta read_demonstration_meta(const fs::path& dir) {
     reject_unknown_members(
         f, {"index", "timestamp_s", "color", "depth", "labels", "tcp_pose", "joints"}, fctx);
     FrameInfo info;
-    info.index = static_cast<int>(
-        read_finite_number(require_member(f, "index", fctx), fctx.member("index")));
-    if (info.index != static_cast<int>(i))
+    // Compared as a double first: casting a value outside int's range would be undefined.
+    const double index = read_finite_number(require_member(f, "index", fctx), fctx.member("index"));
+    if (index != static_cast<double>(i))
       fctx.member("index").fail("frames must be numbered 0, 1, 2, ...");
+    info.index = static_cast<int>(i);
     info.timestamp_s =
         read_finite_number(require_member(f, "timestamp_s", fctx), fctx.member("timestamp_s"));
     info.color = read_string(require_member(f, "color", fctx), fctx.member("color"));
@@ -212,26 +213,46 @@ DemonstrationMeta read_demonstration_meta(const fs::path& dir) {
   return m;
 }
 
-Frame read_frame(const fs::path& dir, const DemonstrationMeta& meta, int index) {
+namespace {
+
+cv::Mat load_image(const fs::path& dir, const DemonstrationMeta& meta, const std::string& rel,
+                   int type, int flags) {
+  const fs::path path = dir / rel;
+  cv::Mat m = cv::imread(path.string(), flags);
+  if (m.empty())
+    throw InputError(path.string(), "", "cannot read the image",
+                     "check that the recording is complete");
+  if (m.cols != meta.intrinsics.width || m.rows != meta.intrinsics.height || m.type() != type) {
+    throw InputError(
+        path.string(), "",
+        "image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + " of type " +
+            std::to_string(m.type()) + ", expected " + std::to_string(meta.intrinsics.width) + "x" +
+            std::to_string(meta.intrinsics.height) + " of type " + std::to_string(type),
+        "the images must match meta.json's intrinsics (8-bit colour, 16-bit depth)");
+  }
+  return m;
+}
+
+const FrameInfo& frame_info(const DemonstrationMeta& meta, int index) {
   if (index < 0 || index >= static_cast<int>(meta.frames.size())) {
     throw std::invalid_argument("read_frame: no frame " + std::to_string(index));
   }
-  const FrameInfo& info = meta.frames[static_cast<std::size_t>(index)];
+  return meta.frames[static_cast<std::size_t>(index)];
+}
+
+}  // namespace
+
+std::vector<std::uint16_t> read_depth(const fs::path& dir, const DemonstrationMeta& meta,
+                                      int index) {
+  const FrameInfo& info = frame_info(meta, index);
+  cv::Mat depth = load_image(dir, meta, info.depth, CV_16UC1, cv::IMREAD_UNCHANGED);
+  return {depth.ptr<std::uint16_t>(), depth.ptr<std::uint16_t>() + depth.total()};
+}
+
+Frame read_frame(const fs::path& dir, const DemonstrationMeta& meta, int index) {
+  const FrameInfo& info = frame_info(meta, index);
   const auto load = [&](const std::string& rel, int type, int flags) {
-    const fs::path path = dir / rel;
-    cv::Mat m = cv::imread(path.string(), flags);
-    if (m.empty())
-      throw InputError(path.string(), "", "cannot read the image",
-                       "check that the recording is complete");
-    if (m.cols != meta.intrinsics.width || m.rows != meta.intrinsics.height || m.type() != type) {
-      throw InputError(
-          path.string(), "",
-          "image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + " of type " +
-              std::to_string(m.type()) + ", expected " + std::to_string(meta.intrinsics.width) +
-              "x" + std::to_string(meta.intrinsics.height) + " of type " + std::to_string(type),
-          "the images must match meta.json's intrinsics (8-bit colour, 16-bit depth)");
-    }
-    return m;
+    return load_image(dir, meta, rel, type, flags);
   };
   Frame f;
   f.width = meta.intrinsics.width;

@@ -69,5 +69,8 @@ DemonstrationMeta read_demonstration_meta(const std::filesystem::path& dir);
 // Reads one frame's images; InputError names the file when it is missing or of the wrong size
 // or type.
 Frame read_frame(const std::filesystem::path& dir, const DemonstrationMeta& meta, int index);
+// Only the depth image of a frame (what the detector needs; the same checks as read_frame).
+std::vector<std::uint16_t> read_depth(const std::filesystem::path& dir,
+                                      const DemonstrationMeta& meta, int index);
 
 }  // namespace drawerbench::recording

@@ -11,8 +11,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/geometry/ur_pose.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
@@ -501,5 +504,111 @@ TEST(Drawerctl, RobotCommandsTalkToASimulatedController) {
   EXPECT_EQ(r.status, 1) << r.out;
   EXPECT_NE(r.out.find("127.0.0.1:1"), std::string::npos) << r.out;
   pclose(pipe);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Drawerctl, EvalDetectAndBenchDetectOnATinyDataset) {
+  const auto dir = temp_dir() / "eval_dataset";
+  std::filesystem::remove_all(dir);
+  Result r = run("sim dataset --out " + dir.string() + " --count 3 --frames 8");
+  ASSERT_EQ(r.status, 0) << r.out;
+
+  const nlohmann::json j = run_json("eval detect --dataset " + dir.string() + " --json");
+  const std::vector<std::string> keys = {"count",
+                                         "success_rate",
+                                         "class_accuracy",
+                                         "confident_wrong_rate",
+                                         "median_position_error_m",
+                                         "p95_position_error_m",
+                                         "median_axis_error_deg",
+                                         "p95_axis_error_deg",
+                                         "median_size_error_m",
+                                         "median_state_error_m"};
+  ASSERT_TRUE(j.contains("overall")) << j.dump();
+  for (const auto& k : keys) EXPECT_TRUE(j["overall"].contains(k)) << k;
+  EXPECT_EQ(j["overall"]["count"], 3);
+  EXPECT_EQ(j["overall"]["errors"], 0) << j["samples"].dump();
+  ASSERT_EQ(j["samples"].size(), 3u);
+  // Every sample sits in one group of each condition; the groups' counts add up per condition.
+  std::map<std::string, int> per_condition;
+  for (const auto& [name, g] : j["groups"].items()) {
+    for (const auto& k : keys) EXPECT_TRUE(g.contains(k)) << name << "." << k;
+    per_condition[name.substr(0, name.find('_'))] += g["count"].get<int>();
+    const double s = g["success_rate"].get<double>();
+    EXPECT_GE(s, 0.0);
+    EXPECT_LE(s, 1.0);
+  }
+  for (const char* c : {"viewpoint", "distance", "size", "occlusion", "lighting"}) {
+    EXPECT_EQ(per_condition[c], 3) << c;
+  }
+  // The success rate is the share of samples marked a success.
+  int successes = 0;
+  for (const auto& s : j["samples"]) successes += s["success"].get<bool>() ? 1 : 0;
+  EXPECT_DOUBLE_EQ(j["overall"]["success_rate"].get<double>(), successes / 3.0);
+
+  r = run("eval detect --dataset " + dir.string() + " --limit 1");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("overall"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("000000"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("000001"), std::string::npos) << "--limit 1 ran more: " << r.out;
+
+  r = run("eval detect --dataset " + (dir / "nothing").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("index.json"), std::string::npos) << r.out;
+
+  const nlohmann::json b =
+      run_json("bench detect " + (dir / "000000").string() + " --repeat 1 --json");
+  EXPECT_GT(b["detect_s"].get<double>(), 0.0);
+  EXPECT_GT(b["baseline_s"].get<double>(), 0.0);
+  EXPECT_NEAR(b["ratio"].get<double>(), b["baseline_s"].get<double>() / b["detect_s"].get<double>(),
+              1e-9);
+  EXPECT_GT(b["baseline_planes_per_frame_median"].get<double>(), 0.0)
+      << "the baseline's settings must find planes in noisy depth";
+  std::filesystem::remove_all(dir);
+}
+
+// detect and estimate-state on a recorded demonstration of the thesis cabinet, as an operator
+// would run them; and their errors.
+TEST(Drawerctl, DetectAndEstimateStateOnADemonstration) {
+  const auto dir = temp_dir() / "detect";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto demo = dir / "demo";
+  Result r = run("sim demo --out " + demo.string() +
+                 " --scenario thesis_two_drawers --part cabinet/lower --frames 12 --opening 0.2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto model = dir / "model.json";
+  // The default tool's camera mount (docs/formats.md) tells the detector where up is.
+  const nlohmann::json j =
+      run_json("detect " + demo.string() + " --json --out " + model.string() + " --export-ply " +
+               (dir / "ply").string() + " --camera-mount -0.0601,0.0601,0.06,0,0,-2.35619449");
+  for (const char* k : {"class", "reason", "confidence", "T_C_A", "width_m", "height_m", "states_m",
+                        "handle_C", "hypotheses"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["class"], "drawer") << j["reason"];
+  EXPECT_NEAR(j["width_m"].get<double>(), 0.56, 0.01);
+  EXPECT_NEAR(j["height_m"].get<double>(), 0.32, 0.01);
+  EXPECT_NEAR(j["states_m"].back().get<double>(), 0.2, 0.01);
+  EXPECT_TRUE(std::filesystem::exists(model));
+  EXPECT_TRUE(std::filesystem::exists(dir / "ply" / "frame_000011.ply"));
+
+  const nlohmann::json e = run_json("estimate-state --model " + model.string() + " --demo " +
+                                    demo.string() + " --frame 11 --json");
+  EXPECT_TRUE(e["valid"].get<bool>()) << e.dump();
+  EXPECT_NEAR(e["state_m"].get<double>(), 0.2, 0.01);
+
+  r = run("estimate-state --model " + model.string() + " --demo " + demo.string() + " --frame 40");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--frame"), std::string::npos) << r.out;
+  std::ofstream(dir / "bad_model.json")
+      << "{\"format\": \"drawerbench-model\", \"class\": \"lid\"}";
+  r = run("estimate-state --model " + (dir / "bad_model.json").string() + " --demo " +
+          demo.string() + " --frame 1");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("class"), std::string::npos) << r.out;
+  r = run("detect " + (dir / "missing").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("meta.json"), std::string::npos) << r.out;
   std::filesystem::remove_all(dir);
 }

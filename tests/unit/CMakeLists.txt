@@ -33,3 +33,9 @@ drawerbench_test(test_robot_clients
   SOURCES robot_clients/test_rtde_client.cpp robot_clients/test_primary_client.cpp
   LIBS DrawerBench::robot DrawerBench::sim)
 drawerbench_test(test_robot_dashboard_log SOURCES robot/test_dashboard_client.cpp robot/test_force_log.cpp LIBS DrawerBench::robot DrawerBench::sim)
+drawerbench_test(test_vision_eval SOURCES vision/test_evaluation.cpp
+  LIBS DrawerBench::vision DrawerBench::sim)
+drawerbench_test(test_recording_meta_mutation SOURCES recording/test_meta_mutation.cpp
+  LIBS DrawerBench::recording)
+drawerbench_test(test_vision_detector SOURCES vision/test_detector.cpp
+  LIBS DrawerBench::vision DrawerBench::sim DrawerBench::geometry)

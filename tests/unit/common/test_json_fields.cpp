@@ -75,6 +75,8 @@ TEST(JsonFields, ArrayOfWrongLengthNamesTheElementCount) {
 TEST(JsonFields, SyntaxErrorAndMissingFileAreInputErrors) {
   EXPECT_THROW(drawerbench::parse_json_text("{\"a\": NaN}", "x.json"), InputError);
   EXPECT_THROW(drawerbench::parse_json_text("{\"a\": 1", "x.json"), InputError);
+  // Valid syntax, but beyond a double: nlohmann throws out_of_range, which must not escape.
+  EXPECT_THROW(drawerbench::parse_json_text("{\"a\": 1e999}", "x.json"), InputError);
   try {
     drawerbench::read_json_file("/nonexistent/dir/robot.json");
     FAIL();

@@ -1,0 +1,963 @@
+// The drawer/door detector: track the plane that moves through the demonstration.
+//
+// 1. Sanity: the capture pose must not change (a moving camera makes every pixel "move").
+// 2. Motion: on a pixel grid, a point moved in frame k when it came closer to the camera than in
+//    frame 0 by more than motion_threshold_m (fronts open towards the viewer; the demonstrator's
+//    arm moves too, but it is not a plane).
+// 3. Hypotheses: in the frame whose moving points hold the largest plane (RANSAC), up to three
+//    planes are taken from the moving points; for each, the largest connected region of its
+//    inliers is the candidate front.
+// 4. Model selection on the candidate's pixels: their plane in frame 0 (closed) against frame K
+//    (open). Parallel and displaced along the normal: a drawer (prismatic); turned about an axis
+//    in both planes: a door (revolute); otherwise not articulated. A part that moves in jumps
+//    (something passing by) or does not move back and forth continuously is rejected.
+// 5. The chosen front: extents in its own plane (width along the horizontal in-plane axis,
+//    height along the up axis), the canonical frame S_A at the first frame's state, the state of
+//    every frame by voting, and the handle as the points standing 1-8 cm out of the front.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numeric>
+#include <queue>
+#include <set>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+
+#include "core/vision/detail.hpp"
+#include "core/vision/detector.hpp"
+
+namespace drawerbench::vision {
+
+namespace detail {
+
+Plane fit_plane(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Plane pl;
+  pl.n = es.eigenvectors().col(0).normalized();
+  pl.d = pl.n.dot(mean);
+  return pl;
+}
+
+std::optional<Plane> ransac_plane(const std::vector<Eigen::Vector3d>& points, double inlier_m,
+                                  int iterations, std::mt19937& rng) {
+  if (points.size() < 3) return std::nullopt;
+  std::uniform_int_distribution<std::size_t> pick(0, points.size() - 1);
+  Plane best;
+  std::size_t best_count = 0;
+  for (int it = 0; it < iterations; ++it) {
+    const Eigen::Vector3d& a = points[pick(rng)];
+    const Eigen::Vector3d& b = points[pick(rng)];
+    const Eigen::Vector3d& c = points[pick(rng)];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-9) continue;
+    n.normalize();
+    const double d = n.dot(a);
+    std::size_t count = 0;
+    for (const auto& p : points) count += std::abs(n.dot(p) - d) < inlier_m;
+    if (count > best_count) {
+      best_count = count;
+      best.n = n;
+      best.d = d;
+    }
+  }
+  if (best_count < 3) return std::nullopt;
+  for (int refine = 0; refine < 2; ++refine) {
+    std::vector<Eigen::Vector3d> in;
+    for (const auto& p : points) {
+      if (std::abs(best.distance(p)) < inlier_m) in.push_back(p);
+    }
+    if (in.size() < 3) break;
+    best = fit_plane(in);
+  }
+  return best;
+}
+
+std::optional<double> vote(const std::vector<double>& values, double lo, double hi, double bin,
+                           int min_support, int* support) {
+  if (!(hi > lo) || values.empty()) return std::nullopt;
+  const int bins = static_cast<int>(std::ceil((hi - lo) / bin));
+  std::vector<int> hist(static_cast<std::size_t>(bins), 0);
+  for (double v : values) {
+    if (v < lo || v >= hi) continue;
+    ++hist[static_cast<std::size_t>((v - lo) / bin)];
+  }
+  // Peak of the histogram smoothed over three bins (a value on a bin edge splits its votes).
+  int best = -1, best_count = 0;
+  for (int i = 0; i < bins; ++i) {
+    const int c = hist[static_cast<std::size_t>(i)] +
+                  (i > 0 ? hist[static_cast<std::size_t>(i - 1)] : 0) +
+                  (i + 1 < bins ? hist[static_cast<std::size_t>(i + 1)] : 0);
+    if (c > best_count) {
+      best_count = c;
+      best = i;
+    }
+  }
+  if (best < 0 || best_count < min_support) return std::nullopt;
+  const double centre = lo + (best + 0.5) * bin;
+  double sum = 0.0;
+  int n = 0;
+  for (double v : values) {
+    if (std::abs(v - centre) <= 1.5 * bin) {
+      sum += v;
+      ++n;
+    }
+  }
+  if (support != nullptr) *support = n;
+  return n > 0 ? std::optional(sum / n) : std::nullopt;
+}
+
+double door_angle(const Eigen::Vector3d& p, const Eigen::Vector3d& h, const Eigen::Vector3d& a,
+                  const Eigen::Vector3d& closed_dir, const Eigen::Vector3d& open_side) {
+  Eigen::Vector3d r = p - h;
+  r -= a * a.dot(r);
+  const double x = r.dot(closed_dir);
+  const double y = r.dot(open_side);
+  return std::atan2(y, x);
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::Plane;
+using Clock = std::chrono::steady_clock;
+
+struct Grid {
+  int step = 2;
+  int cols = 0, rows = 0;
+  int index(int gu, int gv) const { return gv * cols + gu; }
+};
+
+std::vector<std::vector<int>> components(const std::vector<char>& mask, const Grid& g);
+
+// Largest 4-connected region of `mask` on the grid.
+std::vector<int> largest_component(const std::vector<char>& mask, const Grid& g) {
+  std::vector<int> best;
+  for (auto& c : components(mask, g)) {
+    if (c.size() > best.size()) best = std::move(c);
+  }
+  return best;
+}
+
+// The largest region together with the other regions of at least a tenth of its size: a front
+// the demonstrator's arm cuts in two is still one front (its pieces are inliers of one plane).
+std::vector<int> main_regions(const std::vector<char>& mask, const Grid& g) {
+  auto all = components(mask, g);
+  std::size_t largest = 0;
+  for (const auto& c : all) largest = std::max(largest, c.size());
+  std::vector<int> out;
+  for (const auto& c : all) {
+    if (c.size() * 10 >= largest && c.size() >= 20) out.insert(out.end(), c.begin(), c.end());
+  }
+  return out;
+}
+
+// 4-connected regions of `mask` on the grid.
+std::vector<std::vector<int>> components(const std::vector<char>& mask, const Grid& g) {
+  std::vector<std::vector<int>> all;
+  std::vector<int> label(mask.size(), -1);
+  std::vector<int> current;
+  std::vector<int> stack;
+  for (int start = 0; start < static_cast<int>(mask.size()); ++start) {
+    if (!mask[static_cast<std::size_t>(start)] || label[static_cast<std::size_t>(start)] >= 0)
+      continue;
+    current.clear();
+    stack.assign(1, start);
+    label[static_cast<std::size_t>(start)] = start;
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      current.push_back(i);
+      const int gu = i % g.cols, gv = i / g.cols;
+      const int nb[4][2] = {{gu - 1, gv}, {gu + 1, gv}, {gu, gv - 1}, {gu, gv + 1}};
+      for (const auto& q : nb) {
+        if (q[0] < 0 || q[1] < 0 || q[0] >= g.cols || q[1] >= g.rows) continue;
+        const int j = g.index(q[0], q[1]);
+        if (mask[static_cast<std::size_t>(j)] && label[static_cast<std::size_t>(j)] < 0) {
+          label[static_cast<std::size_t>(j)] = start;
+          stack.push_back(j);
+        }
+      }
+    }
+    all.push_back(current);
+  }
+  return all;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * (v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+bool camera_moved(const DepthSequence& s, std::string& why) {
+  const auto& p0 = s.tcp_poses.front();
+  for (std::size_t k = 1; k < s.tcp_poses.size(); ++k) {
+    const auto& p = s.tcp_poses[k];
+    const double dt = std::hypot(p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]);
+    const double dr = std::hypot(p[3] - p0[3], p[4] - p0[4], p[5] - p0[5]);
+    if (dt > 0.002 || dr > 0.0035) {
+      std::ostringstream out;
+      out << "camera moved during the recording: the capture pose of frame " << k << " is "
+          << dt * 1000.0 << " mm / " << dr * 180.0 / M_PI
+          << " deg from frame 0's; keep the robot still while the person demonstrates";
+      why = out.str();
+      return true;
+    }
+  }
+  return false;
+}
+
+struct Candidate {
+  Hypothesis h;
+  std::vector<int> region;  // grid cells of the front in the key frame
+  Plane closed, open;
+  int key_frame = 0;
+  Eigen::Vector3d x_A, y_A, z_A;  // canonical axes (camera frame)
+  Eigen::Vector3d centre0;        // front centre at the first state
+  std::vector<double> states;
+  Eigen::Vector3d hinge_point, hinge_axis, closed_dir, open_side;
+  double door_reach = 0.0, door_v0 = 0.0, door_v1 = 0.0;
+  int track_frames = 0;  // frames in which this plane was found among the moved points
+  std::vector<std::vector<int>> support;  // drawers: the front's cells in every frame
+  bool truncated = false;                 // a side of the front never cleared the image border
+  double track_turn_rad = 0.0;  // largest angle between the key plane and another of the track
+  Plane other_state;            // that other plane
+  double max_jump = 0.0;
+  int tracked_frames = 0;
+};
+
+class Detector {
+ public:
+  Detector(const DepthSequence& s, const DetectorOptions& o) : s_(s), o_(o), rng_(o.seed) {
+    g_.step = std::max(1, o.grid_step_px);
+    g_.cols = s.width() / g_.step;
+    g_.rows = s.height() / g_.step;
+    up_ = o.up_in_camera ? o.up_in_camera->normalized() : Eigen::Vector3d(0, -1, 0);
+    // The scene before anything was opened: per pixel the farthest depth over the first fifth
+    // of the recording (the person's arm reaches in then and would otherwise hide parts of the
+    // closed front in frame 0).
+    const std::size_t n = s.depth_m.front().size();
+    const std::size_t last = std::max<std::size_t>(1, s.depth_m.size() / 5);
+    reference_ = s.depth_m.front();
+    for (std::size_t k = 1; k <= last && k < s.depth_m.size(); ++k) {
+      const auto& d = s.depth_m[k];
+      for (std::size_t i = 0; i < n; ++i) {
+        if (std::isfinite(d[i]) && (!std::isfinite(reference_[i]) || d[i] > reference_[i])) {
+          reference_[i] = d[i];
+        }
+      }
+    }
+  }
+
+  DetectionResult run();
+
+ private:
+  // The reference scene's point at a grid cell.
+  std::optional<Eigen::Vector3d> ref_at(int cell) const {
+    const int u = (cell % g_.cols) * g_.step, v = (cell / g_.cols) * g_.step;
+    const float z = reference_[static_cast<std::size_t>(v) * s_.width() + u];
+    if (!std::isfinite(z)) return std::nullopt;
+    const auto& in = s_.intrinsics;
+    return Eigen::Vector3d((u - in.cx) / in.fx * z, (v - in.cy) / in.fy * z, z);
+  }
+  std::optional<Eigen::Vector3d> at(int k, int cell) const {
+    return detail::point_at(s_, k, (cell % g_.cols) * g_.step, (cell / g_.cols) * g_.step);
+  }
+  std::vector<char> moved_mask(int k) const;
+  void evaluate(Candidate& c) const;
+  void track_drawer(Candidate& c) const;
+  void track_door(Candidate& c) const;
+  std::optional<Eigen::Vector3d> find_handle(const Candidate& c) const;
+
+  const DepthSequence& s_;
+  const DetectorOptions& o_;
+  Grid g_;
+  Eigen::Vector3d up_;
+  mutable std::mt19937 rng_;
+  std::vector<float> reference_;
+};
+
+std::vector<char> Detector::moved_mask(int k) const {
+  std::vector<char> m(static_cast<std::size_t>(g_.cols * g_.rows), 0);
+  const auto& d0 = reference_;
+  const auto& dk = s_.depth_m[static_cast<std::size_t>(k)];
+  for (int gv = 0; gv < g_.rows; ++gv) {
+    for (int gu = 0; gu < g_.cols; ++gu) {
+      const std::size_t p = static_cast<std::size_t>(gv * g_.step) * s_.width() + gu * g_.step;
+      const float a = d0[p], b = dk[p];
+      // Moved: came closer, or appeared where frame 0 had no depth (out of range behind it).
+      if (std::isfinite(b) && (std::isfinite(a) ? a - b > o_.motion_threshold_m : true)) {
+        m[static_cast<std::size_t>(g_.index(gu, gv))] = 1;
+      }
+    }
+  }
+  return m;
+}
+
+void Detector::track_drawer(Candidate& c) const {
+  // Offset of the front along its normal in every frame, by vote among the frame's moved points
+  // (the front gives one offset; the arm and the drawer's sides spread theirs). The closed
+  // offset comes from the first frame where the front is seen moving: its pixels there still
+  // overlap the closed footprint, and in frame 0 they show the closed front.
+  const Eigen::Vector3d n = c.open.n;
+  const double d_key = c.open.d;
+  const int frames = static_cast<int>(s_.depth_m.size());
+  std::vector<std::optional<double>> offset(static_cast<std::size_t>(frames));
+  std::vector<std::vector<int>>& cells_at = c.support;
+  cells_at.assign(static_cast<std::size_t>(frames), {});
+  const int need = std::max(30, static_cast<int>(c.region.size() / 8));
+  for (int k = 1; k < frames; ++k) {
+    const std::vector<char> m = moved_mask(k);
+    std::vector<double> values;
+    std::vector<int> cells;
+    for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+      if (!m[static_cast<std::size_t>(cell)]) continue;
+      if (const auto p = at(k, cell)) {
+        values.push_back(n.dot(*p));
+        cells.push_back(cell);
+      }
+    }
+    if (const auto v = detail::vote(values, d_key - 0.45, d_key + 0.45, 0.004, need)) {
+      std::vector<int> support;
+      std::vector<Eigen::Vector3d> pts;
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        if (std::abs(values[i] - *v) < o_.plane_inlier_m) {
+          support.push_back(cells[i]);
+          pts.push_back(*at(k, cells[i]));
+        }
+      }
+      // The supporting points must be a patch of the front (spread in two directions across
+      // the normal), not a slice through the arm that happens to lie at one offset.
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const auto& p : pts) mean += p;
+      mean /= static_cast<double>(pts.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+      cov /= static_cast<double>(pts.size());
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      const bool patch = std::abs(es.eigenvectors().col(0).dot(n)) > 0.95 &&
+                         std::sqrt(std::max(0.0, es.eigenvalues()(1))) > 0.02;
+      if (patch) {
+        offset[static_cast<std::size_t>(k)] = *v;
+        cells_at[static_cast<std::size_t>(k)] = std::move(support);
+      }
+    }
+  }
+  int first = -1;
+  for (int k = 1; k < frames && first < 0; ++k) {
+    if (offset[static_cast<std::size_t>(k)]) first = k;
+  }
+  double d0 = c.closed.d;
+  if (first > 0) {
+    std::vector<double> values;
+    for (int cell : cells_at[static_cast<std::size_t>(first)]) {
+      if (const auto p = ref_at(cell)) values.push_back(n.dot(*p));
+    }
+    const double df = *offset[static_cast<std::size_t>(first)];
+    const int need0 = std::max(20, static_cast<int>(values.size() / 5));
+    if (const auto v = detail::vote(values, df + 0.004, df + 0.25, 0.004, need0)) d0 = *v;
+  }
+  c.closed = {n, d0};
+  c.states.assign(static_cast<std::size_t>(frames), 0.0);
+  c.tracked_frames = 1;
+  for (int k = 1; k < frames; ++k) {
+    if (offset[static_cast<std::size_t>(k)]) {
+      c.states[static_cast<std::size_t>(k)] = d0 - *offset[static_cast<std::size_t>(k)];
+      ++c.tracked_frames;
+    } else if (first < 0 || k < first) {
+      c.states[static_cast<std::size_t>(k)] = 0.0;  // not moved yet
+      ++c.tracked_frames;
+    } else {
+      // Moved points lost (closed again: nothing moved any more, or occluded): no motion left
+      // means closed; otherwise the last value holds.
+      // A front within the motion threshold of closed is not seen as moved any more.
+      const std::vector<char> m = moved_mask(k);
+      const bool still = std::count(m.begin(), m.end(), 1) < o_.min_moving_points ||
+                         c.states[static_cast<std::size_t>(k - 1)] < 2.5 * o_.motion_threshold_m;
+      c.states[static_cast<std::size_t>(k)] =
+          still ? 0.0 : c.states[static_cast<std::size_t>(k - 1)];
+      if (still) ++c.tracked_frames;
+    }
+  }
+  c.max_jump = 0.0;
+  for (std::size_t k = 1; k < c.states.size(); ++k) {
+    c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
+  }
+}
+
+void Detector::track_door(Candidate& c) const {
+  // Angle of frame k: the moved points inside the door's swept volume vote for their angle
+  // about the hinge (the panel gives one angle, the arm scattered ones); few moved points there
+  // means closed.
+  c.states.assign(s_.depth_m.size(), 0.0);
+  c.tracked_frames = 1;
+  for (std::size_t k = 1; k < s_.depth_m.size(); ++k) {
+    const std::vector<char> m = moved_mask(static_cast<int>(k));
+    std::vector<double> angles;
+    for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+      if (!m[static_cast<std::size_t>(cell)]) continue;
+      const auto p = at(static_cast<int>(k), cell);
+      if (!p) continue;
+      const Eigen::Vector3d q = *p - c.hinge_point;
+      const double along = q.dot(c.hinge_axis);
+      if (along < c.door_v0 || along > c.door_v1) continue;
+      const Eigen::Vector3d r = q - c.hinge_axis * along;
+      const double dist = r.norm();
+      if (dist < 0.3 * c.door_reach || dist > 1.05 * c.door_reach) continue;
+      angles.push_back(
+          detail::door_angle(*p, c.hinge_point, c.hinge_axis, c.closed_dir, c.open_side));
+    }
+    const int need = std::max(20, static_cast<int>(c.region.size() / 20));
+    if (const auto v = detail::vote(angles, 0.0, 3.2, 0.01, need)) {
+      c.states[k] = *v;
+      ++c.tracked_frames;
+    } else if (static_cast<int>(angles.size()) < need) {
+      c.states[k] = 0.0;  // nothing in the door's volume moved: closed
+      ++c.tracked_frames;
+    } else {
+      c.states[k] = c.states[k - 1];
+    }
+  }
+  c.max_jump = 0.0;
+  for (std::size_t k = 1; k < c.states.size(); ++k) {
+    c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
+  }
+}
+
+std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
+  // Points standing 1-8 cm out of the front, inside its outline, in the first frame (the arm
+  // reaches the handle later) - else in the key frame, moved back by its opening.
+  const double hw = 0.5 * c.h.width_m - 0.005, hh = 0.5 * c.h.height_m - 0.005;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const int k = attempt == 0 ? 0 : c.key_frame;
+    const Eigen::Vector3d shift =
+        attempt == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(c.x_A * c.h.travel_m);
+    std::vector<char> mask(static_cast<std::size_t>(g_.cols * g_.rows), 0);
+    int count = 0;
+    for (int gv = 0; gv < g_.rows; ++gv) {
+      for (int gu = 0; gu < g_.cols; ++gu) {
+        const int cell = g_.index(gu, gv);
+        const auto p = at(k, cell);
+        if (!p) continue;
+        const Eigen::Vector3d q = *p + shift - c.centre0;
+        const double out = -q.dot(c.x_A);
+        if (out < 0.01 || out > 0.08) continue;
+        if (std::abs(q.dot(c.y_A)) > hw || std::abs(q.dot(c.z_A)) > hh) continue;
+        mask[static_cast<std::size_t>(cell)] = 1;
+        ++count;
+      }
+    }
+    if (count < 6) continue;
+    const std::vector<int> comp = largest_component(mask, g_);
+    if (comp.size() < 6) continue;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::vector<double> outs;
+    for (int cell : comp) {
+      const Eigen::Vector3d q = *at(k, cell) + shift;
+      sum += q;
+      outs.push_back(-(q - c.centre0).dot(c.x_A));
+    }
+    Eigen::Vector3d centre = sum / static_cast<double>(comp.size());
+    // The visible surface is the handle's front: its centre lies about half a grip's thickness
+    // (~1 cm) behind the outermost points.
+    const double front = percentile(outs, 0.9);
+    const double along = -(centre - c.centre0).dot(c.x_A);
+    centre += c.x_A * (along - std::max(0.0, front - 0.008));
+    return centre;
+  }
+  return std::nullopt;
+}
+
+void Detector::evaluate(Candidate& c) const {
+  // The candidate's pixels in frame 0 (closed) and in the key frame (open).
+  std::vector<Eigen::Vector3d> p0, pk;
+  for (int cell : c.region) {
+    if (const auto p = ref_at(cell)) p0.push_back(*p);
+    if (const auto p = at(c.key_frame, cell)) pk.push_back(*p);
+  }
+  c.h.moving_points = static_cast<int>(c.region.size());
+  c.open = detail::fit_plane(pk);
+  if (c.open.n.z() < 0) c.open = {-c.open.n, -c.open.d};
+  // The closed part is the nearest plane behind the open one: in frame 0 these pixels see the
+  // closed front (or door), and beyond its outline the cabinet face, the interior or a wall
+  // farther back. Planes are taken one after another from the frame-0 points; the first one
+  // (nearest the open plane) with enough support wins.
+  std::optional<Plane> closed;
+  {
+    std::vector<Eigen::Vector3d> rest = p0;
+    double nearest = 1e9;
+    for (int i = 0; i < 3 && rest.size() >= 30; ++i) {
+      const auto pl = detail::ransac_plane(rest, o_.plane_inlier_m, 120, rng_);
+      if (!pl) break;
+      std::vector<Eigen::Vector3d> keep;
+      std::size_t support = 0;
+      double behind = 0.0;
+      for (const auto& p : rest) {
+        if (std::abs(pl->distance(p)) < o_.plane_inlier_m) {
+          ++support;
+          behind += c.open.distance(p);
+        } else {
+          keep.push_back(p);
+        }
+      }
+      if (support < std::max<std::size_t>(30, p0.size() / 8)) break;
+      behind /= static_cast<double>(support);
+      if (behind > -0.01 && behind < nearest) {
+        nearest = behind;
+        closed = *pl;
+      }
+      rest.swap(keep);
+    }
+  }
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::vector<int> hist(40, 0);
+    for (const auto& p : p0) {
+      const double t = c.open.distance(p);
+      if (t >= -0.1 && t < 0.9) ++hist[static_cast<std::size_t>((t + 0.1) / 0.025)];
+    }
+    std::fprintf(stderr, "key %d region %zu p0 %zu behind-hist(-0.1..0.9 by 2.5cm):", c.key_frame,
+                 c.region.size(), p0.size());
+    for (int v : hist) std::fprintf(stderr, " %d", v);
+    std::fprintf(stderr, "\n");
+  }
+  if (!closed) {
+    c.h.verdict = "no plane behind the moving plane in the first frame (nothing it closed onto)";
+    return;
+  }
+  c.closed = *closed;
+  if (c.closed.n.z() < 0) c.closed = {-c.closed.n, -c.closed.d};
+  std::size_t closed_in = 0;
+  for (const auto& p : p0) closed_in += std::abs(c.closed.distance(p)) < o_.plane_inlier_m;
+  const double closed_fraction = static_cast<double>(closed_in) / static_cast<double>(p0.size());
+  // Drawer or door: did the plane keep its orientation over its track, or turn?
+  const double closed_angle = std::acos(std::clamp(c.closed.n.dot(c.open.n), -1.0, 1.0));
+  const double angle = std::max(c.track_turn_rad, c.track_turn_rad > 0.14 ? closed_angle : 0.0);
+  c.x_A = c.closed.n;
+  // Canonical in-plane axes from "up".
+  Eigen::Vector3d z = up_ - c.x_A * c.x_A.dot(up_);
+  if (z.norm() < 0.3) {
+    c.h.verdict = "the moving plane is horizontal (a lid or a shelf?): not a front";
+    return;
+  }
+  c.z_A = z.normalized();
+  c.y_A = c.z_A.cross(c.x_A);
+
+  if (angle < 0.07) {
+    // Prismatic: the front keeps its orientation and slides along its normal. Its offset along
+    // the normal is followed frame by frame (in oblique views the open front no longer covers
+    // its closed footprint, so the same pixels cannot be compared with frame 0).
+    c.h.cls = ArticulationClass::kDrawer;
+    track_drawer(c);
+    c.h.travel_m = *std::max_element(c.states.begin(), c.states.end());
+    if (c.h.travel_m < o_.min_travel_m) {
+      c.h.verdict = "moved only " + std::to_string(c.h.travel_m) + " m along its normal";
+      c.h.cls = ArticulationClass::kUnknown;
+      return;
+    }
+    // Extents in the open plane (all of the front is visible there), then back to frame 0.
+    std::vector<double> ys, zs;
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+    for (const auto& p : pk) origin += p;
+    origin /= static_cast<double>(pk.size());
+    for (const auto& p : pk) {
+      if (std::abs(c.open.distance(p)) > o_.plane_inlier_m) continue;
+      ys.push_back((p - origin).dot(c.y_A));
+      zs.push_back((p - origin).dot(c.z_A));
+    }
+    if (ys.size() < 20) {
+      c.h.verdict = "too few points on the moving plane";
+      c.h.cls = ArticulationClass::kUnknown;
+      return;
+    }
+    double y0 = percentile(ys, 0.002), y1 = percentile(ys, 0.998);
+    double z0 = percentile(zs, 0.002), z1 = percentile(zs, 0.998);
+    // An edge the image border cuts in the key frame may be inside the image in another frame
+    // (the front moves across the image as it opens): each side's extent comes from the frames
+    // where that side is clear of the border, shifted back to the key frame's state.
+    {
+      const auto near_border = [&](int cell) {
+        const int gu = cell % g_.cols, gv = cell / g_.cols;
+        return gu <= 1 || gv <= 1 || gu >= g_.cols - 2 || gv >= g_.rows - 2;
+      };
+      std::array<std::optional<double>, 4> side;  // y-, y+, z-, z+
+      c.truncated = false;
+      for (std::size_t k = 0; k < c.support.size(); ++k) {
+        const auto& cells = c.support[k];
+        if (cells.size() < 200) continue;
+        const Eigen::Vector3d shift = c.x_A * (c.states[k] - (c.closed.d - c.open.d));
+        std::vector<double> yk, zk;
+        std::array<bool, 4> cut{};
+        std::vector<std::pair<double, int>> by_y, by_z;
+        for (int cell : cells) {
+          const Eigen::Vector3d q = *at(static_cast<int>(k), cell) + shift - origin;
+          yk.push_back(q.dot(c.y_A));
+          zk.push_back(q.dot(c.z_A));
+        }
+        const double a0 = percentile(yk, 0.005), a1 = percentile(yk, 0.995);
+        const double b0 = percentile(zk, 0.005), b1 = percentile(zk, 0.995);
+        for (std::size_t i = 0; i < cells.size(); ++i) {
+          if (!near_border(cells[i])) continue;
+          if (yk[i] < a0 + 0.01) cut[0] = true;
+          if (yk[i] > a1 - 0.01) cut[1] = true;
+          if (zk[i] < b0 + 0.01) cut[2] = true;
+          if (zk[i] > b1 - 0.01) cut[3] = true;
+        }
+        const std::array<double, 4> v{a0, a1, b0, b1};
+        for (int i = 0; i < 4; ++i) {
+          if (cut[static_cast<std::size_t>(i)]) continue;
+          const bool lower = i % 2 == 0;
+          auto& sd = side[static_cast<std::size_t>(i)];
+          if (!sd || (lower ? v[static_cast<std::size_t>(i)] < *sd
+                            : v[static_cast<std::size_t>(i)] > *sd)) {
+            sd = v[static_cast<std::size_t>(i)];
+          }
+        }
+      }
+      const std::array<double*, 4> out{&y0, &y1, &z0, &z1};
+      for (int i = 0; i < 4; ++i) {
+        if (side[static_cast<std::size_t>(i)]) {
+          *out[static_cast<std::size_t>(i)] = *side[static_cast<std::size_t>(i)];
+        } else {
+          c.truncated = true;
+        }
+      }
+    }
+    // The outermost samples sit up to one grid step inside the true edge.
+    const double pad = g_.step * origin.z() / s_.intrinsics.fx * 0.5;
+    c.h.width_m = y1 - y0 + 2 * pad;
+    c.h.height_m = z1 - z0 + 2 * pad;
+    Eigen::Vector3d centre = origin + c.y_A * 0.5 * (y0 + y1) + c.z_A * 0.5 * (z0 + z1);
+    centre -= c.x_A * c.open.distance(centre);  // onto the open plane
+    centre += c.x_A * (c.closed.d - c.open.d);  // back to the closed state
+    c.centre0 = centre;
+  } else if (angle > o_.min_angle_rad) {
+    // Revolute: the hinge is the line any two states of the door share. The closed plane is
+    // frame 0's when it contains the hinge direction the track shows, else the track's other
+    // state stands in for it.
+    Eigen::Vector3d a = c.other_state.n.cross(c.open.n).normalized();
+    if (std::abs(c.closed.n.dot(a)) > 0.09 || closed_angle < o_.min_angle_rad) {
+      c.closed = c.other_state;
+      if (c.closed.n.z() < 0) c.closed = {-c.closed.n, -c.closed.d};
+    }
+    a = c.closed.n.cross(c.open.n);
+    a.normalize();
+    // A point on both planes: solve n0.x = d0, n1.x = d1, a.x = a.(centroid of the region).
+    Eigen::Vector3d mean0 = Eigen::Vector3d::Zero();
+    for (const auto& p : p0) mean0 += p;
+    mean0 /= static_cast<double>(p0.size());
+    Eigen::Matrix3d M;
+    M.row(0) = c.closed.n.transpose();
+    M.row(1) = c.open.n.transpose();
+    M.row(2) = a.transpose();
+    const Eigen::Vector3d h =
+        M.colPivHouseholderQr().solve(Eigen::Vector3d(c.closed.d, c.open.d, a.dot(mean0)));
+    c.hinge_point = h;
+    c.hinge_axis = a;
+    // The open panel (all of it moved, so all of it is in the region): its extent from the hinge
+    // and along it, then turned back into the closed plane.
+    Eigen::Vector3d meank = Eigen::Vector3d::Zero();
+    for (const auto& p : pk) meank += p;
+    meank /= static_cast<double>(pk.size());
+    Eigen::Vector3d open_dir = meank - h;
+    open_dir -= a * a.dot(open_dir);
+    if (open_dir.norm() < 1e-6) {
+      c.h.verdict = "the hinge passes through the moving plane's centre";
+      return;
+    }
+    open_dir.normalize();
+    Eigen::Vector3d closed_dir = a.cross(c.closed.n).normalized();
+    if (closed_dir.dot(open_dir) < 0) closed_dir = -closed_dir;
+    c.closed_dir = closed_dir;
+    c.open_side = -c.closed.n;  // a door opens towards the viewer
+    std::vector<double> xs, vs;
+    for (const auto& p : pk) {
+      if (std::abs(c.open.distance(p)) > o_.plane_inlier_m) continue;
+      xs.push_back((p - h).dot(open_dir));
+      vs.push_back((p - h).dot(a));
+    }
+    if (xs.size() < 20) {
+      c.h.verdict = "too few points on the moving plane";
+      return;
+    }
+    c.h.angle_rad = angle;
+    c.h.cls = ArticulationClass::kDoor;
+    const double pad = g_.step * meank.z() / s_.intrinsics.fx * 0.5;
+    const double reach = percentile(xs, 0.998) + pad;
+    const double v0 = percentile(vs, 0.002) - pad, v1 = percentile(vs, 0.998) + pad;
+    // The door runs from the hinge (pixels near it barely move) to its far edge.
+    const bool axis_vertical = std::abs(a.dot(up_)) > 0.7;
+    c.h.width_m = axis_vertical ? reach : v1 - v0;
+    c.h.height_m = axis_vertical ? v1 - v0 : reach;
+    c.door_reach = reach;
+    c.door_v0 = v0;
+    c.door_v1 = v1;
+    c.centre0 = h + c.closed_dir * 0.5 * reach + a * 0.5 * (v0 + v1);
+    c.centre0 -= c.x_A * c.closed.distance(c.centre0);
+    track_door(c);
+  } else {
+    c.h.verdict =
+        "the moving plane neither translated along its normal nor turned about an "
+        "axis (turned " +
+        std::to_string(angle * 180.0 / M_PI) + " deg)";
+    return;
+  }
+  c.h.centre_C = c.centre0;
+  c.h.normal_C = c.x_A;
+  // Score: support x a continuous, monotone-then-back motion that reaches the measured travel.
+  const double full = c.h.cls == ArticulationClass::kDrawer ? c.h.travel_m : c.h.angle_rad;
+  const double peak = *std::max_element(c.states.begin(), c.states.end());
+  const double jump_ratio = full > 0 ? c.max_jump / full : 1.0;
+  const double reach = full > 0 ? std::clamp(peak / full, 0.0, 1.0) : 0.0;
+  const double tracked =
+      static_cast<double>(c.tracked_frames) / static_cast<double>(c.states.size());
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr, "candidate %s key %d states:", to_string(c.h.cls).c_str(), c.key_frame);
+    for (double v : c.states) std::fprintf(stderr, " %.3f", v);
+    std::fprintf(stderr, "\n");
+  }
+  c.h.score = std::sqrt(static_cast<double>(c.region.size())) * closed_fraction * reach * tracked *
+              std::sqrt(static_cast<double>(std::max(1, c.track_frames))) *
+              (jump_ratio > 0.6 ? 0.2 : 1.0);
+  if (jump_ratio > 0.6) {
+    c.h.verdict = "moved in a jump of " + std::to_string(c.max_jump) +
+                  " between two frames: something passing by, not a part being opened";
+  } else if (closed_fraction < 0.2) {
+    c.h.verdict = "its pixels in the first frame are not one plane (not a closed front)";
+  }
+}
+
+DetectionResult Detector::run() {
+  DetectionResult r;
+  const auto t0 = Clock::now();
+  const int frames = static_cast<int>(s_.depth_m.size());
+  std::string why;
+  if (camera_moved(s_, why)) {
+    r.reason = why;
+    return r;
+  }
+  // Per frame: moved points, and how many of them the largest moving plane holds.
+  int total_valid = 0, changed_any = 0;
+  {
+    const auto& d0 = reference_;
+    const auto& dl = s_.depth_m.back();
+    int both = 0;
+    for (int gv = 0; gv < g_.rows; ++gv) {
+      for (int gu = 0; gu < g_.cols; ++gu) {
+        const std::size_t p = static_cast<std::size_t>(gv * g_.step) * s_.width() + gu * g_.step;
+        total_valid += std::isfinite(d0[p]);
+        if (std::isfinite(d0[p]) && std::isfinite(dl[p])) {
+          ++both;
+          changed_any += std::abs(d0[p] - dl[p]) > 0.03f;
+        }
+      }
+    }
+    if (both < total_valid / 4) changed_any = both;  // most of the view vanished: see below
+    total_valid = std::max(total_valid, 1);
+    if (changed_any > total_valid * 85 / 100) total_valid = -total_valid;  // camera moved
+  }
+  if (total_valid < 0) {
+    r.reason =
+        "camera moved: most of the image changed depth between the first and the last "
+        "frame although the capture pose did not change";
+    return r;
+  }
+  if (total_valid < g_.cols * g_.rows / 20) {
+    r.reason = "too few valid depth pixels (" + std::to_string(total_valid) +
+               " of the sampled grid) before the part moved: is the camera too close, or the "
+               "scene dark to the depth sensor?";
+    return r;
+  }
+  // Planes among each frame's moved points (up to three per frame, largest first).
+  struct Seen {
+    int frame;
+    Plane plane;
+    std::vector<int> region;
+  };
+  std::vector<Seen> seen;
+  for (int k = 1; k < frames; ++k) {
+    std::vector<char> remaining = moved_mask(k);
+    for (int h = 0; h < 3; ++h) {
+      std::vector<int> cells;
+      for (int i = 0; i < static_cast<int>(remaining.size()); ++i) {
+        if (remaining[static_cast<std::size_t>(i)]) cells.push_back(i);
+      }
+      if (static_cast<int>(cells.size()) < o_.min_moving_points) break;
+      std::vector<Eigen::Vector3d> pts;
+      const std::size_t stride = std::max<std::size_t>(1, cells.size() / 1500);
+      for (std::size_t i = 0; i < cells.size(); i += stride) pts.push_back(*at(k, cells[i]));
+      auto pl = detail::ransac_plane(pts, o_.plane_inlier_m, 60, rng_);
+      if (!pl) break;
+      if (pl->n.z() < 0) *pl = {-pl->n, -pl->d};
+      std::vector<char> inl(remaining.size(), 0);
+      for (int cell : cells) {
+        if (std::abs(pl->distance(*at(k, cell))) < o_.plane_inlier_m) {
+          inl[static_cast<std::size_t>(cell)] = 1;
+        }
+      }
+      std::vector<int> region = main_regions(inl, g_);
+      for (int cell : cells) {
+        if (inl[static_cast<std::size_t>(cell)]) remaining[static_cast<std::size_t>(cell)] = 0;
+      }
+      if (static_cast<int>(region.size()) < o_.min_moving_points) continue;
+      seen.push_back({k, *pl, std::move(region)});
+    }
+  }
+  if (seen.empty()) {
+    r.reason = "nothing moved: no plane of at least " + std::to_string(o_.min_moving_points) +
+               " sampled points came towards the camera during the recording";
+    r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return r;
+  }
+  // Tracks: planes of similar orientation in several frames. A front keeps its orientation
+  // (a drawer) or turns steadily (a door: consecutive frames stay close); the demonstrator's
+  // arm shows a different set of faces in every frame. Greedy clustering by normal, linking a
+  // plane to a track whose latest plane is within 8 degrees.
+  struct Track {
+    std::vector<int> members;  // indices into seen
+    Eigen::Vector3d last_normal;
+    std::set<int> frames;
+  };
+  std::vector<Track> tracks;
+  std::vector<int> order(seen.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) {
+    return seen[static_cast<std::size_t>(x)].frame < seen[static_cast<std::size_t>(y)].frame;
+  });
+  for (int i : order) {
+    const Seen& sp = seen[static_cast<std::size_t>(i)];
+    Track* best_track = nullptr;
+    double best_dot = std::cos(8.0 * M_PI / 180.0);
+    for (Track& t : tracks) {
+      if (t.frames.count(sp.frame) != 0) continue;
+      const double d = t.last_normal.dot(sp.plane.n);
+      if (d > best_dot) {
+        best_dot = d;
+        best_track = &t;
+      }
+    }
+    if (best_track == nullptr) {
+      tracks.push_back({{i}, sp.plane.n, {sp.frame}});
+    } else {
+      best_track->members.push_back(i);
+      best_track->last_normal = sp.plane.n;
+      best_track->frames.insert(sp.frame);
+    }
+  }
+  const auto track_weight = [&](const Track& t) {
+    std::size_t biggest = 0;
+    for (int m : t.members)
+      biggest = std::max(biggest, seen[static_cast<std::size_t>(m)].region.size());
+    return static_cast<double>(t.frames.size()) * std::sqrt(static_cast<double>(biggest));
+  };
+  std::sort(tracks.begin(), tracks.end(),
+            [&](const Track& x, const Track& y) { return track_weight(x) > track_weight(y); });
+  std::vector<Candidate> candidates;
+  for (std::size_t t = 0; t < tracks.size() && t < 4; ++t) {
+    // The track's key frame: where its plane is largest.
+    int key_member = tracks[t].members.front();
+    for (int m : tracks[t].members) {
+      if (seen[static_cast<std::size_t>(m)].region.size() >
+          seen[static_cast<std::size_t>(key_member)].region.size()) {
+        key_member = m;
+      }
+    }
+    Candidate c;
+    c.key_frame = seen[static_cast<std::size_t>(key_member)].frame;
+    c.region = seen[static_cast<std::size_t>(key_member)].region;
+    c.track_frames = static_cast<int>(tracks[t].frames.size());
+    // How far the plane turned over the track, and the member that turned most from the key
+    // plane (for a door: another state sharing the hinge).
+    const Plane& key_plane = seen[static_cast<std::size_t>(key_member)].plane;
+    for (int m : tracks[t].members) {
+      const Plane& pm = seen[static_cast<std::size_t>(m)].plane;
+      const double turn = std::acos(std::clamp(pm.n.dot(key_plane.n), -1.0, 1.0));
+      if (turn > c.track_turn_rad) {
+        c.track_turn_rad = turn;
+        c.other_state = pm;
+      }
+    }
+    evaluate(c);
+    candidates.push_back(std::move(c));
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.h.score > b.h.score; });
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    Candidate& c = candidates[i];
+    if (c.h.verdict.empty()) c.h.verdict = i == 0 ? "chosen" : "lower score than the chosen one";
+  }
+  for (const auto& c : candidates) r.hypotheses.push_back(c.h);
+  const Candidate* best = candidates.empty() ? nullptr : &candidates.front();
+  if (!best || best->h.verdict != "chosen" || best->h.cls == ArticulationClass::kUnknown) {
+    r.reason = best ? "no articulated part: " + best->h.verdict
+                    : "motion not articulated: the moving points hold no plane";
+    r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    return r;
+  }
+  const Candidate& c = *best;
+  r.cls = c.h.cls;
+  r.width_m = c.h.width_m;
+  r.height_m = c.h.height_m;
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.block<3, 1>(0, 0) = c.x_A;
+  T.block<3, 1>(0, 1) = c.y_A;
+  T.block<3, 1>(0, 2) = c.z_A;
+  T.block<3, 1>(0, 3) = c.centre0;
+  r.T_C_A = T;
+  r.opening_direction_C = -c.x_A;
+  if (c.h.cls == ArticulationClass::kDrawer) {
+    r.states_m = c.states;
+    r.reason = "a plane of " + std::to_string(c.region.size()) + " sampled points moved " +
+               std::to_string(c.h.travel_m) + " m along its normal and back: prismatic";
+  } else {
+    r.states_rad = c.states;
+    r.hinge_point_C = c.hinge_point;
+    r.hinge_axis_C = c.hinge_axis;
+    r.reason = "a plane of " + std::to_string(c.region.size()) + " sampled points turned " +
+               std::to_string(c.h.angle_rad * 180.0 / M_PI) + " deg about an axis: revolute";
+  }
+  r.handle_C = find_handle(c);
+  // Confidence: the score's factors, and how far ahead of the runner-up it is.
+  const double second = candidates.size() > 1 ? candidates[1].h.score : 0.0;
+  const double margin = c.h.score > 0 ? 1.0 - second / c.h.score : 0.0;
+  const double size_term = std::min(1.0, static_cast<double>(c.region.size()) / 400.0);
+  r.confidence = std::clamp(size_term * (0.5 + 0.5 * margin), 0.0, 1.0);
+  // A front cut by the image border: its size (and centre) are only lower bounds.
+  int at_border = 0;
+  for (int cell : c.region) {
+    const int gu = cell % g_.cols, gv = cell / g_.cols;
+    at_border += gu <= 1 || gv <= 1 || gu >= g_.cols - 2 || gv >= g_.rows - 2;
+  }
+  const bool cut = c.h.cls == ArticulationClass::kDrawer
+                       ? c.truncated
+                       : at_border * 100 > static_cast<int>(c.region.size());
+  if (cut) {
+    r.confidence *= 0.3;
+    r.reason +=
+        "; the front runs out of the image, so its width, height and centre are lower "
+        "bounds: record from farther away";
+  }
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace
+
+DetectionResult detect(const DepthSequence& sequence, const DetectorOptions& options) {
+  if (sequence.depth_m.size() < 2 || sequence.depth_m.size() != sequence.tcp_poses.size()) {
+    throw std::invalid_argument("detect: the sequence needs at least 2 frames with poses");
+  }
+  Detector d(sequence, options);
+  return d.run();
+}
+
+}  // namespace drawerbench::vision

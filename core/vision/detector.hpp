@@ -1,0 +1,93 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/recording/demonstration.hpp"
+
+namespace drawerbench::vision {
+
+// Depth frames of a demonstration in metres (NaN = no depth), with what the detector needs.
+struct DepthSequence {
+  recording::CameraIntrinsics intrinsics;
+  std::vector<std::vector<float>> depth_m;  // per frame, row-major width*height
+  std::vector<std::array<double, 6>> tcp_poses;
+  std::vector<double> timestamps_s;
+  int width() const { return intrinsics.width; }
+  int height() const { return intrinsics.height; }
+};
+
+// Reads meta.json and every frame's depth image (colour and labels are not decoded) and checks
+// what the detector relies on: at least 5 frames, a plausible depth scale (0.01 mm .. 10 mm per
+// unit), finite capture poses, non-empty depth. Throws InputError naming the file, field or frame
+// and the fix.
+DepthSequence load_depth_sequence(const std::filesystem::path& demo_dir);
+
+enum class ArticulationClass { kDrawer, kDoor, kUnknown };
+std::string to_string(ArticulationClass c);
+
+// One hypothesis the detector considered: a moving plane in the scene, the model fitted to it,
+// and why it won or lost.
+struct Hypothesis {
+  ArticulationClass cls = ArticulationClass::kUnknown;
+  double score = 0.0;  // higher is better; comparable between hypotheses of one detection
+  int moving_points = 0;
+  double travel_m = 0.0;   // drawers: largest opening seen; doors: 0
+  double angle_rad = 0.0;  // doors: largest opening angle seen
+  double width_m = 0.0, height_m = 0.0;
+  Eigen::Vector3d centre_C = Eigen::Vector3d::Zero();  // front centre, first state
+  Eigen::Vector3d normal_C = Eigen::Vector3d::Zero();  // x_A: into the cabinet
+  std::string verdict;                                 // "chosen" or the reason it lost
+};
+
+// The model H of the issue: class, canonical front frame, size, opening direction and states.
+struct DetectionResult {
+  ArticulationClass cls = ArticulationClass::kUnknown;
+  std::string reason;       // why this class (for unknown: nothing moved, camera moved, ...)
+  double confidence = 0.0;  // 0..1
+  // Canonical front frame S_A in the camera frame at the first frame's state (docs/formats.md).
+  Eigen::Matrix4d T_C_A = Eigen::Matrix4d::Identity();
+  double width_m = 0.0, height_m = 0.0;
+  Eigen::Vector3d opening_direction_C = Eigen::Vector3d::Zero();  // -x_A for drawers
+  std::vector<double> states_m;    // drawers: opening per frame (0 = first frame's state)
+  std::vector<double> states_rad;  // doors: opening angle per frame
+  std::optional<Eigen::Vector3d> hinge_point_C, hinge_axis_C;  // doors
+  std::optional<Eigen::Vector3d> handle_C;  // the handle's centre, first state, if seen
+  std::vector<Hypothesis> hypotheses;
+  double seconds = 0.0;  // detection time after loading
+};
+
+struct DetectorOptions {
+  // Base +z in the camera frame (from the capture pose and the camera mount, R_C_B * e_z), to
+  // tell width from height; without it the image's up (-y of the optical frame) is used.
+  std::optional<Eigen::Vector3d> up_in_camera;
+  int grid_step_px = 2;               // pixels sampled for motion and planes
+  double motion_threshold_m = 0.015;  // a pixel moved when its depth changed by more than this
+  double plane_inlier_m = 0.006;      // RANSAC inlier distance (noise at 1.5 m is ~3 mm)
+  double min_travel_m = 0.03;         // a drawer must open at least this much
+  double min_angle_rad = 0.10;        // a door at least this much (about 6 degrees)
+  int min_moving_points = 150;        // on the sampling grid
+  unsigned seed = 1;                  // RANSAC's sampling
+};
+
+DetectionResult detect(const DepthSequence& sequence, const DetectorOptions& options = {});
+
+// Single-frame state estimation (the thesis's DDD-SE): the opening (drawer, metres from the
+// model's first state) or angle (door, rad) of the model's part in one depth frame, with a
+// confidence 0..1 (the fraction of the expected front that supports the estimate).
+struct StateEstimate {
+  bool valid = false;
+  double state = 0.0;
+  double confidence = 0.0;
+  int support_points = 0;
+  std::string reason;  // when not valid
+};
+StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& sequence,
+                             int frame);
+
+}  // namespace drawerbench::vision

@@ -1,0 +1,97 @@
+// Single-frame state estimation (the thesis's DDD-SE) for a detected model.
+#include <algorithm>
+#include <cmath>
+
+#include "core/vision/detail.hpp"
+#include "core/vision/detector.hpp"
+
+namespace drawerbench::vision {
+
+StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& sequence,
+                             int frame) {
+  StateEstimate out;
+  if (frame < 0 || frame >= static_cast<int>(sequence.depth_m.size())) {
+    throw std::invalid_argument("estimate_state: frame " + std::to_string(frame) +
+                                " is outside 0.." +
+                                std::to_string(static_cast<int>(sequence.depth_m.size()) - 1));
+  }
+  if (model.cls == ArticulationClass::kUnknown) {
+    out.reason = "the model is 'unknown': there is no part to estimate";
+    return out;
+  }
+  const Eigen::Vector3d c0 = model.T_C_A.block<3, 1>(0, 3);
+  const Eigen::Vector3d x = model.T_C_A.block<3, 1>(0, 0);
+  const Eigen::Vector3d y = model.T_C_A.block<3, 1>(0, 1);
+  const Eigen::Vector3d z = model.T_C_A.block<3, 1>(0, 2);
+  const double hw = 0.5 * model.width_m - 0.01, hh = 0.5 * model.height_m - 0.01;
+  std::vector<double> votes;
+  int inside = 0;
+  const int step = 2;
+  if (model.cls == ArticulationClass::kDrawer) {
+    const double max_state = model.states_m.empty()
+                                 ? 0.5
+                                 : *std::max_element(model.states_m.begin(), model.states_m.end());
+    const double hi = std::max(0.1, max_state + 0.15);
+    for (int v = 0; v < sequence.height(); v += step) {
+      for (int u = 0; u < sequence.width(); u += step) {
+        const auto p = detail::point_at(sequence, frame, u, v);
+        if (!p) continue;
+        const Eigen::Vector3d q = *p - c0;
+        if (std::abs(q.dot(y)) > hw || std::abs(q.dot(z)) > hh) continue;
+        const double t = -q.dot(x);
+        if (t < -0.03 || t > hi) continue;
+        ++inside;
+        votes.push_back(t);
+      }
+    }
+    int support = 0;
+    const auto s = detail::vote(votes, -0.03, hi, 0.004, 15, &support);
+    if (!s) {
+      out.reason = "no part of the front is visible where the model puts it";
+      return out;
+    }
+    out.valid = true;
+    out.state = *s;
+    out.support_points = support;
+    out.confidence = inside > 0 ? std::min(1.0, 1.5 * support / static_cast<double>(inside)) : 0.0;
+    return out;
+  }
+  // Door: the angle of the points near the door about the hinge.
+  if (!model.hinge_point_C || !model.hinge_axis_C) {
+    out.reason = "the door model has no hinge";
+    return out;
+  }
+  const Eigen::Vector3d h = *model.hinge_point_C, a = model.hinge_axis_C->normalized();
+  Eigen::Vector3d closed_dir = c0 - h;
+  closed_dir -= a * a.dot(closed_dir);
+  closed_dir.normalize();
+  const double reach = 2.0 * (c0 - h).dot(closed_dir);
+  const double along0 = (c0 - h).dot(a);
+  const double half_along = std::abs(a.dot(z)) > 0.7 ? 0.5 * model.height_m : 0.5 * model.width_m;
+  for (int v = 0; v < sequence.height(); v += step) {
+    for (int u = 0; u < sequence.width(); u += step) {
+      const auto p = detail::point_at(sequence, frame, u, v);
+      if (!p) continue;
+      const Eigen::Vector3d q = *p - h;
+      if (std::abs(q.dot(a) - along0) > half_along - 0.01) continue;
+      Eigen::Vector3d r = q - a * a.dot(q);
+      const double dist = r.norm();
+      if (dist < 0.05 || dist > reach) continue;
+      ++inside;
+      votes.push_back(detail::door_angle(*p, h, a, closed_dir, -x));
+    }
+  }
+  int support = 0;
+  const auto s = detail::vote(votes, -0.1, 2.0, 0.01, 15, &support);
+  if (!s) {
+    out.reason = "the door is not visible where the model puts it";
+    return out;
+  }
+  out.valid = true;
+  out.state = *s;
+  out.support_points = support;
+  out.confidence = inside > 0 ? std::min(1.0, 1.5 * support / static_cast<double>(inside)) : 0.0;
+  return out;
+}
+
+}  // namespace drawerbench::vision

@@ -1,0 +1,239 @@
+// The detector, the state estimator, the model file and the PLY export on demonstrations the
+// simulated camera records (with ground truth), and on broken input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/common/input_error.hpp"
+#include "core/geometry/ur_pose.hpp"
+#include "core/sim/dataset.hpp"
+#include "core/sim/scenario.hpp"
+#include "core/sim/sim_camera.hpp"
+#include "core/vision/detector.hpp"
+#include "core/vision/model_json.hpp"
+#include "core/vision/ply_export.hpp"
+
+using namespace drawerbench;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("drawerbench_vision_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+struct Truth {
+  nlohmann::json json;
+  Eigen::Matrix4d T_C_A;
+  Eigen::Matrix4d T_T_C;
+};
+
+Truth truth_of(const std::string& text) {
+  Truth t;
+  t.json = nlohmann::json::parse(text);
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      t.T_C_A(r, c) = t.json["T_C_A"][static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+      t.T_T_C(r, c) = t.json["T_T_C"][static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+    }
+  }
+  return t;
+}
+
+// "Up" as the robot knows it: base +z seen from the camera (capture pose and camera mount).
+Eigen::Vector3d up_in_camera(const vision::DepthSequence& seq, const Truth& t) {
+  const Eigen::Isometry3d T_B_T =
+      geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
+  const Eigen::Matrix3d R_B_C = T_B_T.rotation() * t.T_T_C.block<3, 3>(0, 0);
+  return R_B_C.transpose() * Eigen::Vector3d::UnitZ();
+}
+
+// A demonstration of the thesis cabinet's lower drawer from the robot's recording pose.
+struct Recorded {
+  fs::path dir;
+  Truth truth;
+  vision::DepthSequence seq;
+};
+
+Recorded record(const std::string& name, const std::string& scenario, const std::string& part,
+                double opening, bool close_again) {
+  Recorded r;
+  r.dir = temp_dir(name);
+  sim::DemoOptions o;
+  o.part = part;
+  o.frames = 16;
+  o.opening = opening;
+  o.close_again = close_again;
+  r.truth = truth_of(sim::write_demonstration(sim::builtin_scenario(scenario), o, r.dir));
+  r.seq = vision::load_depth_sequence(r.dir);
+  return r;
+}
+
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+}  // namespace
+
+TEST(Detector, FindsTheThesisDrawerItsFrameSizeStatesAndHandle) {
+  const Recorded rec = record("thesis", "thesis_two_drawers", "cabinet/lower", 0.2, false);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_GT(m.confidence, 0.5);
+  const Eigen::Matrix4d& T = rec.truth.T_C_A;
+  EXPECT_LT((m.T_C_A.block<3, 1>(0, 3) - T.block<3, 1>(0, 3)).norm(), 0.01);
+  EXPECT_LT(angle_deg(m.T_C_A.block<3, 1>(0, 0), T.block<3, 1>(0, 0)), 2.0);
+  EXPECT_LT(angle_deg(m.T_C_A.block<3, 1>(0, 2), T.block<3, 1>(0, 2)), 2.0);  // z_A is up
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.01);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.01);
+  EXPECT_LT(m.opening_direction_C.dot(T.block<3, 1>(0, 0)), -0.99);  // opens towards -x_A
+  const auto& states = rec.truth.json["states_m"];
+  ASSERT_EQ(m.states_m.size(), states.size());
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    EXPECT_NEAR(m.states_m[k], states[k].get<double>(), 0.01) << "frame " << k;
+  }
+  ASSERT_TRUE(m.handle_C.has_value());
+  const Eigen::Vector3d handle(rec.truth.json["handle_C"][0], rec.truth.json["handle_C"][1],
+                               rec.truth.json["handle_C"][2]);
+  EXPECT_LT((*m.handle_C - handle).norm(), 0.015);
+  ASSERT_FALSE(m.hypotheses.empty());
+  EXPECT_EQ(m.hypotheses.front().verdict, "chosen");
+
+  // Single-frame state estimation agrees with the truth in every frame.
+  for (std::size_t k = 0; k < states.size(); k += 3) {
+    const vision::StateEstimate e = vision::estimate_state(m, rec.seq, static_cast<int>(k));
+    ASSERT_TRUE(e.valid) << e.reason;
+    EXPECT_NEAR(e.state, states[k].get<double>(), 0.01) << "frame " << k;
+    EXPECT_GT(e.confidence, 0.0);
+  }
+  EXPECT_THROW(vision::estimate_state(m, rec.seq, 99), std::invalid_argument);
+
+  // The model file round-trips, and the PLY export writes every frame with the outline.
+  const fs::path model_path = rec.dir / "model.json";
+  std::ofstream(model_path) << vision::model_to_json(m).dump();
+  const vision::DetectionResult back = vision::read_model(model_path);
+  EXPECT_EQ(back.cls, m.cls);
+  EXPECT_TRUE(back.T_C_A.isApprox(m.T_C_A, 1e-12));
+  EXPECT_EQ(back.states_m, m.states_m);
+  const fs::path ply = rec.dir / "ply";
+  EXPECT_EQ(vision::export_ply(rec.dir, ply, &m), 16);
+  std::ifstream first(ply / "frame_000000.ply", std::ios::binary);
+  std::string header;
+  std::getline(first, header);
+  EXPECT_EQ(header, "ply");
+  EXPECT_THROW(vision::export_ply(rec.dir, ply, &m), InputError);  // not empty any more
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, FollowsADrawerOpenedAndClosedAgain) {
+  const Recorded rec = record("close", "thesis_two_drawers", "cabinet/upper", 0.25, true);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const auto& states = rec.truth.json["states_m"];
+  double peak = 0.0;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    EXPECT_NEAR(m.states_m[k], states[k].get<double>(), 0.015) << "frame " << k;
+    peak = std::max(peak, states[k].get<double>());
+  }
+  EXPECT_GT(peak, 0.1);
+  EXPECT_NEAR(m.states_m.back(), 0.0, 0.015);  // closed again at the end
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, RecognisesADoorAndItsHinge) {
+  // A door of the `mixed` dataset preset (seed 7, sample 13: seen from the right, 1 m away).
+  const sim::DatasetSample sample = sim::generate_sample("mixed", 7, 13);
+  ASSERT_TRUE(sample.door);
+  Recorded rec;
+  rec.dir = temp_dir("door");
+  sim::DemoOptions o = sample.demo;
+  o.frames = 20;
+  rec.truth = truth_of(sim::write_demonstration(sample.scenario, o, rec.dir));
+  rec.seq = vision::load_depth_sequence(rec.dir);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  ASSERT_TRUE(m.hinge_axis_C.has_value());
+  const Eigen::Vector3d axis(rec.truth.json["hinge_axis_C"][0], rec.truth.json["hinge_axis_C"][1],
+                             rec.truth.json["hinge_axis_C"][2]);
+  EXPECT_LT(std::min(angle_deg(*m.hinge_axis_C, axis), angle_deg(-*m.hinge_axis_C, axis)), 3.0);
+  const Eigen::Matrix4d& T = rec.truth.T_C_A;
+  EXPECT_LT((m.T_C_A.block<3, 1>(0, 3) - T.block<3, 1>(0, 3)).norm(), 0.02);
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02);
+  const auto& states = rec.truth.json["states_rad"];
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    EXPECT_NEAR(m.states_rad[k], states[k].get<double>(), 0.05) << "frame " << k;
+  }
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, SaysUnknownWithAReasonWhenNothingMovedOrTheCameraMoved) {
+  const Recorded rec = record("static", "thesis_two_drawers", "cabinet/lower", 0.2, false);
+  // Nothing moved: every frame is the first one.
+  vision::DepthSequence still = rec.seq;
+  for (auto& d : still.depth_m) d = still.depth_m.front();
+  vision::DetectionResult m = vision::detect(still);
+  EXPECT_EQ(m.cls, vision::ArticulationClass::kUnknown);
+  EXPECT_NE(m.reason.find("nothing moved"), std::string::npos) << m.reason;
+  // The capture pose changed during the recording.
+  vision::DepthSequence moved = rec.seq;
+  moved.tcp_poses.back()[0] += 0.05;
+  m = vision::detect(moved);
+  EXPECT_EQ(m.cls, vision::ArticulationClass::kUnknown);
+  EXPECT_NE(m.reason.find("camera moved"), std::string::npos) << m.reason;
+  // No depth anywhere but in the first frame.
+  vision::DepthSequence empty = rec.seq;
+  for (std::size_t k = 1; k < empty.depth_m.size(); ++k) {
+    std::fill(empty.depth_m[k].begin(), empty.depth_m[k].end(), std::nanf(""));
+  }
+  m = vision::detect(empty);
+  EXPECT_EQ(m.cls, vision::ArticulationClass::kUnknown);
+  EXPECT_FALSE(m.reason.empty());
+  fs::remove_all(rec.dir);
+}
+
+TEST(DepthSequence, BadDemonstrationsAreClearErrors) {
+  const Recorded rec = record("bad", "thesis_two_drawers", "cabinet/lower", 0.2, false);
+  const auto meta_text = [&] {
+    std::ifstream in(rec.dir / "meta.json");
+    return nlohmann::json::parse(in);
+  };
+  const auto write_meta = [&](const nlohmann::json& j) {
+    std::ofstream(rec.dir / "meta.json") << j.dump();
+  };
+  const nlohmann::json original = meta_text();
+  const auto expect_error = [&](const std::string& needle) {
+    try {
+      (void)vision::load_depth_sequence(rec.dir);
+      ADD_FAILURE() << "expected an InputError mentioning " << needle;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  nlohmann::json j = original;
+  j["frames"] = nlohmann::json(
+      std::vector<nlohmann::json>(original["frames"].begin(), original["frames"].begin() + 3));
+  write_meta(j);
+  expect_error("at least 5");
+  j = original;
+  j["depth_scale_m"] = 1.0;
+  write_meta(j);
+  expect_error("depth_scale_m");
+  j = original;
+  fs::remove(rec.dir / original["frames"][2]["depth"].get<std::string>());
+  write_meta(j);
+  expect_error(original["frames"][2]["depth"].get<std::string>());
+  fs::remove_all(rec.dir);
+}
