@@ -589,7 +589,7 @@ void Detector::evaluate(Candidate& c) const {
         const int gu = cell % g_.cols, gv = cell / g_.cols;
         return gu <= 1 || gv <= 1 || gu >= g_.cols - 2 || gv >= g_.rows - 2;
       };
-      std::array<std::optional<double>, 4> side;  // y-, y+, z-, z+
+      std::array<std::vector<double>, 4> side;  // y-, y+, z-, z+: frames clear of the border
       c.truncated = false;
       for (std::size_t k = 0; k < c.support.size(); ++k) {
         const auto& cells = c.support[k];
@@ -614,19 +614,18 @@ void Detector::evaluate(Candidate& c) const {
         }
         const std::array<double, 4> v{a0, a1, b0, b1};
         for (int i = 0; i < 4; ++i) {
-          if (cut[static_cast<std::size_t>(i)]) continue;
-          const bool lower = i % 2 == 0;
-          auto& sd = side[static_cast<std::size_t>(i)];
-          if (!sd || (lower ? v[static_cast<std::size_t>(i)] < *sd
-                            : v[static_cast<std::size_t>(i)] > *sd)) {
-            sd = v[static_cast<std::size_t>(i)];
+          if (!cut[static_cast<std::size_t>(i)]) {
+            side[static_cast<std::size_t>(i)].push_back(v[static_cast<std::size_t>(i)]);
           }
         }
       }
+      // The median over the frames: one frame's outliers (the arm at the front's offset) or
+      // an occlusion does not move an edge.
       const std::array<double*, 4> out{&y0, &y1, &z0, &z1};
       for (int i = 0; i < 4; ++i) {
-        if (side[static_cast<std::size_t>(i)]) {
-          *out[static_cast<std::size_t>(i)] = *side[static_cast<std::size_t>(i)];
+        auto& vals = side[static_cast<std::size_t>(i)];
+        if (!vals.empty()) {
+          *out[static_cast<std::size_t>(i)] = percentile(vals, 0.5);
         } else {
           c.truncated = true;
         }
@@ -878,7 +877,10 @@ DetectionResult Detector::run() {
     // How far the plane turned over the track, and the member that turned most from the key
     // plane (for a door: another state sharing the hinge).
     const Plane& key_plane = seen[static_cast<std::size_t>(key_member)].plane;
+    const std::size_t key_size = seen[static_cast<std::size_t>(key_member)].region.size();
     for (int m : tracks[t].members) {
+      // Small members (a face of the arm linked into the track) say nothing about a turn.
+      if (seen[static_cast<std::size_t>(m)].region.size() * 10 < key_size * 3) continue;
       const Plane& pm = seen[static_cast<std::size_t>(m)].plane;
       const double turn = std::acos(std::clamp(pm.n.dot(key_plane.n), -1.0, 1.0));
       if (turn > c.track_turn_rad) {

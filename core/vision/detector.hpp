@@ -70,7 +70,7 @@ struct DetectorOptions {
   double motion_threshold_m = 0.015;  // a pixel moved when its depth changed by more than this
   double plane_inlier_m = 0.006;      // RANSAC inlier distance (noise at 1.5 m is ~3 mm)
   double min_travel_m = 0.03;         // a drawer must open at least this much
-  double min_angle_rad = 0.10;        // a door at least this much (about 6 degrees)
+  double min_angle_rad = 0.20;        // a door at least this much (about 11 degrees)
   int min_moving_points = 150;        // on the sampling grid
   unsigned seed = 1;                  // RANSAC's sampling
 };
