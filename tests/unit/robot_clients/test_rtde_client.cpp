@@ -455,3 +455,55 @@ TEST(RtdeForceSource, GivesTheControllersTcpWrenchWithPoseAndTimestamp) {
   as_interface.stop();
   EXPECT_FALSE(as_interface.wait_next(50ms).has_value());
 }
+
+TEST(RtdeClient, CountsPackagesTheControllerDropped) {
+  // A controller under load skips packages and sends the newest: the timestamps jump.
+  FakePeer peer([](int fd, const std::atomic<bool>& stopping) {
+    rtde::PacketFramer framer;
+    while (!stopping) {
+      bool closed = false;
+      const auto bytes = FakePeer::receive(fd, 20, &closed);
+      if (closed) return;
+      if (bytes.empty()) continue;
+      framer.append(bytes.data(), bytes.size());
+      while (auto p = framer.next()) {
+        rtde::Writer w;
+        switch (p->type) {
+          case rtde::PacketType::kRequestProtocolVersion:
+            w.u8(1);
+            break;
+          case rtde::PacketType::kGetUrControlVersion:
+            for (std::uint32_t v : {5u, 11u, 0u, 1u}) w.u32(v);
+            break;
+          case rtde::PacketType::kSetupOutputs:
+            w.u8(1);
+            w.text("DOUBLE");
+            break;
+          case rtde::PacketType::kStart:
+          case rtde::PacketType::kPause:
+            w.u8(1);
+            break;
+          default:
+            continue;
+        }
+        FakePeer::send_all(fd, rtde_packet(p->type, w));
+        if (p->type != rtde::PacketType::kStart) continue;
+        // 10 cycles at 500 Hz with cycles 3, 4 and 7 missing: 3 lost packages.
+        for (int cycle = 0; cycle < 10; ++cycle) {
+          if (cycle == 3 || cycle == 4 || cycle == 7) continue;
+          rtde::Writer d;
+          d.u8(1);
+          d.f64(100.0 + 0.002 * cycle);
+          FakePeer::send_all(fd, rtde_packet(rtde::PacketType::kDataPackage, d));
+        }
+      }
+    }
+  });
+  RtdeClient client(options_for(peer.port()));
+  client.connect();
+  client.setup_outputs({"timestamp"});
+  client.start();
+  ASSERT_TRUE(eventually([&] { return client.stats().packages == 7; }));
+  EXPECT_EQ(client.stats().controller_gaps, 3u);
+  EXPECT_EQ(client.stats().dropped, 0u);
+}
