@@ -4,6 +4,7 @@
 #include "tests/support/fake_peer.hpp"
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <thread>
 
@@ -56,6 +57,41 @@ bool eventually(F&& f, std::chrono::milliseconds timeout = 5000ms) {
 
 std::vector<std::uint8_t> rtde_packet(rtde::PacketType t, const rtde::Writer& w) {
   return rtde::encode(t, w.bytes());
+}
+
+// A scripted e-Series RTDE peer for one connection: answers the handshake, one output recipe of a
+// single DOUBLE, start and pause; after its start reply it calls after_start(fd).
+void serve_scripted_rtde(int fd, const std::atomic<bool>& stopping,
+                         const std::function<void(int)>& after_start) {
+  rtde::PacketFramer framer;
+  while (!stopping) {
+    bool closed = false;
+    const auto bytes = FakePeer::receive(fd, 20, &closed);
+    if (closed) return;
+    if (bytes.empty()) continue;
+    framer.append(bytes.data(), bytes.size());
+    while (auto p = framer.next()) {
+      rtde::Writer w;
+      switch (p->type) {
+        case rtde::PacketType::kRequestProtocolVersion:
+        case rtde::PacketType::kStart:
+        case rtde::PacketType::kPause:
+          w.u8(1);
+          break;
+        case rtde::PacketType::kGetUrControlVersion:
+          for (std::uint32_t v : {5u, 11u, 0u, 1u}) w.u32(v);
+          break;
+        case rtde::PacketType::kSetupOutputs:
+          w.u8(1);
+          w.text("DOUBLE");
+          break;
+        default:
+          continue;
+      }
+      FakePeer::send_all(fd, rtde_packet(p->type, w));
+      if (p->type == rtde::PacketType::kStart) after_start(fd);
+    }
+  }
 }
 
 }  // namespace
@@ -350,57 +386,25 @@ TEST(RtdeClient, GarbageTextMessagesAndStallsAreSurfaced) {
   // stays silent (a stall) or sends bytes that are not RTDE.
   std::atomic<int> mode{0};
   FakePeer peer([&](int fd, const std::atomic<bool>& stopping) {
-    rtde::PacketFramer framer;
-    while (!stopping) {
-      bool closed = false;
-      const auto bytes = FakePeer::receive(fd, 20, &closed);
-      if (closed) return;
-      if (bytes.empty()) continue;
-      framer.append(bytes.data(), bytes.size());
-      while (auto p = framer.next()) {
-        rtde::Writer w;
-        switch (p->type) {
-          case rtde::PacketType::kRequestProtocolVersion:
-            w.u8(1);
-            break;
-          case rtde::PacketType::kGetUrControlVersion:
-            for (std::uint32_t v : {5u, 11u, 0u, 1u}) w.u32(v);
-            break;
-          case rtde::PacketType::kSetupOutputs:
-            w.u8(1);
-            w.text("DOUBLE");
-            break;
-          case rtde::PacketType::kStart:
-            w.u8(1);
-            break;
-          case rtde::PacketType::kPause:
-            w.u8(1);
-            break;
-          default:
-            continue;
-        }
-        FakePeer::send_all(fd, rtde_packet(p->type, w));
-        if (p->type == rtde::PacketType::kStart) {
-          rtde::Writer m;
-          const std::string text = "Recipe uses deprecated variable", source = "RTDE";
-          m.u8(static_cast<std::uint8_t>(text.size()));
-          m.text(text);
-          m.u8(static_cast<std::uint8_t>(source.size()));
-          m.text(source);
-          m.u8(2);
-          FakePeer::send_all(fd, rtde_packet(rtde::PacketType::kTextMessage, m));
-          rtde::Writer d;  // one good package, one with a wrong recipe id
-          d.u8(1);
-          d.f64(1.0);
-          FakePeer::send_all(fd, rtde_packet(rtde::PacketType::kDataPackage, d));
-          rtde::Writer bad;
-          bad.u8(9);
-          bad.f64(2.0);
-          FakePeer::send_all(fd, rtde_packet(rtde::PacketType::kDataPackage, bad));
-          if (mode == 1) FakePeer::send_all(fd, {0x00, 0x01, 0xff, 0xfe, 0x00});
-        }
-      }
-    }
+    serve_scripted_rtde(fd, stopping, [&](int) {
+      rtde::Writer m;
+      const std::string text = "Recipe uses deprecated variable", source = "RTDE";
+      m.u8(static_cast<std::uint8_t>(text.size()));
+      m.text(text);
+      m.u8(static_cast<std::uint8_t>(source.size()));
+      m.text(source);
+      m.u8(2);
+      FakePeer::send_all(fd, rtde_packet(rtde::PacketType::kTextMessage, m));
+      rtde::Writer d;  // one good package, one with a wrong recipe id
+      d.u8(1);
+      d.f64(1.0);
+      FakePeer::send_all(fd, rtde_packet(rtde::PacketType::kDataPackage, d));
+      rtde::Writer bad;
+      bad.u8(9);
+      bad.f64(2.0);
+      FakePeer::send_all(fd, rtde_packet(rtde::PacketType::kDataPackage, bad));
+      if (mode == 1) FakePeer::send_all(fd, {0x00, 0x01, 0xff, 0xfe, 0x00});
+    });
   });
   for (int m : {0, 1}) {
     mode = m;
@@ -459,45 +463,16 @@ TEST(RtdeForceSource, GivesTheControllersTcpWrenchWithPoseAndTimestamp) {
 TEST(RtdeClient, CountsPackagesTheControllerDropped) {
   // A controller under load skips packages and sends the newest: the timestamps jump.
   FakePeer peer([](int fd, const std::atomic<bool>& stopping) {
-    rtde::PacketFramer framer;
-    while (!stopping) {
-      bool closed = false;
-      const auto bytes = FakePeer::receive(fd, 20, &closed);
-      if (closed) return;
-      if (bytes.empty()) continue;
-      framer.append(bytes.data(), bytes.size());
-      while (auto p = framer.next()) {
-        rtde::Writer w;
-        switch (p->type) {
-          case rtde::PacketType::kRequestProtocolVersion:
-            w.u8(1);
-            break;
-          case rtde::PacketType::kGetUrControlVersion:
-            for (std::uint32_t v : {5u, 11u, 0u, 1u}) w.u32(v);
-            break;
-          case rtde::PacketType::kSetupOutputs:
-            w.u8(1);
-            w.text("DOUBLE");
-            break;
-          case rtde::PacketType::kStart:
-          case rtde::PacketType::kPause:
-            w.u8(1);
-            break;
-          default:
-            continue;
-        }
-        FakePeer::send_all(fd, rtde_packet(p->type, w));
-        if (p->type != rtde::PacketType::kStart) continue;
-        // 10 cycles at 500 Hz with cycles 3, 4 and 7 missing: 3 lost packages.
-        for (int cycle = 0; cycle < 10; ++cycle) {
-          if (cycle == 3 || cycle == 4 || cycle == 7) continue;
-          rtde::Writer d;
-          d.u8(1);
-          d.f64(100.0 + 0.002 * cycle);
-          FakePeer::send_all(fd, rtde_packet(rtde::PacketType::kDataPackage, d));
-        }
+    serve_scripted_rtde(fd, stopping, [](int conn) {
+      // 10 cycles at 500 Hz with cycles 3, 4 and 7 missing: 3 lost packages.
+      for (int cycle = 0; cycle < 10; ++cycle) {
+        if (cycle == 3 || cycle == 4 || cycle == 7) continue;
+        rtde::Writer d;
+        d.u8(1);
+        d.f64(100.0 + 0.002 * cycle);
+        FakePeer::send_all(conn, rtde_packet(rtde::PacketType::kDataPackage, d));
       }
-    }
+    });
   });
   RtdeClient client(options_for(peer.port()));
   client.connect();
