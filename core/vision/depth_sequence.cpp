@@ -46,6 +46,9 @@ DepthSequence load_depth_sequence(const fs::path& demo_dir) {
   seq.intrinsics = in;
   const std::size_t n = static_cast<std::size_t>(in.width) * static_cast<std::size_t>(in.height);
   const float scale = static_cast<float>(meta.depth_scale_m);
+  // A frame without depth (the arm over the lens) is kept as it is; a recording without any
+  // depth is refused.
+  bool any_depth = false;
   for (std::size_t k = 0; k < meta.frames.size(); ++k) {
     const auto& info = meta.frames[k];
     for (std::size_t i = 0; i < 6; ++i) {
@@ -68,14 +71,15 @@ DepthSequence load_depth_sequence(const fs::path& demo_dir) {
         ++valid;
       }
     }
-    if (valid == 0) {
-      throw InputError((demo_dir / info.depth).string(), "",
-                       "the depth image has no valid pixel (all zero)",
-                       "check the camera's depth stream and that depth is aligned to colour");
-    }
+    any_depth = any_depth || valid > 0;
     seq.depth_m.push_back(std::move(depth));
     seq.tcp_poses.push_back(info.tcp_pose);
     seq.timestamps_s.push_back(info.timestamp_s);
+  }
+  if (!any_depth) {
+    throw InputError((demo_dir / meta.frames.front().depth).parent_path().string(), "",
+                     "no depth image of the recording has a valid pixel (all zero)",
+                     "check the camera's depth stream and that depth is aligned to colour");
   }
   return seq;
 }

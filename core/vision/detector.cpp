@@ -327,7 +327,17 @@ void Detector::track_drawer(Candidate& c) const {
         cells.push_back(cell);
       }
     }
-    if (const auto v = detail::vote(values, d_key - 0.45, d_key + 0.45, 0.004, need)) {
+    // A front moves a few centimetres per frame: look near the last offset first, then in the
+    // whole range.
+    std::optional<double> v;
+    for (int back = k - 1; back >= 1 && !v; --back) {
+      if (!offset[static_cast<std::size_t>(back)]) continue;
+      const double prev = *offset[static_cast<std::size_t>(back)];
+      v = detail::vote(values, prev - 0.08, prev + 0.08, 0.004, need);
+      break;
+    }
+    if (!v) v = detail::vote(values, d_key - 0.45, d_key + 0.45, 0.004, need);
+    if (v) {
       std::vector<int> support;
       std::vector<Eigen::Vector3d> pts;
       for (std::size_t i = 0; i < cells.size(); ++i) {
@@ -418,7 +428,12 @@ void Detector::track_door(Candidate& c) const {
           detail::door_angle(*p, c.hinge_point, c.hinge_axis, c.closed_dir, c.open_side));
     }
     const int need = std::max(20, static_cast<int>(c.region.size() / 20));
-    if (const auto v = detail::vote(angles, 0.0, 3.2, 0.01, need)) {
+    // A door turns little from one frame to the next: look near the last angle first, and only
+    // then anywhere (the arm in the door's volume gives scattered angles of its own).
+    const double prev = c.states[k - 1];
+    auto v = detail::vote(angles, std::max(0.0, prev - 0.35), prev + 0.35, 0.01, need);
+    if (!v) v = detail::vote(angles, 0.0, 3.2, 0.01, need);
+    if (v) {
       c.states[k] = *v;
       ++c.tracked_frames;
     } else if (static_cast<int>(angles.size()) < need) {

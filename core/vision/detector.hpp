@@ -24,8 +24,8 @@ struct DepthSequence {
 
 // Reads meta.json and every frame's depth image (colour and labels are not decoded) and checks
 // what the detector relies on: at least 5 frames, a plausible depth scale (0.01 mm .. 10 mm per
-// unit), finite capture poses, non-empty depth. Throws InputError naming the file, field or frame
-// and the fix.
+// unit), finite capture poses, depth in at least one frame. Throws InputError naming the file,
+// field or frame and the fix.
 DepthSequence load_depth_sequence(const std::filesystem::path& demo_dir);
 
 enum class ArticulationClass { kDrawer, kDoor, kUnknown };

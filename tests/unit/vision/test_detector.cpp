@@ -236,4 +236,25 @@ TEST(DepthSequence, BadDemonstrationsAreClearErrors) {
   write_meta(j);
   expect_error(original["frames"][2]["depth"].get<std::string>());
   fs::remove_all(rec.dir);
+
+  // A recording whose depth is zero everywhere (the stream was off).
+  const fs::path dark = temp_dir("zero_depth");
+  recording::DemonstrationMeta meta;
+  meta.intrinsics = {64, 48, 60.0, 60.0, 32.0, 24.0};
+  {
+    recording::DemonstrationWriter writer(dark, meta);
+    recording::Frame f;
+    f.width = 64;
+    f.height = 48;
+    f.rgb.assign(64 * 48 * 3, 128);
+    f.depth.assign(64 * 48, 0);
+    for (int k = 0; k < 6; ++k) writer.add(f, 0.1 * k, {0.1, 0.2, 0.3, 0, 0, 0}, {});
+  }
+  try {
+    (void)vision::load_depth_sequence(dark);
+    ADD_FAILURE() << "expected an InputError for a recording without depth";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no depth image"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dark);
 }
