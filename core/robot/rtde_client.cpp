@@ -152,6 +152,11 @@ rtde::Packet RtdeClient::request(Session& s, PacketType type,
                                  const std::vector<std::uint8_t>& payload) {
   const auto bytes = rtde::encode(type, payload);
   {
+    // A reply that came after its request timed out must not answer this one.
+    std::lock_guard lock(s.reply_mutex);
+    std::erase_if(s.replies, [type](const rtde::Packet& p) { return p.type == type; });
+  }
+  {
     std::lock_guard lock(s.write_mutex);
     s.conn->write_all(bytes, options_.reply_timeout);
   }
