@@ -948,6 +948,16 @@ DetectionResult Detector::run() {
   const double margin = c.h.score > 0 ? 1.0 - second / c.h.score : 0.0;
   const double size_term = std::min(1.0, static_cast<double>(c.region.size()) / 400.0);
   r.confidence = std::clamp(size_term * (0.5 + 0.5 * margin), 0.0, 1.0);
+  // Seen far from its normal, a front's far edge lies at a grazing angle (little or no depth
+  // there) and its width is unreliable: measured on the simulated L515, success falls from
+  // about 70 % within 35 degrees to none beyond 55. Confidence follows.
+  const double view_deg =
+      std::acos(std::clamp(c.x_A.dot(c.centre0.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+  if (view_deg > 35.0) {
+    r.confidence *= std::max(0.2, 1.0 - 0.035 * (view_deg - 35.0));
+    r.reason += "; seen " + std::to_string(static_cast<int>(std::lround(view_deg))) +
+                " deg off its normal, so its size is less certain: record from more in front";
+  }
   // A front cut by the image border: its size (and centre) are only lower bounds.
   int at_border = 0;
   for (int cell : c.region) {
