@@ -850,7 +850,7 @@ DetectionResult Detector::run() {
   for (int i : order) {
     const Seen& sp = seen[static_cast<std::size_t>(i)];
     Track* best_track = nullptr;
-    double best_dot = std::cos(8.0 * M_PI / 180.0);
+    double best_dot = std::cos(12.0 * M_PI / 180.0);
     for (Track& t : tracks) {
       if (t.frames.count(sp.frame) != 0) continue;
       const double d = t.last_normal.dot(sp.plane.n);
