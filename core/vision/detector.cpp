@@ -414,6 +414,7 @@ void Detector::track_door(Candidate& c) const {
   for (std::size_t k = 1; k < s_.depth_m.size(); ++k) {
     const std::vector<char> m = moved_mask(static_cast<int>(k));
     std::vector<double> angles;
+    std::vector<Eigen::Vector3d> points;
     for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
       if (!m[static_cast<std::size_t>(cell)]) continue;
       const auto p = at(static_cast<int>(k), cell);
@@ -426,13 +427,34 @@ void Detector::track_door(Candidate& c) const {
       if (dist < 0.3 * c.door_reach || dist > 1.05 * c.door_reach) continue;
       angles.push_back(
           detail::door_angle(*p, c.hinge_point, c.hinge_axis, c.closed_dir, c.open_side));
+      points.push_back(*p);
     }
+    // The points at a voted angle must be a patch of the panel (spread across the hinge's
+    // half-plane, which contains the hinge direction), not a slice through the arm.
+    const auto is_panel = [&](double angle) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      std::vector<Eigen::Vector3d> on;
+      for (std::size_t i = 0; i < angles.size(); ++i) {
+        if (std::abs(angles[i] - angle) < 0.015) on.push_back(points[i]);
+      }
+      if (on.size() < 10) return false;
+      for (const auto& p : on) mean += p;
+      mean /= static_cast<double>(on.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto& p : on) cov += (p - mean) * (p - mean).transpose();
+      cov /= static_cast<double>(on.size());
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      return std::abs(es.eigenvectors().col(0).dot(c.hinge_axis)) < 0.3 &&
+             std::sqrt(std::max(0.0, es.eigenvalues()(1))) > 0.02;
+    };
     const int need = std::max(20, static_cast<int>(c.region.size() / 20));
     // A door turns little from one frame to the next: look near the last angle first, and only
     // then anywhere (the arm in the door's volume gives scattered angles of its own).
     const double prev = c.states[k - 1];
     auto v = detail::vote(angles, std::max(0.0, prev - 0.35), prev + 0.35, 0.01, need);
+    if (v && !is_panel(*v)) v.reset();
     if (!v) v = detail::vote(angles, 0.0, 3.2, 0.01, need);
+    if (v && !is_panel(*v)) v.reset();
     if (v) {
       c.states[k] = *v;
       ++c.tracked_frames;
@@ -730,7 +752,8 @@ void Detector::evaluate(Candidate& c) const {
   // Score: support x a continuous, monotone-then-back motion that reaches the measured travel.
   const double full = c.h.cls == ArticulationClass::kDrawer ? c.h.travel_m : c.h.angle_rad;
   const double peak = *std::max_element(c.states.begin(), c.states.end());
-  const double jump_ratio = full > 0 ? c.max_jump / full : 1.0;
+  // A jump is judged against the largest state the track reached.
+  const double jump_ratio = std::max(full, peak) > 0 ? c.max_jump / std::max(full, peak) : 1.0;
   const double reach = full > 0 ? std::clamp(peak / full, 0.0, 1.0) : 0.0;
   const double tracked =
       static_cast<double>(c.tracked_frames) / static_cast<double>(c.states.size());
