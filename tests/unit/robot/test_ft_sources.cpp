@@ -1,12 +1,14 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
+
 #include <netinet/in.h>
 #include <poll.h>
 #include <pty.h>
 #include <sys/socket.h>
 #include <termios.h>
 #include <unistd.h>
+#include "tests/support/loopback.hpp"
 
 #include <algorithm>
 #include <array>
@@ -104,18 +106,6 @@ class ScriptedServer {
   std::thread thread_;
   std::vector<int> clients_;  // only the server thread touches it until the destructor
 };
-
-std::uint16_t unused_port() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
 
 }  // namespace
 
@@ -237,7 +227,7 @@ TEST(FtStreamSource, CountsWhatASlowConsumerLoses) {
 }
 
 TEST(FtStreamSource, RefusedConnectionNamesTheEndpoint) {
-  const std::uint16_t port = unused_port();
+  const std::uint16_t port = drawerbench::test::unused_loopback_port();
   FtStreamSource source(source_options(port));
   try {
     source.start();

@@ -1,9 +1,11 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
+
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
+#include "tests/support/loopback.hpp"
 
 #include <array>
 #include <atomic>
@@ -145,19 +147,6 @@ class SilentServer {
   std::thread thread_;
   std::vector<int> clients_;  // only the server thread touches it until the destructor
 };
-
-// A loopback port with nothing listening: bind a socket, read its port, close it.
-std::uint16_t unused_port() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr);
-  socklen_t len = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
 
 std::string message_of(const std::function<void()>& f) {
   try {
@@ -368,7 +357,7 @@ TEST(RobotiqGripperClient, CallsBeforeConnectFailClearly) {
 TEST(RobotiqGripperClient, ConnectionRefusedNamesTheEndpointAndTheFix) {
   RobotiqGripperClientOptions o;
   o.host = "127.0.0.1";
-  o.port = unused_port();
+  o.port = drawerbench::test::unused_loopback_port();
   RobotiqGripperClient client(o);
   try {
     client.connect();

@@ -4,6 +4,7 @@
 
 #include "tests/support/fake_peer.hpp"
 #include "tests/support/hex.hpp"
+#include "tests/support/loopback.hpp"
 
 #include <chrono>
 #include <fstream>
@@ -17,6 +18,7 @@
 
 using namespace drawerbench;
 using namespace drawerbench::robot;
+using drawerbench::test::eventually;
 using drawerbench::test::FakePeer;
 using namespace std::chrono_literals;
 
@@ -81,16 +83,6 @@ std::vector<std::uint8_t> robot_mode_subpackage(std::size_t size, bool program_r
   if (size >= 47) w.u8(0);
   EXPECT_EQ(w.bytes().size(), size);
   return w.bytes();
-}
-
-template <typename F>
-bool eventually(F&& f, std::chrono::milliseconds timeout = 5000ms) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (f()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return f();
 }
 
 std::vector<std::uint8_t> version_message() {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/support/fake_peer.hpp"
+#include "tests/support/loopback.hpp"
 
 #include <chrono>
 #include <functional>
@@ -16,6 +17,7 @@
 
 using namespace drawerbench;
 using namespace drawerbench::robot;
+using drawerbench::test::eventually;
 using drawerbench::test::FakePeer;
 using namespace std::chrono_literals;
 
@@ -43,16 +45,6 @@ RtdeClientOptions options_for(std::uint16_t port) {
   o.connect_timeout = 2000ms;
   o.reply_timeout = 2000ms;
   return o;
-}
-
-template <typename F>
-bool eventually(F&& f, std::chrono::milliseconds timeout = 5000ms) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    if (f()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return f();
 }
 
 std::vector<std::uint8_t> rtde_packet(rtde::PacketType t, const rtde::Writer& w) {
@@ -354,11 +346,7 @@ TEST(RtdeClient, WithoutReconnectALostControllerIsReportedAndNothingHangs) {
 }
 
 TEST(RtdeClient, RefusedAndSilentPeersGiveClearErrors) {
-  std::uint16_t closed_port = 0;
-  {
-    FakePeer gone([](int, const std::atomic<bool>&) {});
-    closed_port = gone.port();
-  }
+  const std::uint16_t closed_port = drawerbench::test::unused_loopback_port();
   RtdeClient refused(options_for(closed_port));
   try {
     refused.connect();
