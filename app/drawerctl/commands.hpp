@@ -15,5 +15,8 @@ void add_robot_commands(CLI::App& app, int& exit_code);
 // detect, estimate-state (cmd_vision.cpp); eval detect and bench detect (cmd_eval.cpp).
 void add_vision_commands(CLI::App& app, int& exit_code);
 void add_eval_commands(CLI::App& app, int& exit_code);
+// calibrate board / intrinsics / handeye / tcp-gripper / check, and bench handeye (after
+// add_bench_commands).
+void add_calibrate_commands(CLI::App& app, int& exit_code);
 
 }  // namespace drawerbench::cli

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "core/common/file_io.hpp"
 #include "core/common/input_error.hpp"
 #include "core/common/json_fields.hpp"
 
@@ -20,19 +21,6 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kFormat = "drawerbench-demonstration";
-
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw InputError(tmp.string(), "", "cannot write", "check the directory's permissions");
-    out << text;
-    out.flush();
-    if (!out) throw InputError(tmp.string(), "", "write failed", "check the free disk space");
-  }
-  fs::rename(tmp, path);
-}
 
 std::string frame_name(const char* dir, int index) {
   std::ostringstream s;
@@ -100,7 +88,7 @@ void DemonstrationWriter::add(const Frame& f, double timestamp_s,
 }
 
 void DemonstrationWriter::write_json(const std::string& name, const std::string& text) {
-  write_atomically(dir_ / name, text);
+  write_file_atomically(dir_ / name, text);
 }
 
 void DemonstrationWriter::write_meta() {
@@ -126,7 +114,7 @@ void DemonstrationWriter::write_meta() {
                      {"depth_scale_m", meta_.depth_scale_m},
                      {"depth_aligned_to_color", meta_.depth_aligned_to_color},
                      {"frames", frames}};
-  write_atomically(dir_ / "meta.json", meta.dump(2) + "\n");
+  write_file_atomically(dir_ / "meta.json", meta.dump(2) + "\n");
 }
 
 DemonstrationMeta read_demonstration_meta(const fs::path& dir) {

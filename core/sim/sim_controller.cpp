@@ -989,13 +989,14 @@ void SimController::start_realtime() {
     param.sched_priority = 50;
     realtime_priority_.store(pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0);
     using clock = std::chrono::steady_clock;
+    const double speedup = std::clamp(options_.clock_speedup, 0.01, 1000.0);
     const auto period =
-        std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(dt_));
+        std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(dt_ / speedup));
     auto next = clock::now() + period;
     // Sleep until shortly before the deadline, then spin: a timer wake-up on a VM can be
     // hundreds of microseconds late, a spinning thread is not (it costs about 15 % of a core at
     // 500 Hz).
-    const auto spin = std::chrono::microseconds(300);
+    const auto spin = std::chrono::microseconds(speedup > 1.0 ? 0 : 300);
     while (realtime_running_.load()) {
       std::this_thread::sleep_until(next - spin);
       while (clock::now() < next) {

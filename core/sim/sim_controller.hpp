@@ -129,6 +129,10 @@ struct ControllerOptions {
   // RUNNING (powered, brakes released) so that programs run at once; POWER_OFF starts like a
   // real robot after boot (dashboard: power on, brake release).
   RobotMode initial_robot_mode = RobotMode::kRunning;
+  // start_realtime() runs the clock this many times faster than the wall clock (1 = real time).
+  // Servers and clients see the same protocol, only sooner: dry runs, calibration and training
+  // sessions that need not wait for the robot.
+  double clock_speedup = 1.0;
 };
 
 // The simulated UR controller's core: joint state, motion generation, URScript programs with
