@@ -787,15 +787,18 @@ int calibrate_intrinsics_cmd(const IntrinsicsCliOptions& o) {
       height = co.intrinsics.height;
       for (std::size_t v = 0; v < o.views; ++v) {
         sim::Scenario sv = s;
+        // The board's centre anywhere in the image (corners must reach the edges for the
+        // distortion and the principal point), tilted up to about 35 degrees.
         const double d = 0.45 + 0.15 * u(rng);
+        const double px = co.intrinsics.width * (0.5 + 0.32 * u(rng));
+        const double py = co.intrinsics.height * (0.5 + 0.3 * u(rng));
         sim::BoardSpec b = spec;
-        // Camera at the origin looking along +z_B... boards placed around the optical axis.
-        b.pose =
-            Eigen::Translation3d(0.12 * u(rng) - board.width_m() / 2.0 * 0.0, 0.09 * u(rng), d) *
-            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-            Eigen::AngleAxisd(0.5 * u(rng), Eigen::Vector3d::UnitX()) *
-            Eigen::AngleAxisd(0.5 * u(rng), Eigen::Vector3d::UnitY()) *
-            Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d::UnitZ());
+        b.pose = Eigen::Translation3d((px - co.intrinsics.cx) / co.intrinsics.fx * d,
+                                      (py - co.intrinsics.cy) / co.intrinsics.fy * d, d) *
+                 Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                 Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitX()) *
+                 Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()) *
+                 Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d::UnitZ());
         sv.boards = {b};
         sim::SimCell cell(sv);
         sim::SimCamera camera(co);

@@ -311,6 +311,7 @@ HandEyeResult solve_hand_eye(const std::vector<HandEyeSample>& samples, const Ca
     const Eigen::Matrix4d m = samples[i].T_B_T.matrix();
     if (!m.allFinite()) {
       unusable += "\n  " + result.samples[i].name + ": robot pose is not finite";
+      result.samples[i].outlier = true;
       continue;
     }
     const auto T_C_board = board_pose(samples[i].detection, k);

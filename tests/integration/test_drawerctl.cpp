@@ -432,6 +432,14 @@ TEST(Drawerctl, RobotCommandsTalkToASimulatedController) {
   EXPECT_EQ(status["primary"]["project"], "URControl");
   EXPECT_NEAR(status["rtde"]["actual_q"][0].get<double>(), -0.675142, 1e-5);
 
+  // TCP-to-gripper from the robot's current TCP pose (thesis 5.3.2): the scenario's start pose
+  // is the thesis's RPY(90, 45, 0) tool orientation, so T_T_G is code 7's -135 deg about z_T.
+  const nlohmann::json tg =
+      run_json("calibrate tcp-gripper" + host + " --rtde-port " + rtde + " --json");
+  EXPECT_EQ(tg["source"], "measured");
+  EXPECT_NEAR(tg["rpy_deg"][2].get<double>(), -135.0, 1e-3);
+  EXPECT_NEAR(tg["T_T_G"][2][3].get<double>(), 0.28, 1e-12);
+
   const auto dir = temp_dir() / "robot";
   std::filesystem::create_directories(dir);
   const auto ok = dir / "hello.script";
@@ -611,4 +619,127 @@ TEST(Drawerctl, DetectAndEstimateStateOnADemonstration) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("meta.json"), std::string::npos) << r.out;
   std::filesystem::remove_all(dir);
+}
+
+TEST(Drawerctl, CalibrateHandEyeInTheSimulatorThenOfflineThenCheck) {
+  const auto dir = temp_dir() / "calibrate";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string cal = (dir / "cal.json").string();
+  const auto j = run_json("calibrate handeye --sim --samples 10 --seed 5 --json --out " + cal +
+                          " --workspace " + (dir / "ws").string() + " --save-samples " +
+                          (dir / "samples").string());
+  ASSERT_EQ(j["T_T_C"].size(), 4U);
+  ASSERT_EQ(j["T_T_C"][0].size(), 4U);
+  EXPECT_EQ(j["method"], "refined");
+  EXPECT_LT(j["reprojection_px"].get<double>(), 1.0);
+  EXPECT_LT(j["error_translation_m"].get<double>(), 1e-3);
+  EXPECT_LT(j["error_rotation_deg"].get<double>(), 0.1);
+  EXPECT_TRUE(j["opencv_best"].contains("error_translation_m"));
+  EXPECT_TRUE(j["opencv_best"].contains("error_rotation_deg"));
+  EXPECT_EQ(j["methods"].size(), 5U);
+  EXPECT_EQ(j["samples"], 10);
+  EXPECT_TRUE(std::filesystem::exists(dir / "ws" / "workbench.sqlite"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "ws" / j["workspace_file"].get<std::string>()));
+
+  // The saved samples solve offline to the same result.
+  const auto off =
+      run_json("calibrate handeye --samples-dir " + (dir / "samples").string() + " --json");
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_NEAR(off["T_T_C"][r][3].get<double>(), j["T_T_C"][r][3].get<double>(), 1e-7);
+  }
+
+  // Without T_T_G the calibration may not be used for planning, and check says why.
+  const auto no_gripper = run("calibrate check " + cal);
+  EXPECT_EQ(no_gripper.status, 2) << no_gripper.out;
+  EXPECT_NE(no_gripper.out.find("calibrate tcp-gripper"), std::string::npos) << no_gripper.out;
+  // The thesis's code-7 example completes it.
+  const auto tg = run_json(
+      "calibrate tcp-gripper --tcp-rpy-deg 90,45,0 --gripper-offset 0.28 --out " + cal + " --json");
+  EXPECT_NEAR(tg["T_T_G"][0][0].get<double>(), -0.7071, 1e-4);
+  EXPECT_NEAR(tg["T_T_G"][0][1].get<double>(), 0.7071, 1e-4);
+  EXPECT_NEAR(tg["T_T_G"][2][3].get<double>(), 0.28, 1e-12);
+  EXPECT_NEAR(tg["rpy_deg"][2].get<double>(), -135.0, 1e-9);
+  const auto ok = run("calibrate check " + cal);
+  EXPECT_EQ(ok.status, 0) << ok.out;
+  EXPECT_NE(ok.out.find("usable for planning"), std::string::npos);
+  // The hand-eye part survived the update.
+  std::ifstream in(cal);
+  const auto file = nlohmann::json::parse(in);
+  EXPECT_EQ(file["hand_eye"]["samples"], 10);
+  EXPECT_EQ(file["version"], 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Drawerctl, CalibrationInputErrorsAreClear) {
+  const auto dir = temp_dir() / "calibrate_bad";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  // A recorded sample set where one sample lacks its robot pose.
+  nlohmann::json samples = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i) {
+    nlohmann::json s = {{"corners", {{0, 100.0, 100.0}, {1, 120.0, 100.0}}}};
+    if (i != 3) s["tcp_pose"] = {0.1, -0.4, 0.3, 2.2, -2.2, 0.0};
+    samples.push_back(s);
+  }
+  const nlohmann::json camera = {{"width", 640}, {"height", 480}, {"fx", 600.0},
+                                 {"fy", 600.0},  {"cx", 320.0},   {"cy", 240.0}};
+  std::filesystem::create_directories(dir / "a");
+  std::ofstream(dir / "a" / "samples.json")
+      << nlohmann::json{{"camera", camera}, {"samples", samples}}.dump();
+  const auto mismatch = run("calibrate handeye --samples-dir " + (dir / "a").string());
+  EXPECT_EQ(mismatch.status, 2) << mismatch.out;
+  EXPECT_NE(mismatch.out.find("6 samples with 5 robot poses and 6 images"), std::string::npos)
+      << mismatch.out;
+  // A corner id the board does not have names the field.
+  samples[3]["tcp_pose"] = {0.1, -0.4, 0.3, 2.2, -2.2, 0.0};
+  samples[0]["corners"][1][0] = 99;
+  std::filesystem::create_directories(dir / "b");
+  std::ofstream(dir / "b" / "samples.json")
+      << nlohmann::json{{"camera", camera}, {"samples", samples}}.dump();
+  const auto bad_id = run("calibrate handeye --samples-dir " + (dir / "b").string());
+  EXPECT_EQ(bad_id.status, 2) << bad_id.out;
+  EXPECT_NE(bad_id.out.find("samples[0].corners[1]"), std::string::npos) << bad_id.out;
+  // Too few usable samples: every one is named with why.
+  samples[0]["corners"][1][0] = 1;
+  std::filesystem::create_directories(dir / "c");
+  std::ofstream(dir / "c" / "samples.json")
+      << nlohmann::json{{"camera", camera}, {"samples", samples}}.dump();
+  const auto few = run("calibrate handeye --samples-dir " + (dir / "c").string());
+  EXPECT_EQ(few.status, 2) << few.out;
+  EXPECT_NE(few.out.find("0 of 6 samples are usable"), std::string::npos) << few.out;
+  EXPECT_NE(few.out.find("fewer than 6 corners"), std::string::npos) << few.out;
+
+  const auto count = run("calibrate handeye --sim --samples 3");
+  EXPECT_EQ(count.status, 2);
+  EXPECT_NE(count.out.find("--samples"), std::string::npos) << count.out;
+  const auto both = run("calibrate handeye --sim --samples-dir " + (dir / "a").string());
+  EXPECT_EQ(both.status, 2);
+  EXPECT_NE(both.out.find("exactly one of --sim and --samples-dir"), std::string::npos) << both.out;
+  const auto board =
+      run("calibrate board --square 0.03 --marker 0.04 --out " + (dir / "b.pdf").string());
+  EXPECT_EQ(board.status, 2);
+  EXPECT_NE(board.out.find("marker_m"), std::string::npos) << board.out;
+  const auto ext = run("calibrate board --out " + (dir / "b.txt").string());
+  EXPECT_EQ(ext.status, 2);
+  EXPECT_NE(ext.out.find(".pdf"), std::string::npos) << ext.out;
+  const auto printed = run("calibrate board --out " + (dir / "board.pdf").string());
+  EXPECT_EQ(printed.status, 0) << printed.out;
+  std::ifstream pdf(dir / "board.pdf", std::ios::binary);
+  std::string head(8, '\0');
+  pdf.read(head.data(), 8);
+  EXPECT_EQ(head, "%PDF-1.4");
+  std::ofstream(dir / "broken.json") << R"({"format": "drawerbench-calibration", "version": 7})";
+  const auto newer = run("calibrate check " + (dir / "broken.json").string());
+  EXPECT_EQ(newer.status, 2);
+  EXPECT_NE(newer.out.find("newer DrawerBench"), std::string::npos) << newer.out;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Drawerctl, CalibrateIntrinsicsFromSimulatedViews) {
+  const auto j = run_json("calibrate intrinsics --sim --views 12 --seed 4 --json");
+  EXPECT_LT(std::abs(j["error_fx_px"].get<double>()), 6.0);
+  EXPECT_LT(std::abs(j["error_cx_px"].get<double>()), 6.0);
+  EXPECT_LT(j["rms_px"].get<double>(), 1.0);
+  EXPECT_EQ(j["views"].size(), 12U);
 }

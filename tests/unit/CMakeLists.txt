@@ -39,3 +39,6 @@ drawerbench_test(test_recording_meta_mutation SOURCES recording/test_meta_mutati
   LIBS DrawerBench::recording)
 drawerbench_test(test_vision_detector SOURCES vision/test_detector.cpp
   LIBS DrawerBench::vision DrawerBench::sim DrawerBench::geometry)
+drawerbench_test(test_calibration
+  SOURCES calibration/test_hand_eye.cpp calibration/test_board_and_files.cpp
+  LIBS DrawerBench::calibration DrawerBench::workflow)
