@@ -345,6 +345,7 @@ calibration::WorkcellModel workcell_from(const sim::Scenario& scenario) {
                        {Eigen::Vector3d(0, 0, 0.12), 0.07},
                        {Eigen::Vector3d(0, 0, 0.24), 0.06},
                        {scenario.tool.camera_mount.translation(), 0.05}};
+  cell.self_spheres = {{scenario.tool.camera_mount.translation(), 0.05}};
   cell.floor_z_m = -0.05;
   return cell;
 }

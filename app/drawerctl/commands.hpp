@@ -18,5 +18,7 @@ void add_eval_commands(CLI::App& app, int& exit_code);
 // calibrate board / intrinsics / handeye / tcp-gripper / check, and bench handeye (after
 // add_bench_commands).
 void add_calibrate_commands(CLI::App& app, int& exit_code);
+// plan --model M --calibration C (after add_plan_commands).
+void add_trial_plan_commands(CLI::App& app, int& exit_code);
 
 }  // namespace drawerbench::cli

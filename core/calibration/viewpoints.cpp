@@ -14,44 +14,7 @@ namespace {
 
 constexpr double kRad = M_PI / 180.0;
 
-double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                              const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
-  return (a + t * ab - p).norm();
-}
-
-bool sphere_in_box(const Eigen::Vector3d& c, double r, const ObstacleBox& box) {
-  const Eigen::Vector3d local = box.pose.inverse() * c;
-  const Eigen::Vector3d h = box.size / 2.0;
-  const Eigen::Vector3d nearest = local.cwiseMax(-h).cwiseMin(h);
-  return (local - nearest).norm() < r;
-}
-
 }  // namespace
-
-std::string collision_reason(const kinematics::RobotModel& model, const kinematics::Joints& q,
-                             const WorkcellModel& cell) {
-  const Eigen::Isometry3d T_B_T = kinematics::forward_kinematics(model, q);
-  for (const auto& [centre, radius] : cell.tool_spheres) {
-    const Eigen::Vector3d c = T_B_T * centre;
-    const double r = radius + cell.clearance_m;
-    if (c.z() - r < cell.floor_z_m) return "the tool would come within the clearance of the floor";
-    for (const ObstacleBox& box : cell.obstacles) {
-      if (sphere_in_box(c, r, box)) return "the tool would hit " + box.name;
-    }
-  }
-  // The camera holder against the forearm (elbow to wrist 1).
-  const auto frames = kinematics::joint_frames(model, q);
-  const Eigen::Vector3d elbow = frames[2].translation(), wrist1 = frames[3].translation();
-  for (const auto& [centre, radius] : cell.tool_spheres) {
-    const Eigen::Vector3d c = T_B_T * centre;
-    if (point_segment_distance(c, elbow, wrist1) < radius + cell.forearm_radius_m) {
-      return "the tool would hit the robot's forearm";
-    }
-  }
-  return {};
-}
 
 ViewpointPlan plan_viewpoints(const kinematics::RobotModel& model,
                               const kinematics::Joints& q_start, const Eigen::Isometry3d& T_B_board,

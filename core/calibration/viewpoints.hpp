@@ -8,31 +8,14 @@
 
 #include "core/calibration/board.hpp"
 #include "core/calibration/camera_model.hpp"
+#include "core/kinematics/collision.hpp"
 #include "core/kinematics/robot_model.hpp"
 
 namespace drawerbench::calibration {
 
-// A box the robot must keep away from (a cabinet, the table), base frame, centred.
-struct ObstacleBox {
-  std::string name;
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();
-};
-
-// What may not be hit: obstacle boxes, the floor, the board itself, and the robot's own forearm
-// (by the camera holder). The tool is a set of spheres in the TCP frame.
-struct WorkcellModel {
-  std::vector<ObstacleBox> obstacles;
-  double floor_z_m = 0.0;     // base frame; spheres stay above it
-  double clearance_m = 0.03;  // added to every sphere's radius
-  std::vector<std::pair<Eigen::Vector3d, double>> tool_spheres;  // centre (TCP frame), radius
-  double forearm_radius_m = 0.045;
-};
-
-// Why a configuration is unsafe ("" when it is safe): a sphere of the tool in an obstacle, under
-// the floor, or the camera holder against the forearm.
-std::string collision_reason(const kinematics::RobotModel& model, const kinematics::Joints& q,
-                             const WorkcellModel& cell);
+using kinematics::collision_reason;
+using kinematics::ObstacleBox;
+using kinematics::WorkcellModel;
 
 struct ViewpointOptions {
   std::size_t count = 10;

@@ -5,5 +5,5 @@ drawerbench_embed_json(${generated} core/kinematics/builtin_models.hpp
   ${PROJECT_SOURCE_DIR}/resources/robots/*.json)
 
 drawerbench_module(kinematics
-  SOURCES robot_model.cpp forward_kinematics.cpp inverse_kinematics.cpp ${generated}
+  SOURCES robot_model.cpp forward_kinematics.cpp inverse_kinematics.cpp collision.cpp ${generated}
   PUBLIC_DEPS DrawerBench::geometry)

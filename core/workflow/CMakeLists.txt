@@ -1,8 +1,9 @@
 # core/workflow: the operator workflow and the workspace it records into (SQLite).
 find_package(SQLite3 REQUIRED)
 set(workflow_workspace_sources workspace.cpp)
+set(workflow_planning_sources trial_setup.cpp)
 
 drawerbench_module(workflow
-  SOURCES ${workflow_workspace_sources}
-  PUBLIC_DEPS DrawerBench::common
+  SOURCES ${workflow_workspace_sources} ${workflow_planning_sources}
+  PUBLIC_DEPS DrawerBench::planning DrawerBench::calibration DrawerBench::vision DrawerBench::common
   PRIVATE_DEPS SQLite::SQLite3)

@@ -743,3 +743,47 @@ TEST(Drawerctl, CalibrateIntrinsicsFromSimulatedViews) {
   EXPECT_LT(j["rms_px"].get<double>(), 1.0);
   EXPECT_EQ(j["views"].size(), 12U);
 }
+
+TEST(Drawerctl, PlanFromADetectedDrawerAndACalibration) {
+  const auto dir = temp_dir() / "trial_plan";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string demo = (dir / "demo").string(), model = (dir / "model.json").string();
+  const std::string cal = (dir / "cal.json").string();
+  ASSERT_EQ(run("sim demo --out " + demo +
+                " --scenario thesis_two_drawers --part cabinet/lower --close --frames 20")
+                .status,
+            0);
+  ASSERT_EQ(run("detect " + demo + " --out " + model +
+                " --camera-mount -0.0601,0.0601,0.06,0,0,-2.356194")
+                .status,
+            0);
+  ASSERT_EQ(run("calibrate handeye --sim --samples 8 --seed 2 --out " + cal).status, 0);
+  // Without T_T_G the planner refuses and says why.
+  const auto refused = run("plan --model " + model + " --calibration " + cal + " --demo " + demo);
+  EXPECT_EQ(refused.status, 2) << refused.out;
+  EXPECT_NE(refused.out.find("cannot be used for planning"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("T_T_G"), std::string::npos) << refused.out;
+  ASSERT_EQ(run("calibrate tcp-gripper --tcp-rpy-deg 90,45,0 --out " + cal).status, 0);
+  const auto plan =
+      run_json("plan --model " + model + " --calibration " + cal + " --demo " + demo + " --json");
+  EXPECT_TRUE(plan["feasible"].get<bool>()) << plan.dump();
+  EXPECT_GT(plan["opening_m"].get<double>(), 0.15);
+  ASSERT_GE(plan["poses"].size(), 7U);
+  EXPECT_EQ(plan["poses"][0]["name"], "pre-grasp");
+  EXPECT_EQ(plan["poses"][1]["name"], "grasp");
+  EXPECT_EQ(plan["poses"].back()["name"], "retreat");
+  // An opening longer than the robot can follow is refused with the pose that fails.
+  const auto too_long = run("plan --model " + model + " --calibration " + cal + " --demo " + demo +
+                            " --opening 0.9 --json");
+  EXPECT_EQ(too_long.status, 3) << too_long.out;
+  const auto j = nlohmann::json::parse(too_long.out);
+  EXPECT_FALSE(j["feasible"].get<bool>());
+  EXPECT_FALSE(j["failure"].get<std::string>().empty());
+  EXPECT_NE(j["failed_pose"].get<std::string>().find("open"), std::string::npos) << j.dump();
+  const auto missing = run("plan --calibration " + cal);
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.out.find("--model and --calibration are required"), std::string::npos)
+      << missing.out;
+  std::filesystem::remove_all(dir);
+}

@@ -223,6 +223,7 @@ TEST(Viewpoints, PlannedViewpointsAreReachableCollisionFreeAndShowTheBoard) {
   cell.tool_spheres = {{Eigen::Vector3d(0, 0, 0.02), 0.055},
                        {Eigen::Vector3d(0, 0, 0.12), 0.07},
                        {T_T_C.translation(), 0.05}};
+  cell.self_spheres = {{T_T_C.translation(), 0.05}};
   cell.floor_z_m = -0.05;
   ViewpointOptions o;
   o.count = 10;

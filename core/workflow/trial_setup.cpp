@@ -1,0 +1,56 @@
+#include "core/workflow/trial_setup.hpp"
+
+#include <algorithm>
+
+#include "core/common/input_error.hpp"
+#include "core/kinematics/inverse_kinematics.hpp"
+
+namespace drawerbench::workflow {
+
+planning::TrialPlan plan_from_model(const kinematics::RobotModel& robot, const TrialPlanRequest& r,
+                                    const std::string& model_source,
+                                    const std::string& calibration_source) {
+  const auto problems = calibration::calibration_problems(r.calibration, r.quality);
+  if (!problems.empty()) {
+    std::string text = "the calibration cannot be used for planning:";
+    for (const auto& p : problems) text += "\n  - " + p;
+    throw InputError(calibration_source, "", text, "calibrate again (drawerctl calibrate ...)");
+  }
+  if (r.model == nullptr)
+    throw InputError(model_source, "", "no model", "run drawerctl detect first");
+  const vision::DetectionResult& m = *r.model;
+  if (m.cls != vision::ArticulationClass::kDrawer) {
+    throw InputError(model_source, "class",
+                     m.cls == vision::ArticulationClass::kDoor
+                         ? "the model is a door; DrawerBench plans straight opening paths for "
+                           "drawers only"
+                         : "the detector found no drawer (" + m.reason + ")",
+                     "record the demonstration again with the drawer in full view");
+  }
+  planning::TrialPlanInput in;
+  in.T_C_A = Eigen::Isometry3d(m.T_C_A);
+  in.width_m = m.width_m;
+  in.height_m = m.height_m;
+  in.handle_C = m.handle_C;
+  for (double s : m.states_m) in.largest_opening_seen_m = std::max(in.largest_opening_seen_m, s);
+  in.T_T_C = r.calibration->hand_eye->T_T_C;
+  in.T_T_G = r.calibration->tcp_to_gripper->T_T_G;
+  in.capture_T_B_T = r.capture_T_B_T;
+  planning::TrialPlanOptions o = r.options;
+  if (o.body_spheres.empty()) o.body_spheres = planning::thesis_body_spheres(in.T_T_C);
+  if (o.fingertip_spheres.empty()) {
+    // Fingertips where the gripper frame is (T_T_G's origin), a little short of it.
+    const Eigen::Vector3d tip = in.T_T_G.translation();
+    o.fingertip_spheres = {
+        {tip * (std::max(0.0, tip.norm() - 0.03) / std::max(1e-9, tip.norm())), 0.035}};
+  }
+  kinematics::Joints q{0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0};
+  if (r.q_now) {
+    q = *r.q_now;
+  } else if (const auto near = kinematics::inverse_kinematics_near(robot, r.capture_T_B_T, q)) {
+    q = *near;
+  }
+  return planning::plan_trial(robot, in, o, q);
+}
+
+}  // namespace drawerbench::workflow
