@@ -15,6 +15,7 @@
 
 #include "app/drawerctl/cli_args.hpp"
 #include "app/drawerctl/commands.hpp"
+#include "app/drawerctl/sim_session.hpp"
 #include "core/calibration/board.hpp"
 #include "core/calibration/calibration_file.hpp"
 #include "core/calibration/collection.hpp"
@@ -197,32 +198,6 @@ sim::Scenario calibration_scenario(const std::string& name, std::uint64_t seed,
   if (T_B_C_start != nullptr) *T_B_C_start = T_B_C;
   return s;
 }
-
-// The simulated UR controller with its RTDE and primary servers on loopback.
-struct SimCellServers {
-  SimCellServers(const sim::Scenario& scenario, double speedup) {
-    sim::ControllerOptions co;
-    co.clock_speedup = speedup;
-    controller = std::make_unique<sim::SimController>(scenario, co);
-    sim::RtdeServerOptions ro;
-    ro.port = 0;
-    rtde = std::make_unique<sim::RtdeServer>(*controller, ro);
-    sim::PrimaryServerOptions po;
-    po.primary_port = 0;
-    po.secondary_port = 0;
-    po.realtime_port = 0;
-    primary = std::make_unique<sim::PrimaryServer>(*controller, po);
-    controller->start_realtime();
-  }
-  ~SimCellServers() {
-    rtde->stop();
-    primary->stop();
-    controller->stop_realtime();
-  }
-  std::unique_ptr<sim::SimController> controller;
-  std::unique_ptr<sim::RtdeServer> rtde;
-  std::unique_ptr<sim::PrimaryServer> primary;
-};
 
 // A UR robot through RTDE (state) and the primary interface (motions): the same for the
 // simulator and a real controller.
@@ -1008,6 +983,29 @@ int calibrate_check(const std::string& path, bool json_out) {
 }
 
 }  // namespace
+
+calibration::CalibrationFile simulated_calibration(const std::string& scenario, std::uint64_t seed,
+                                                   double speedup, double* error_translation_m,
+                                                   double* error_rotation_deg) {
+  HandEyeCliOptions h;
+  h.sim = true;
+  h.scenario = scenario;
+  h.seed = static_cast<std::int64_t>(seed);
+  h.speedup = speedup;
+  h.quiet = true;
+  const HandEyeRun run = run_sim_handeye(h, board_config(h.board));
+  calibration::CalibrationFile f;
+  f.camera = run.intrinsics;
+  f.board = run.board;
+  f.hand_eye = calibration::hand_eye_entry(run.result);
+  if (run.truth) {
+    if (error_translation_m)
+      *error_translation_m = calibration::translation_difference_m(run.result.T_T_C, *run.truth);
+    if (error_rotation_deg)
+      *error_rotation_deg = calibration::rotation_difference_deg(run.result.T_T_C, *run.truth);
+  }
+  return f;
+}
 
 void add_calibrate_commands(CLI::App& app, int& exit_code) {
   auto* cal =

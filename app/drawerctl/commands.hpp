@@ -20,5 +20,7 @@ void add_eval_commands(CLI::App& app, int& exit_code);
 void add_calibrate_commands(CLI::App& app, int& exit_code);
 // plan --model M --calibration C (after add_plan_commands).
 void add_trial_plan_commands(CLI::App& app, int& exit_code);
+// demo: the main job on the embedded simulator (cmd_demo.cpp).
+void add_demo_commands(CLI::App& app, int& exit_code);
 
 }  // namespace drawerbench::cli

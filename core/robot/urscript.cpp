@@ -220,6 +220,21 @@ Program& Program::textmsg(std::string_view text) {
   return statement(Expr::call("textmsg", {Expr::string(text)}));
 }
 
+Program& Program::set_output_register(int index, int value) {
+  if (index < 0 || index > 47) throw std::invalid_argument("URScript: output register index 0..47");
+  return statement(
+      Expr::call("write_output_integer_register", {Expr::integer(index), Expr::integer(value)}));
+}
+
+Program& Program::wait_for_input_register(int index, int value) {
+  if (index < 0 || index > 47) throw std::invalid_argument("URScript: input register index 0..47");
+  body_.push_back("while read_input_integer_register(" + std::to_string(index) + ") < " +
+                  std::to_string(value) + ":");
+  body_.push_back("  sync()");
+  body_.push_back("end");
+  return *this;
+}
+
 std::string Program::render() const {
   if (body_.empty()) {
     throw std::logic_error("URScript: program " + name_ + " has no statements");

@@ -82,6 +82,11 @@ class Program {
   Program& sleep(double seconds);
   Program& sync();
   Program& textmsg(std::string_view text);
+  // write_output_integer_register(index, value): progress the host reads over RTDE.
+  Program& set_output_register(int index, int value);
+  // Waits (sync() per cycle; force mode stays active) until read_input_integer_register(index)
+  // reaches `value`: the host's go for the next step, written over RTDE.
+  Program& wait_for_input_register(int index, int value);
 
   const std::string& name() const noexcept { return name_; }
   const std::vector<std::string>& body() const noexcept { return body_; }

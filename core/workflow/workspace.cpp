@@ -76,8 +76,9 @@ Workspace::Workspace(std::filesystem::path folder) : folder_(std::move(folder)) 
       "CREATE TABLE IF NOT EXISTS models (id INTEGER PRIMARY KEY AUTOINCREMENT, created_utc TEXT "
       "NOT NULL, file TEXT NOT NULL, demonstration_id INTEGER, class TEXT, confidence REAL);"
       "CREATE TABLE IF NOT EXISTS trials (id INTEGER PRIMARY KEY AUTOINCREMENT, created_utc TEXT "
-      "NOT NULL, folder TEXT NOT NULL, detection INTEGER, robot_protection INTEGER, open_close "
-      "INTEGER, comment TEXT);");
+      "NOT NULL, folder TEXT NOT NULL, scenario TEXT, seed INTEGER, detection INTEGER, "
+      "robot_protection INTEGER, open_close INTEGER, opening_m REAL, peak_lateral_n REAL, "
+      "rms_lateral_n REAL, duration_s REAL, comment TEXT);");
   exec("PRAGMA user_version = 1");
 }
 
@@ -130,6 +131,61 @@ std::vector<Workspace::CalibrationRow> Workspace::calibrations() const {
     r.samples = sqlite3_column_int64(s.get(), 5);
     r.usable = sqlite3_column_int(s.get(), 6) != 0;
     r.problems = text(s.get(), 7);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::int64_t Workspace::add_trial(const TrialRow& r) {
+  const std::string where = (folder_ / "workbench.sqlite").string();
+  Statement s(
+      db_,
+      "INSERT INTO trials (created_utc, folder, scenario, seed, detection, robot_protection, "
+      "open_close, opening_m, peak_lateral_n, rms_lateral_n, duration_s, comment) VALUES "
+      "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+      where);
+  sqlite3_bind_text(s.get(), 1, r.created_utc.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(s.get(), 2, r.folder.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_text(s.get(), 3, r.scenario.c_str(), -1, SQLITE_TRANSIENT);
+  sqlite3_bind_int64(s.get(), 4, r.seed);
+  sqlite3_bind_int(s.get(), 5, r.detection ? 1 : 0);
+  sqlite3_bind_int(s.get(), 6, r.robot_protection ? 1 : 0);
+  sqlite3_bind_int(s.get(), 7, r.open_close ? 1 : 0);
+  sqlite3_bind_double(s.get(), 8, r.opening_m);
+  sqlite3_bind_double(s.get(), 9, r.peak_lateral_n);
+  sqlite3_bind_double(s.get(), 10, r.rms_lateral_n);
+  sqlite3_bind_double(s.get(), 11, r.duration_s);
+  sqlite3_bind_text(s.get(), 12, r.comment.c_str(), -1, SQLITE_TRANSIENT);
+  if (sqlite3_step(s.get()) != SQLITE_DONE) {
+    throw InputError(where, "trials", std::string("insert failed: ") + sqlite3_errmsg(db_),
+                     "check the free disk space and permissions");
+  }
+  return sqlite3_last_insert_rowid(db_);
+}
+
+std::vector<Workspace::TrialRow> Workspace::trials() const {
+  Statement s(
+      db_,
+      "SELECT id, created_utc, folder, scenario, seed, detection, robot_protection, "
+      "open_close, opening_m, peak_lateral_n, rms_lateral_n, duration_s, comment FROM trials "
+      "ORDER BY id",
+      (folder_ / "workbench.sqlite").string());
+  std::vector<TrialRow> rows;
+  while (sqlite3_step(s.get()) == SQLITE_ROW) {
+    TrialRow r;
+    r.id = sqlite3_column_int64(s.get(), 0);
+    r.created_utc = text(s.get(), 1);
+    r.folder = text(s.get(), 2);
+    r.scenario = text(s.get(), 3);
+    r.seed = sqlite3_column_int64(s.get(), 4);
+    r.detection = sqlite3_column_int(s.get(), 5) != 0;
+    r.robot_protection = sqlite3_column_int(s.get(), 6) != 0;
+    r.open_close = sqlite3_column_int(s.get(), 7) != 0;
+    r.opening_m = sqlite3_column_double(s.get(), 8);
+    r.peak_lateral_n = sqlite3_column_double(s.get(), 9);
+    r.rms_lateral_n = sqlite3_column_double(s.get(), 10);
+    r.duration_s = sqlite3_column_double(s.get(), 11);
+    r.comment = text(s.get(), 12);
     rows.push_back(r);
   }
   return rows;

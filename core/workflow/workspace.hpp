@@ -42,6 +42,20 @@ class Workspace {
   // The newest calibration marked usable.
   std::optional<CalibrationRow> latest_usable_calibration() const;
 
+  // One trial: the thesis's three phases, what was achieved, the forces, where its files are.
+  struct TrialRow {
+    std::int64_t id = 0;
+    std::string created_utc;
+    std::string folder;    // relative to the workspace folder
+    std::string scenario;  // simulated trials: the scenario and its seed
+    std::int64_t seed = -1;
+    bool detection = false, robot_protection = false, open_close = false;
+    double opening_m = 0.0, peak_lateral_n = 0.0, rms_lateral_n = 0.0, duration_s = 0.0;
+    std::string comment;
+  };
+  std::int64_t add_trial(const TrialRow& row);
+  std::vector<TrialRow> trials() const;
+
  private:
   void exec(const char* sql) const;
   std::filesystem::path folder_;

@@ -1,0 +1,430 @@
+#include "core/workflow/trial_runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "core/geometry/ur_pose.hpp"
+#include "core/robot/force_log.hpp"
+
+namespace drawerbench::workflow {
+
+namespace {
+
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+std::string fmt(double v, int p = 3) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(p) << v;
+  return s.str();
+}
+
+// The program's progress codes in output_int_register_24.
+constexpr int kRegister = 24;
+constexpr int kFirstDone = 100;  // motion programs end with 100, 101, ... (one code each, so
+                                 // that a stale sample of the previous program never counts)
+constexpr int kOpened = 1;       // open/close program: opening waypoints done, holding
+constexpr int kClosed = 2;       // closing waypoints done, holding
+constexpr int kReleased = 3;     // force mode ended
+
+struct Failure {
+  std::string why;
+  bool protective = false, watchdog = false, operator_stop = false;
+};
+
+}  // namespace
+
+std::string to_string(TrialStep s) {
+  switch (s) {
+    case TrialStep::kApproach:
+      return "approach";
+    case TrialStep::kPreGrasp:
+      return "pre-grasp";
+    case TrialStep::kZeroSensor:
+      return "zero sensor";
+    case TrialStep::kGrasp:
+      return "grasp";
+    case TrialStep::kVerifyGrip:
+      return "verify grip";
+    case TrialStep::kOpen:
+      return "open";
+    case TrialStep::kVerifyOpen:
+      return "verify open";
+    case TrialStep::kClose:
+      return "close";
+    case TrialStep::kVerifyClosed:
+      return "verify closed";
+    case TrialStep::kRelease:
+      return "release";
+    case TrialStep::kRetreat:
+      return "retreat";
+  }
+  return "?";
+}
+
+struct TrialRunner::Impl {
+  TrialRobot& robot;
+  TrialGripper& gripper;
+  TrialCamera& camera;
+  const kinematics::RobotModel& model;
+  TrialOptions o;
+  std::ofstream events;
+  std::ofstream scripts;
+  std::unique_ptr<robot::ForceLogWriter> log;
+  Eigen::Isometry3d T_B_A = Eigen::Isometry3d::Identity();
+  std::string phase = "idle";
+  RobotSample last;
+  bool have_sample = false;
+  TrialResult* result = nullptr;
+  double sum_lateral_sq = 0.0;
+  std::size_t lateral_count = 0;
+  bool measure_forces = false;
+  double grasp_axis_position = 0.0;
+  int next_done = kFirstDone;
+
+  Impl(TrialRobot& r, TrialGripper& g, TrialCamera& c, const kinematics::RobotModel& m,
+       TrialOptions opt)
+      : robot(r), gripper(g), camera(c), model(m), o(std::move(opt)) {
+    if (!o.folder.empty()) {
+      std::filesystem::create_directories(o.folder);
+      events.open(o.folder / "events.jsonl", std::ios::app);
+      scripts.open(o.folder / "script.urscript", std::ios::app);
+    }
+  }
+
+  void event(const std::string& step, const std::string& state, const std::string& detail) {
+    const nlohmann::json j = {{"time_s", now_s()},
+                              {"controller_time_s", have_sample ? last.timestamp_s : 0.0},
+                              {"step", step},
+                              {"state", state},
+                              {"detail", detail}};
+    if (events.is_open()) {
+      events << j.dump() << "\n";
+      events.flush();
+    }
+    if (o.progress) o.progress(step + ": " + state + (detail.empty() ? "" : " (" + detail + ")"));
+  }
+
+  void send(const std::string& script) {
+    if (scripts.is_open()) {
+      scripts << script << "\n";
+      scripts.flush();
+    }
+    robot.send_program(script);
+  }
+
+  // Takes the robot's samples: logs them, runs the watchdog. A failure when something is wrong.
+  std::optional<Failure> poll() {
+    for (const RobotSample& s : robot.take_samples()) {
+      last = s;
+      have_sample = true;
+      ++result->samples;
+      // The TCP force in the drawer's frame: x_A axial, y_A and z_A lateral.
+      const Eigen::Vector3d f_B(s.tcp_force[0], s.tcp_force[1], s.tcp_force[2]);
+      const Eigen::Vector3d f_A = T_B_A.linear().transpose() * f_B;
+      const double lateral = std::hypot(f_A.y(), f_A.z());
+      const double axial = std::abs(f_A.x());
+      if (log) {
+        robot::ForceLogSample row;
+        row.host_time_s = s.host_time_s;
+        row.source_time_s = s.timestamp_s;
+        row.phase = phase;
+        const Eigen::Matrix3d R_T_B = s.T_B_T.linear().transpose();
+        const Eigen::Vector3d fT = R_T_B * f_B;
+        const Eigen::Vector3d mT =
+            R_T_B * Eigen::Vector3d(s.tcp_force[3], s.tcp_force[4], s.tcp_force[5]);
+        row.wrench_sensor = {fT.x(), fT.y(), fT.z(), mT.x(), mT.y(), mT.z()};
+        const Eigen::Vector3d mA = T_B_A.linear().transpose() *
+                                   Eigen::Vector3d(s.tcp_force[3], s.tcp_force[4], s.tcp_force[5]);
+        row.wrench_task = robot::Wrench{f_A.x(), f_A.y(), f_A.z(), mA.x(), mA.y(), mA.z()};
+        row.tcp_pose = geometry::to_ur_pose(s.T_B_T);
+        log->write(row);
+      }
+      if (measure_forces) {
+        result->peak_lateral_n = std::max(result->peak_lateral_n, lateral);
+        result->peak_axial_n = std::max(result->peak_axial_n, axial);
+        sum_lateral_sq += lateral * lateral;
+        ++lateral_count;
+        // The opening achieved: the TCP's travel against x_A.
+        const double along = -(T_B_A.inverse() * s.T_B_T.translation()).x();
+        result->opening_achieved_m =
+            std::max(result->opening_achieved_m, along - grasp_axis_position);
+      }
+      if (s.safety_mode == 3 || s.safety_mode == 6 || s.safety_mode == 7) {
+        return Failure{
+            "protective stop (safety mode " + std::to_string(s.safety_mode) +
+                "): clear it on the pendant or with the dashboard (unlock protective stop "
+                "after 5 s), check what the tool touched, then run the trial again",
+            true};
+      }
+      if (measure_forces && (lateral > o.lateral_limit_n || axial > o.axial_limit_n)) {
+        return Failure{"force watchdog: lateral " + fmt(lateral, 1) + " N (limit " +
+                           fmt(o.lateral_limit_n, 0) + "), axial " + fmt(axial, 1) + " N (limit " +
+                           fmt(o.axial_limit_n, 0) + ")",
+                       false, true};
+      }
+    }
+    for (const std::string& e : robot.take_errors()) return Failure{e};
+    if (o.stop != nullptr && o.stop->load())
+      return Failure{"stopped by the operator", false, false, true};
+    return std::nullopt;
+  }
+
+  // Waits until the program reports `code` in the output register.
+  std::optional<Failure> wait_for(int code) {
+    const double start = have_sample ? last.timestamp_s : 0.0;
+    const auto wall_deadline = std::chrono::steady_clock::now() +
+                               std::chrono::seconds(static_cast<int>(o.step_timeout_s) + 30);
+    while (true) {
+      if (auto f = poll()) return f;
+      if (have_sample && last.output_register == code) return std::nullopt;
+      if ((have_sample && last.timestamp_s - start > o.step_timeout_s) ||
+          std::chrono::steady_clock::now() > wall_deadline) {
+        return Failure{"timed out after " + fmt(o.step_timeout_s, 0) + " s"};
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+
+  std::optional<Failure> move(const std::string& name, const planning::PlannedPose& target,
+                              bool straight) {
+    robot::urscript::Program p("drawerbench_" + name);
+    p.set_output_register(kRegister, 0);
+    if (straight) {
+      p.movel(geometry::to_ur_pose(target.T_B_T), o.straight);
+    } else {
+      p.movej_joints(std::span<const double, 6>(target.q.data(), 6), o.approach);
+    }
+    const int done = next_done++;
+    p.set_output_register(kRegister, done);
+    send(p.render());
+    return wait_for(done);
+  }
+
+  // The drawer's state seen by the camera now, with the model moved into the current camera.
+  double seen_state(const vision::DetectionResult& det, const Eigen::Isometry3d& T_T_C,
+                    const Eigen::Isometry3d& capture_T_B_T, std::string& note) {
+    const auto frame = camera.frame();
+    if (!frame || frame->depth_m.empty()) {
+      note = "no camera frame";
+      return -1.0;
+    }
+    const Eigen::Isometry3d T_B_Cnow =
+        geometry::to_isometry(geometry::UrPose::from_array(frame->tcp_poses.front())) * T_T_C;
+    const Eigen::Isometry3d T_Cnow_Ccap = T_B_Cnow.inverse() * capture_T_B_T * T_T_C;
+    vision::DetectionResult moved = det;
+    moved.T_C_A = (T_Cnow_Ccap * Eigen::Isometry3d(det.T_C_A)).matrix();
+    moved.opening_direction_C = T_Cnow_Ccap.linear() * det.opening_direction_C;
+    if (det.handle_C) moved.handle_C = T_Cnow_Ccap * *det.handle_C;
+    const vision::StateEstimate e = vision::estimate_state(moved, *frame, 0);
+    if (!e.valid) {
+      note = "state not measurable from this view: " + e.reason;
+      return -1.0;
+    }
+    note = "camera: " + fmt(e.state) + " m (confidence " + fmt(e.confidence, 2) + ")";
+    return e.state;
+  }
+};
+
+TrialRunner::TrialRunner(TrialRobot& robot, TrialGripper& gripper, TrialCamera& camera,
+                         const kinematics::RobotModel& model, TrialOptions options)
+    : impl_(std::make_unique<Impl>(robot, gripper, camera, model, std::move(options))) {}
+
+TrialRunner::~TrialRunner() = default;
+
+void TrialRunner::log_event(const std::string& step, const std::string& state,
+                            const std::string& detail) {
+  impl_->event(step, state, detail);
+}
+
+TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::DetectionResult& det,
+                             const Eigen::Isometry3d& T_T_C,
+                             const Eigen::Isometry3d& capture_T_B_T) {
+  Impl& m = *impl_;
+  TrialResult r;
+  m.result = &r;
+  m.T_B_A = plan.T_B_A;
+  if (!plan.feasible) {
+    r.failed_step = "plan";
+    r.comment = "the plan was refused: " + plan.failure + " (" + plan.failed_pose + ")";
+    m.event("plan", "refused", r.comment);
+    return r;
+  }
+  if (!m.o.folder.empty()) {
+    robot::ForceLogWriterOptions lo;
+    lo.source = "RTDE actual_TCP_force (TCP frame); task frame = the drawer frame A";
+    lo.nominal_rate_hz = m.model.controller_rate_hz();
+    lo.task_frame = robot::T_B_K(plan.T_B_A);
+    lo.overwrite = true;
+    m.log = std::make_unique<robot::ForceLogWriter>(m.o.folder / "force.csv", lo);
+  }
+  m.grasp_axis_position = -(plan.T_B_A.inverse() * plan.grasp.T_B_T.translation()).x();
+  bool force_mode_on = false;
+  auto stop_robot = [&](const Failure& f, TrialStep step) {
+    m.robot.stop();
+    r.failed_step = to_string(step);
+    r.protective_stop = f.protective;
+    r.watchdog = f.watchdog;
+    r.stopped_by_operator = f.operator_stop;
+    r.comment = to_string(step) + ": " + f.why +
+                (force_mode_on ? " (force mode ended, robot stopped)" : " (robot stopped)");
+    m.event(to_string(step), "failed", f.why);
+  };
+  const auto timed = [&](TrialStep step, const std::function<std::optional<Failure>()>& body) {
+    if (m.o.step_through && m.o.go && !m.o.go(step)) {
+      stop_robot(Failure{"aborted by the operator before the step", false, false, true}, step);
+      return false;
+    }
+    m.phase = to_string(step);
+    m.event(m.phase, "started", "");
+    const auto t0 = std::chrono::steady_clock::now();
+    std::optional<Failure> f;
+    try {
+      f = body();
+    } catch (const std::exception& e) {
+      f = Failure{e.what()};
+    }
+    r.step_durations_s.emplace_back(
+        m.phase, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (f) {
+      stop_robot(*f, step);
+      return false;
+    }
+    m.event(m.phase, "done", "");
+    return true;
+  };
+  const auto finish = [&] {
+    if (m.lateral_count > 0)
+      r.rms_lateral_n = std::sqrt(m.sum_lateral_sq / static_cast<double>(m.lateral_count));
+    if (m.log) m.log->close();
+    m.event("trial", r.completed ? "completed" : "ended", r.comment);
+    return r;
+  };
+
+  if (!timed(TrialStep::kApproach, [&] { return m.move("approach", plan.pregrasp, false); }))
+    return finish();
+  if (!timed(TrialStep::kPreGrasp, [&]() -> std::optional<Failure> {
+        m.gripper.activate();
+        m.gripper.open();
+        if (const auto s = m.gripper.status(); !s.fault.empty())
+          return Failure{"gripper fault: " + s.fault};
+        return m.move("pre_grasp", plan.grasp, true);
+      }))
+    return finish();
+  if (!timed(TrialStep::kZeroSensor, [&] {
+        robot::urscript::Program p("drawerbench_zero");
+        p.set_output_register(kRegister, 0);
+        p.sleep(0.2);
+        p.zero_ftsensor();
+        p.sleep(0.2);
+        const int done = m.next_done++;
+        p.set_output_register(kRegister, done);
+        m.send(p.render());
+        return m.wait_for(done);
+      }))
+    return finish();
+  if (!timed(TrialStep::kGrasp, [&]() -> std::optional<Failure> {
+        m.gripper.close();
+        if (const auto s = m.gripper.status(); !s.fault.empty())
+          return Failure{"gripper fault: " + s.fault};
+        return m.poll();
+      }))
+    return finish();
+  if (!timed(TrialStep::kVerifyGrip, [&]() -> std::optional<Failure> {
+        const GripStatus s = m.gripper.status();
+        if (s.fingers_on_object < 2) {
+          return Failure{
+              "grasp missed: " + std::to_string(s.fingers_on_object) +
+              " finger(s) on the handle (the handle may be higher or lower than detected)"};
+        }
+        r.grasped = true;
+        return std::nullopt;
+      }))
+    return finish();
+  // One program from here to the release: force mode stays on while the robot holds the handle,
+  // the program waits at hold points for the host's go (input_int_register_24).
+  m.robot.set_input_register(0);
+  if (!timed(TrialStep::kOpen, [&] {
+        robot::urscript::Program p("drawerbench_open_close");
+        p.set_output_register(kRegister, 0);
+        p.assign("task_frame", robot::urscript::Expr::call("get_actual_tcp_pose"));
+        p.force_mode(robot::urscript::Expr::name("task_frame"), m.o.force);
+        for (const auto& w : plan.opening)
+          p.movej_pose(geometry::to_ur_pose(w.T_B_T), m.o.waypoints);
+        p.set_output_register(kRegister, kOpened);
+        p.wait_for_input_register(kRegister, 1);
+        for (const auto& w : plan.closing)
+          p.movej_pose(geometry::to_ur_pose(w.T_B_T), m.o.waypoints);
+        p.set_output_register(kRegister, kClosed);
+        p.wait_for_input_register(kRegister, 2);
+        p.end_force_mode();
+        p.set_output_register(kRegister, kReleased);
+        p.wait_for_input_register(kRegister, 3);
+        m.measure_forces = true;
+        force_mode_on = true;
+        m.send(p.render());
+        return m.wait_for(kOpened);
+      }))
+    return finish();
+  const double expected_open = plan.opening_m;
+  if (!timed(TrialStep::kVerifyOpen, [&]() -> std::optional<Failure> {
+        std::string note;
+        r.opening_seen_m = m.seen_state(det, T_T_C, capture_T_B_T, note);
+        const double measured = r.opening_seen_m >= 0 ? r.opening_seen_m : r.opening_achieved_m;
+        m.event("verify open", "measured",
+                note + "; robot: " + fmt(r.opening_achieved_m) + " m; expected " +
+                    fmt(expected_open) + " m");
+        if (std::abs(measured - expected_open) > m.o.verify_tolerance_m) {
+          return Failure{"the drawer is open " + fmt(measured) + " m, expected " +
+                         fmt(expected_open) + " +- " + fmt(m.o.verify_tolerance_m) +
+                         " m (stuck, or the grasp slipped)"};
+        }
+        r.opened = true;
+        return m.poll();
+      }))
+    return finish();
+  if (!timed(TrialStep::kClose, [&] {
+        m.robot.set_input_register(1);
+        return m.wait_for(kClosed);
+      }))
+    return finish();
+  if (!timed(TrialStep::kVerifyClosed, [&]() -> std::optional<Failure> {
+        std::string note;
+        r.closed_seen_m = m.seen_state(det, T_T_C, capture_T_B_T, note);
+        const double along =
+            -(plan.T_B_A.inverse() * m.last.T_B_T.translation()).x() - m.grasp_axis_position;
+        const double measured = r.closed_seen_m >= 0 ? r.closed_seen_m : along;
+        m.event("verify closed", "measured", note + "; robot: " + fmt(along) + " m");
+        if (std::abs(measured) > m.o.verify_tolerance_m) {
+          return Failure{"the drawer is still open by " + fmt(measured) + " m"};
+        }
+        r.closed = true;
+        return m.poll();
+      }))
+    return finish();
+  if (!timed(TrialStep::kRelease, [&]() -> std::optional<Failure> {
+        m.gripper.open();
+        m.robot.set_input_register(2);
+        return m.wait_for(kReleased);
+      }))
+    return finish();
+  m.measure_forces = false;
+  force_mode_on = false;
+  if (!timed(TrialStep::kRetreat, [&] {
+        m.robot.set_input_register(3);
+        return m.move("retreat", plan.retreat, true);
+      }))
+    return finish();
+  r.completed = true;
+  r.comment = "opened " + fmt(r.opening_achieved_m) + " m and closed; peak lateral force " +
+              fmt(r.peak_lateral_n, 1) + " N";
+  return finish();
+}
+
+}  // namespace drawerbench::workflow

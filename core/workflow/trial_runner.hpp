@@ -1,0 +1,137 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/kinematics/robot_model.hpp"
+#include "core/planning/trial_plan.hpp"
+#include "core/robot/urscript.hpp"
+#include "core/vision/detector.hpp"
+
+namespace drawerbench::workflow {
+
+// One state sample of the robot (every RTDE package: the watchdog and the force log see all).
+struct RobotSample {
+  double timestamp_s = 0.0;  // controller time
+  double host_time_s = 0.0;
+  kinematics::Joints q{};
+  Eigen::Isometry3d T_B_T = Eigen::Isometry3d::Identity();
+  std::array<double, 6> tcp_force{};  // base frame at the TCP (actual_TCP_force)
+  int safety_mode = 1;                // 1 normal, 3 protective stop, ...
+  int output_register = 0;            // output_int_register_24: the program's progress
+};
+
+// What the runner drives; the application connects these to RTDE + primary (a real UR or the
+// simulator), the gripper's Modbus client and a camera source.
+class TrialRobot {
+ public:
+  virtual ~TrialRobot() = default;
+  virtual std::vector<RobotSample> take_samples() = 0;  // every sample since the last call
+  virtual void send_program(const std::string& script) = 0;
+  virtual std::vector<std::string> take_errors() = 0;  // runtime exceptions, lost connection
+  virtual void set_input_register(int value) = 0;      // input_int_register_24: the go signal
+  virtual void stop() = 0;  // stop the program and the motion now (ends force mode)
+};
+
+struct GripStatus {
+  int fingers_on_object = 0;
+  bool moving = false;
+  std::string fault;  // empty when none
+};
+
+class TrialGripper {
+ public:
+  virtual ~TrialGripper() = default;
+  virtual void activate() = 0;  // pinch mode, ready
+  virtual void open() = 0;      // returns when the fingers have stopped
+  virtual void close() = 0;
+  virtual GripStatus status() = 0;
+};
+
+class TrialCamera {
+ public:
+  virtual ~TrialCamera() = default;
+  // One depth frame from where the camera is now, with the TCP pose it was taken at; nullopt
+  // when the camera delivered none.
+  virtual std::optional<vision::DepthSequence> frame() = 0;
+};
+
+enum class TrialStep {
+  kApproach,    // joint move to the pre-grasp pose
+  kPreGrasp,    // gripper ready and open, straight in to the grasp pose
+  kZeroSensor,  // zero_ftsensor() before touching anything
+  kGrasp,       // pinch
+  kVerifyGrip,  // at least two fingers on the handle
+  kOpen,        // force mode along the opening waypoints, then holding compliant
+  kVerifyOpen,  // camera frame + single-frame state estimate (and the TCP's travel)
+  kClose,       // the closing waypoints, still in force mode
+  kVerifyClosed,
+  kRelease,  // gripper open, still compliant
+  kRetreat,  // force mode ends, straight back
+};
+std::string to_string(TrialStep step);
+
+struct TrialOptions {
+  bool step_through = false;  // each motion waits for `go`
+  // Called before each step in step-through mode; return false to abort the trial.
+  std::function<bool(TrialStep)> go;
+  robot::urscript::ForceModeSettings force;  // thesis settings by default
+  robot::urscript::MoveParams approach{1.2, 0.5, 0.0, 0.0};
+  robot::urscript::MoveParams straight{0.5, 0.05, 0.0, 0.0};
+  robot::urscript::MoveParams waypoints{1.4, 0.2, 0.0, 0.0};  // the thesis's a and v
+  double lateral_limit_n = 40.0;  // watchdog: force across the opening axis
+  double axial_limit_n = 80.0;    // along it
+  double verify_tolerance_m = 0.01;
+  double step_timeout_s = 60.0;  // controller time
+  std::filesystem::path folder;  // trial folder: force.csv, events.jsonl, script.urscript
+  const std::atomic<bool>* stop = nullptr;  // set from any thread: stop at once
+  std::function<void(const std::string&)> progress;
+};
+
+struct TrialResult {
+  bool grasped = false, opened = false, closed = false, completed = false;
+  bool protective_stop = false, watchdog = false, stopped_by_operator = false;
+  std::string failed_step;          // where it ended early
+  std::string comment;              // the trial's outcome in a sentence
+  double opening_achieved_m = 0.0;  // from the TCP's travel along the axis
+  double opening_seen_m = -1.0;     // from the camera (verify open), -1 when not measured
+  double closed_seen_m = -1.0;      // verify closed
+  double peak_lateral_n = 0.0, rms_lateral_n = 0.0, peak_axial_n = 0.0;
+  std::size_t samples = 0;
+  std::vector<std::pair<std::string, double>> step_durations_s;
+};
+
+// The execution part of a trial (approach .. retreat) as a state machine. Every transition is
+// written to folder/events.jsonl with its time, every robot sample to folder/force.csv (lateral
+// and axial force in the drawer's frame), every program to folder/script.urscript; all of it is
+// flushed as it goes, so a crash or a lost connection keeps what happened. The watchdog checks
+// every sample; a protective stop, a program error, a lost connection, the stop flag or a
+// watchdog trip stops the robot (program stopped, force mode ended) and ends the trial with the
+// reason. Nothing throws for these: they are results.
+class TrialRunner {
+ public:
+  TrialRunner(TrialRobot& robot, TrialGripper& gripper, TrialCamera& camera,
+              const kinematics::RobotModel& model, TrialOptions options);
+  ~TrialRunner();
+  TrialRunner(const TrialRunner&) = delete;
+  TrialRunner& operator=(const TrialRunner&) = delete;
+
+  TrialResult run(const planning::TrialPlan& plan, const vision::DetectionResult& detection,
+                  const Eigen::Isometry3d& T_T_C, const Eigen::Isometry3d& capture_T_B_T);
+
+  // Appends an event (for the steps before execution: capture, record, detect, plan).
+  void log_event(const std::string& step, const std::string& state, const std::string& detail);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace drawerbench::workflow
