@@ -149,9 +149,14 @@ class ModbusTrialGripper : public workflow::TrialGripper {
 class SimTrialCamera : public workflow::TrialCamera {
  public:
   SimTrialCamera(const sim::Scenario& scenario, const sim::SimController& controller,
-                 std::uint64_t seed)
-      : scenario_(scenario), controller_(controller), cell_(scenario), rng_(seed) {}
+                 std::uint64_t seed, bool lose_frames)
+      : scenario_(scenario),
+        controller_(controller),
+        cell_(scenario),
+        rng_(seed),
+        lose_frames_(lose_frames) {}
   std::optional<vision::DepthSequence> frame() override {
+    if (lose_frames_) return std::nullopt;
     const sim::ControllerState st = controller_.state();
     for (const auto& a : controller_.cell_state().articulations)
       cell_.set_articulation_position(a.name, a.position);
@@ -180,6 +185,7 @@ class SimTrialCamera : public workflow::TrialCamera {
   const sim::SimController& controller_;
   sim::SimCell cell_;
   std::mt19937_64 rng_;
+  bool lose_frames_ = false;
 };
 
 // ---------------------------------------------------------------- the demo
@@ -201,11 +207,22 @@ struct DemoOptions {
   std::string workspace = "drawerbench-demo";
   bool step = false;
   bool json = false;
+  // Injected faults (safety tests and training): none, grasp-miss (the detected handle 3 cm too
+  // low), stuck (the drawer's friction 400 N), connection-drop (the controller's RTDE and
+  // primary servers vanish 0.5 s into the opening), frame-loss (the verification camera
+  // delivers no frame).
+  std::string fault = "none";
 };
 
 int run_demo_main(const DemoOptions& o) {
   if (!(o.speedup >= 1.0 && o.speedup <= 20.0)) {
     throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
+  }
+  const std::vector<std::string> faults = {"none", "grasp-miss", "stuck", "connection-drop",
+                                           "frame-loss"};
+  if (std::find(faults.begin(), faults.end(), o.fault) == faults.end()) {
+    throw InputError("--fault", "", "\"" + o.fault + "\"",
+                     "use none, grasp-miss, stuck, connection-drop or frame-loss");
   }
   const auto seed = static_cast<std::uint64_t>(o.seed);
   const auto t0 = std::chrono::steady_clock::now();
@@ -228,6 +245,13 @@ int run_demo_main(const DemoOptions& o) {
       simulated_calibration(o.scenario, seed, 10.0, &cal_et, &cal_er);
   sim::Scenario scenario = sim::builtin_scenario(o.scenario, seed);
   if (scenario.recording_q) scenario.initial_q = scenario.recording_q;
+  if (o.fault == "stuck") {
+    for (auto& cab : scenario.cabinets) {
+      for (auto& dr : cab.drawers) {
+        if (cab.name + "/" + dr.name == o.part) dr.coulomb_friction_n = 400.0;
+      }
+    }
+  }
   cal.tcp_to_gripper =
       calibration::CalibrationFile::TcpToGripper{scenario.tool.gripper_mount, "measured"};
   calibration::write_calibration(cal, folder / "calibration.json");
@@ -236,7 +260,7 @@ int run_demo_main(const DemoOptions& o) {
   SimCellServers cell(scenario, o.speedup, true);
   UrTrialRobot robot("127.0.0.1", cell.rtde->port(), cell.primary->primary_port());
   ModbusTrialGripper gripper("127.0.0.1", cell.gripper->port());
-  SimTrialCamera camera(scenario, *cell.controller, seed * 31 + 7);
+  SimTrialCamera camera(scenario, *cell.controller, seed * 31 + 7, o.fault == "frame-loss");
   workflow::TrialOptions to;
   to.folder = folder;
   to.step_through = o.step;
@@ -249,7 +273,17 @@ int run_demo_main(const DemoOptions& o) {
       return line != "q";
     };
   }
-  if (!o.json) to.progress = [](const std::string& s) { std::cerr << "demo: " << s << "\n"; };
+  std::thread dropper;
+  to.progress = [&o, &cell, &dropper](const std::string& s) {
+    if (!o.json) std::cerr << "demo: " << s << "\n";
+    if (o.fault == "connection-drop" && s == "open: started" && !dropper.joinable()) {
+      dropper = std::thread([&cell] {
+        std::this_thread::sleep_for(500ms);
+        cell.rtde->stop();
+        cell.primary->stop();
+      });
+    }
+  };
   workflow::TrialRunner runner(robot, gripper, camera, scenario.robot, to);
   runner.log_event(
       "calibration", "done",
@@ -273,7 +307,11 @@ int run_demo_main(const DemoOptions& o) {
       geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
   dopt.up_in_camera =
       (capture * cal.hand_eye->T_T_C).linear().transpose() * Eigen::Vector3d::UnitZ();
-  const vision::DetectionResult model = vision::detect(seq, dopt);
+  vision::DetectionResult model = vision::detect(seq, dopt);
+  if (o.fault == "grasp-miss" && model.handle_C) {
+    // The detected handle 3 cm lower than it is (along the front's z_A, "up").
+    *model.handle_C -= Eigen::Isometry3d(model.T_C_A).linear().col(2) * 0.03;
+  }
   write_file_atomically(folder / "model.json", vision::model_to_json(model).dump(2) + "\n");
   const auto truth = nlohmann::json::parse(truth_text);
   Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();
@@ -312,6 +350,7 @@ int run_demo_main(const DemoOptions& o) {
     plan_refusal = "no drawer to plan for: " + model.reason;
     runner.log_event("plan", "refused", plan_refusal);
   }
+  if (dropper.joinable()) dropper.join();
   const bool protection_ok = plan.feasible && !result.protective_stop;
   const bool open_close_ok = result.completed && result.opened && result.closed;
   const bool success = detection_ok && protection_ok && open_close_ok;
@@ -337,6 +376,7 @@ int run_demo_main(const DemoOptions& o) {
   ws.add_trial(row);
 
   const nlohmann::json j = {
+      {"fault", o.fault},
       {"phases",
        {{"detection", detection_ok},
         {"robot_protection", protection_ok},
@@ -398,6 +438,9 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
   d->add_option("--workspace", o->workspace, "workspace folder for the logs")
       ->capture_default_str();
   d->add_flag("--step", o->step, "wait for Enter before each motion");
+  d->add_option("--fault", o->fault,
+                "inject a fault: none, grasp-miss, stuck, connection-drop, frame-loss")
+      ->capture_default_str();
   d->add_flag("--json", o->json, "print JSON");
   d->callback([o, &exit_code] { exit_code = run_demo_main(*o); });
 }

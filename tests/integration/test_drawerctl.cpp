@@ -787,3 +787,85 @@ TEST(Drawerctl, PlanFromADetectedDrawerAndACalibration) {
       << missing.out;
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+
+std::size_t line_count(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::size_t n = 0;
+  std::string line;
+  while (std::getline(in, line)) ++n;
+  return n;
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+TEST(Drawerctl, DemoOpensAndClosesTheDrawerOnTheEmbeddedCell) {
+  const auto ws = temp_dir() / "demo_ws";
+  std::filesystem::remove_all(ws);
+  const auto j = run_json("demo --seed 1 --json --workspace " + ws.string());
+  EXPECT_TRUE(j["phases"]["detection"].get<bool>()) << j.dump(1);
+  EXPECT_TRUE(j["phases"]["robot_protection"].get<bool>()) << j.dump(1);
+  EXPECT_TRUE(j["phases"]["open_close"].get<bool>()) << j.dump(1);
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_LT(j["peak_lateral_n"].get<double>(), 10.0);
+  EXPECT_GT(j["peak_lateral_n"].get<double>(), 0.0);
+  EXPECT_NEAR(j["opening_achieved_m"].get<double>(), j["opening_planned_m"].get<double>(), 0.01);
+  EXPECT_NEAR(j["opening_seen_m"].get<double>(), j["opening_planned_m"].get<double>(), 0.01);
+  EXPECT_NEAR(j["closed_seen_m"].get<double>(), 0.0, 0.01);
+  // The evidence: a force log with a row per sample, every transition, every program.
+  EXPECT_GT(line_count(j["force_log"].get<std::string>()), 500U);
+  const std::string events = read_text(j["events"].get<std::string>());
+  for (const char* step :
+       {"record demonstration", "detect", "plan", "approach", "pre-grasp", "zero sensor",
+        "verify grip", "open", "verify open", "close", "verify closed", "release", "retreat"}) {
+    EXPECT_NE(events.find("\"step\":\"" + std::string(step) + "\""), std::string::npos) << step;
+  }
+  const std::string scripts = read_text(j["scripts"].get<std::string>());
+  EXPECT_NE(scripts.find("force_mode("), std::string::npos);
+  EXPECT_NE(scripts.find("read_input_integer_register(24)"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(ws / "workbench.sqlite"));
+  std::filesystem::remove_all(ws);
+}
+
+TEST(Drawerctl, DemoFaultsEndInASafeStopWithTheReasonAndTheLog) {
+  const auto ws = temp_dir() / "demo_faults";
+  std::filesystem::remove_all(ws);
+  struct Case {
+    const char* fault;
+    const char* failed_step;
+    const char* reason;
+  };
+  for (const Case& c : {Case{"stuck", "open", "force watchdog"},
+                        Case{"connection-drop", "open", "lost the connection"},
+                        Case{"grasp-miss", "verify grip", "grasp missed"}}) {
+    const Result r =
+        run(std::string("demo --seed 1 --json --fault ") + c.fault + " --workspace " + ws.string());
+    EXPECT_EQ(r.status, 3) << c.fault << ": " << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_FALSE(j["success"].get<bool>()) << c.fault;
+    EXPECT_EQ(j["failed_step"], c.failed_step) << c.fault;
+    EXPECT_NE(j["comment"].get<std::string>().find(c.reason), std::string::npos) << j["comment"];
+    EXPECT_NE(j["comment"].get<std::string>().find("stopped"), std::string::npos) << j["comment"];
+    EXPECT_GT(line_count(j["force_log"].get<std::string>()), 100U) << c.fault;
+    EXPECT_NE(read_text(j["events"].get<std::string>()).find(c.reason), std::string::npos)
+        << c.fault;
+  }
+  // A lost verification frame falls back on the robot's own travel, and says so.
+  const auto lost = run_json("demo --seed 1 --json --fault frame-loss --workspace " + ws.string());
+  EXPECT_TRUE(lost["success"].get<bool>()) << lost.dump(1);
+  EXPECT_LT(lost["opening_seen_m"].get<double>(), 0.0);
+  EXPECT_NE(read_text(lost["events"].get<std::string>()).find("no camera frame"),
+            std::string::npos);
+  const auto bad = run("demo --fault meteor");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("--fault"), std::string::npos) << bad.out;
+  std::filesystem::remove_all(ws);
+}
