@@ -217,6 +217,13 @@ bool camera_moved(const DepthSequence& s, std::string& why) {
   return false;
 }
 
+// A plane found among one frame's moved points, and its region (grid cells).
+struct SeenPlane {
+  int frame;
+  Plane plane;
+  std::vector<int> region;
+};
+
 struct Candidate {
   Hypothesis h;
   std::vector<int> region;  // grid cells of the front in the key frame
@@ -230,10 +237,14 @@ struct Candidate {
   int track_frames = 0;  // frames in which this plane was found among the moved points
   std::vector<std::vector<int>> support;  // drawers: the front's cells in every frame
   bool truncated = false;                 // a side of the front never cleared the image border
+  bool occluded = false;        // a side was hidden (by something in front of it) in every frame
   double track_turn_rad = 0.0;  // largest angle between the key plane and another of the track
   Plane other_state;            // that other plane
   double max_jump = 0.0;
   int tracked_frames = 0;
+  double first_closed_fraction = 0.0;               // drawers: see track_drawer
+  std::vector<double> door_lows, door_highs;        // doors: the panel's extent along the hinge
+  double hinge_gap_m = 0.0, hinge_gap_max_m = 1.0;  // doors: the open panel's start, its limit
 };
 
 class Detector {
@@ -257,6 +268,14 @@ class Detector {
         }
       }
     }
+    // Frames whose depth image came back (almost) empty say nothing about the part.
+    std::vector<int> valid(s.depth_m.size(), 0);
+    for (std::size_t k = 0; k < s.depth_m.size(); ++k) {
+      for (std::size_t i = 0; i < n; i += 16) valid[k] += std::isfinite(s.depth_m[k][i]);
+    }
+    const int most = *std::max_element(valid.begin(), valid.end());
+    blank_.assign(s.depth_m.size(), 0);
+    for (std::size_t k = 1; k < s.depth_m.size(); ++k) blank_[k] = valid[k] * 20 < most;
   }
 
   DetectionResult run();
@@ -273,11 +292,27 @@ class Detector {
   std::optional<Eigen::Vector3d> at(int k, int cell) const {
     return detail::point_at(s_, k, (cell % g_.cols) * g_.step, (cell / g_.cols) * g_.step);
   }
-  std::vector<char> moved_mask(int k) const;
+  const std::vector<char>& moved_mask(int k) const;
+  // States of frames without depth (a dropped depth image): between their neighbours'.
+  void fill_blank_frames(std::vector<double>& states) const {
+    for (std::size_t k = 1; k < states.size(); ++k) {
+      if (!blank_[k]) continue;
+      std::size_t next = k;
+      while (next < states.size() && blank_[next]) ++next;
+      const double a = states[k - 1], b = next < states.size() ? states[next] : a;
+      for (std::size_t j = k; j < next; ++j) {
+        states[j] =
+            a + (b - a) * static_cast<double>(j - k + 1) / static_cast<double>(next - k + 1);
+      }
+      k = next;
+    }
+  }
   void evaluate(Candidate& c) const;
   void track_drawer(Candidate& c) const;
   void track_door(Candidate& c) const;
   std::optional<Eigen::Vector3d> find_handle(const Candidate& c) const;
+  bool consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0, Eigen::Vector3d& point,
+                       Eigen::Vector3d& axis, int& planes) const;
 
   const DepthSequence& s_;
   const DetectorOptions& o_;
@@ -285,10 +320,17 @@ class Detector {
   Eigen::Vector3d up_;
   mutable std::mt19937 rng_;
   std::vector<float> reference_;
+  std::vector<SeenPlane> seen_;  // every frame's moving planes
+  mutable std::vector<std::vector<char>> moved_cache_;
+  std::vector<char> blank_;  // per frame: (almost) no depth at all
 };
 
-std::vector<char> Detector::moved_mask(int k) const {
-  std::vector<char> m(static_cast<std::size_t>(g_.cols * g_.rows), 0);
+const std::vector<char>& Detector::moved_mask(int k) const {
+  // Computed once per frame (the tracks ask for every frame's mask again and again).
+  if (moved_cache_.size() != s_.depth_m.size()) moved_cache_.assign(s_.depth_m.size(), {});
+  auto& m = moved_cache_[static_cast<std::size_t>(k)];
+  if (!m.empty()) return m;
+  m.assign(static_cast<std::size_t>(g_.cols * g_.rows), 0);
   const auto& d0 = reference_;
   const auto& dk = s_.depth_m[static_cast<std::size_t>(k)];
   for (int gv = 0; gv < g_.rows; ++gv) {
@@ -316,51 +358,122 @@ void Detector::track_drawer(Candidate& c) const {
   std::vector<std::vector<int>>& cells_at = c.support;
   cells_at.assign(static_cast<std::size_t>(frames), {});
   const int need = std::max(30, static_cast<int>(c.region.size() / 8));
-  for (int k = 1; k < frames; ++k) {
-    const std::vector<char> m = moved_mask(k);
-    std::vector<double> values;
-    std::vector<int> cells;
-    for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
-      if (!m[static_cast<std::size_t>(cell)]) continue;
-      if (const auto p = at(k, cell)) {
-        values.push_back(n.dot(*p));
-        cells.push_back(cell);
+  // A drawer front slides along its normal: across the normal it stays where the key frame
+  // shows it. Only moved points within that footprint (and a margin) vote for its offset, so
+  // that something passing by in front (parallel to the front, at its own offset) does not.
+  Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  double lo1 = 0, hi1 = 0, lo2 = 0, hi2 = 0;
+  {
+    std::vector<double> s1, s2;
+    for (int cell : c.region) {
+      if (const auto p = at(c.key_frame, cell)) {
+        s1.push_back(e1.dot(*p));
+        s2.push_back(e2.dot(*p));
       }
     }
-    // A front moves a few centimetres per frame: look near the last offset first, then in the
-    // whole range.
-    std::optional<double> v;
-    for (int back = k - 1; back >= 1 && !v; --back) {
-      if (!offset[static_cast<std::size_t>(back)]) continue;
-      const double prev = *offset[static_cast<std::size_t>(back)];
-      v = detail::vote(values, prev - 0.08, prev + 0.08, 0.004, need);
-      break;
+    const double margin = 0.05;
+    lo1 = percentile(s1, 0.01) - margin;
+    hi1 = percentile(s1, 0.99) + margin;
+    lo2 = percentile(s2, 0.01) - margin;
+    hi2 = percentile(s2, 0.99) + margin;
+  }
+  // The closed front's offset: the nearest offset behind the open front that many of its
+  // pixels see in the reference scene (farther back: the interior, a wall, the floor).
+  double closed_guess = c.closed.d;
+  {
+    std::vector<double> behind;
+    for (int cell : c.region) {
+      if (const auto p = ref_at(cell)) behind.push_back(n.dot(*p));
     }
-    if (!v) v = detail::vote(values, d_key - 0.45, d_key + 0.45, 0.004, need);
-    if (v) {
-      std::vector<int> support;
-      std::vector<Eigen::Vector3d> pts;
-      for (std::size_t i = 0; i < cells.size(); ++i) {
-        if (std::abs(values[i] - *v) < o_.plane_inlier_m) {
-          support.push_back(cells[i]);
-          pts.push_back(*at(k, cells[i]));
+    const double lo = d_key + 0.02, bin = 0.004;
+    const int bins = 150;
+    std::vector<int> hist(bins, 0);
+    for (double b : behind) {
+      const int i = static_cast<int>((b - lo) / bin);
+      if (b >= lo && i < bins) ++hist[static_cast<std::size_t>(i)];
+    }
+    const int need_closed = std::max(20, static_cast<int>(c.region.size() / 10));
+    for (int i = 1; i + 1 < bins; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      if (hist[u - 1] + hist[u] + hist[u + 1] >= need_closed) {
+        closed_guess = lo + (i + 0.5) * bin;
+        break;
+      }
+    }
+  }
+  // Two passes: first following the front from its closed offset, continuously; if that finds
+  // nothing, anywhere in the range.
+  for (const bool strict : {true, false}) {
+    std::fill(offset.begin(), offset.end(), std::nullopt);
+    for (auto& cl : cells_at) cl.clear();
+    for (int k = 1; k < frames; ++k) {
+      const std::vector<char>& m = moved_mask(k);
+      std::vector<double> values, inside;
+      std::vector<int> cells;
+      for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+        if (!m[static_cast<std::size_t>(cell)]) continue;
+        if (const auto p = at(k, cell)) {
+          values.push_back(n.dot(*p));
+          cells.push_back(cell);
+          const double t1 = e1.dot(*p), t2 = e2.dot(*p);
+          if (t1 > lo1 && t1 < hi1 && t2 > lo2 && t2 < hi2) inside.push_back(values.back());
         }
       }
-      // The supporting points must be a patch of the front (spread in two directions across
-      // the normal), not a slice through the arm that happens to lie at one offset.
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const auto& p : pts) mean += p;
-      mean /= static_cast<double>(pts.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
-      cov /= static_cast<double>(pts.size());
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-      const bool patch = std::abs(es.eigenvectors().col(0).dot(n)) > 0.95 &&
-                         std::sqrt(std::max(0.0, es.eigenvalues()(1))) > 0.02;
-      if (patch) {
-        offset[static_cast<std::size_t>(k)] = *v;
-        cells_at[static_cast<std::size_t>(k)] = std::move(support);
+      // A front moves a few centimetres per frame: look near the last offset first, then in the
+      // whole range.
+      std::optional<double> v;
+      bool seen_before = false;
+      for (int back = k - 1; back >= 1 && !v; --back) {
+        if (!offset[static_cast<std::size_t>(back)]) continue;
+        const double prev = *offset[static_cast<std::size_t>(back)];
+        v = detail::vote(inside, prev - 0.08, prev + 0.08, 0.004, need);
+        // Lost for a while (occluded): it may have moved on, but not jumped.
+        if (!v && strict) {
+          // A front that was closed again opens from closed, whatever passes by meanwhile.
+          const bool was_closed = std::abs(prev - closed_guess) < 0.04;
+          const double reach = was_closed ? 0.15 : std::min(0.45, 0.15 * (k - back));
+          v = detail::vote(inside, prev - reach, prev + reach, 0.004, need);
+        }
+        seen_before = true;
+        break;
       }
+      if (!v && strict && !seen_before) {
+        // First seen: the front starts from its closed offset.
+        v = detail::vote(inside, closed_guess - 0.15, closed_guess + 0.01, 0.004, need);
+      }
+      if (!v && !strict) v = detail::vote(inside, d_key - 0.45, d_key + 0.45, 0.004, need);
+      if (v) {
+        std::vector<int> support;
+        std::vector<Eigen::Vector3d> pts;
+        for (std::size_t i = 0; i < cells.size(); ++i) {
+          if (std::abs(values[i] - *v) < o_.plane_inlier_m) {
+            support.push_back(cells[i]);
+            pts.push_back(*at(k, cells[i]));
+          }
+        }
+        // The supporting points must be a patch of the front (spread in two directions across
+        // the normal), not a slice through the arm that happens to lie at one offset.
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (const auto& p : pts) mean += p;
+        mean /= static_cast<double>(pts.size());
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+        cov /= static_cast<double>(pts.size());
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+        const bool patch = std::abs(es.eigenvectors().col(0).dot(n)) > 0.95 &&
+                           std::sqrt(std::max(0.0, es.eigenvalues()(1))) > 0.02;
+        if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+          std::fprintf(stderr, "  drawer frame %d moved %zu offset %.3f support %zu patch %d\n", k,
+                       values.size(), *v, pts.size(), patch ? 1 : 0);
+        }
+        if (patch) {
+          offset[static_cast<std::size_t>(k)] = *v;
+          cells_at[static_cast<std::size_t>(k)] = std::move(support);
+        }
+      }
+    }
+    if (std::any_of(offset.begin(), offset.end(), [](const auto& o) { return o.has_value(); })) {
+      break;
     }
   }
   int first = -1;
@@ -376,6 +489,13 @@ void Detector::track_drawer(Candidate& c) const {
     const double df = *offset[static_cast<std::size_t>(first)];
     const int need0 = std::max(20, static_cast<int>(values.size() / 5));
     if (const auto v = detail::vote(values, df + 0.004, df + 0.25, 0.004, need0)) d0 = *v;
+    // Where the front is first seen moving it still covers its closed footprint: how much of it
+    // saw the closed front there in the reference (the whole key region may not: in oblique
+    // views the open front hides the scene beside and behind its footprint).
+    int on = 0;
+    for (double val : values) on += std::abs(val - d0) < o_.plane_inlier_m;
+    c.first_closed_fraction =
+        values.empty() ? 0.0 : static_cast<double>(on) / static_cast<double>(values.size());
   }
   c.closed = {n, d0};
   c.states.assign(static_cast<std::size_t>(frames), 0.0);
@@ -387,11 +507,14 @@ void Detector::track_drawer(Candidate& c) const {
     } else if (first < 0 || k < first) {
       c.states[static_cast<std::size_t>(k)] = 0.0;  // not moved yet
       ++c.tracked_frames;
+    } else if (blank_[static_cast<std::size_t>(k)]) {
+      c.states[static_cast<std::size_t>(k)] = c.states[static_cast<std::size_t>(k - 1)];
+      ++c.tracked_frames;  // no depth in this frame: filled in below
     } else {
       // Moved points lost (closed again: nothing moved any more, or occluded): no motion left
       // means closed; otherwise the last value holds.
       // A front within the motion threshold of closed is not seen as moved any more.
-      const std::vector<char> m = moved_mask(k);
+      const std::vector<char>& m = moved_mask(k);
       const bool still = std::count(m.begin(), m.end(), 1) < o_.min_moving_points ||
                          c.states[static_cast<std::size_t>(k - 1)] < 2.5 * o_.motion_threshold_m;
       c.states[static_cast<std::size_t>(k)] =
@@ -399,6 +522,7 @@ void Detector::track_drawer(Candidate& c) const {
       if (still) ++c.tracked_frames;
     }
   }
+  fill_blank_frames(c.states);
   c.max_jump = 0.0;
   for (std::size_t k = 1; k < c.states.size(); ++k) {
     c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
@@ -412,7 +536,12 @@ void Detector::track_door(Candidate& c) const {
   c.states.assign(s_.depth_m.size(), 0.0);
   c.tracked_frames = 1;
   for (std::size_t k = 1; k < s_.depth_m.size(); ++k) {
-    const std::vector<char> m = moved_mask(static_cast<int>(k));
+    if (blank_[k]) {
+      c.states[k] = c.states[k - 1];  // no depth in this frame: filled in below
+      ++c.tracked_frames;
+      continue;
+    }
+    const std::vector<char>& m = moved_mask(static_cast<int>(k));
     std::vector<double> angles;
     std::vector<Eigen::Vector3d> points;
     for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
@@ -453,11 +582,23 @@ void Detector::track_door(Candidate& c) const {
     const double prev = c.states[k - 1];
     auto v = detail::vote(angles, std::max(0.0, prev - 0.35), prev + 0.35, 0.01, need);
     if (v && !is_panel(*v)) v.reset();
-    if (!v) v = detail::vote(angles, 0.0, 3.2, 0.01, need);
+    // A closed door opens from closed (the arm reaching in before it does shows any angle).
+    if (!v && prev < 0.1) v = detail::vote(angles, 0.0, 0.6, 0.01, need);
+    if (!v && prev >= 0.1) v = detail::vote(angles, 0.0, 3.2, 0.01, need);
     if (v && !is_panel(*v)) v.reset();
     if (v) {
       c.states[k] = *v;
       ++c.tracked_frames;
+      // The panel's extent along the hinge in this frame.
+      std::vector<double> along;
+      for (std::size_t i = 0; i < angles.size(); ++i) {
+        if (std::abs(angles[i] - *v) < 0.03)
+          along.push_back((points[i] - c.hinge_point).dot(c.hinge_axis));
+      }
+      if (static_cast<int>(along.size()) >= need) {
+        c.door_lows.push_back(percentile(along, 0.005));
+        c.door_highs.push_back(percentile(along, 0.995));
+      }
     } else if (static_cast<int>(angles.size()) < need) {
       c.states[k] = 0.0;  // nothing in the door's volume moved: closed
       ++c.tracked_frames;
@@ -465,10 +606,77 @@ void Detector::track_door(Candidate& c) const {
       c.states[k] = c.states[k - 1];
     }
   }
+  fill_blank_frames(c.states);
   c.max_jump = 0.0;
   for (std::size_t k = 1; k < c.states.size(); ++k) {
     c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
   }
+}
+
+bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
+                               Eigen::Vector3d& point, Eigen::Vector3d& axis, int& planes) const {
+  // Every moving plane turned from the closed one meets it in a line. The door's planes (in any
+  // frame, whichever track they fell into: a fast door turns more than a track follows between
+  // two frames) meet it in nearly the same line, the hinge; the arm's faces in scattered ones.
+  struct Line {
+    Eigen::Vector3d a, p;
+    double w;
+    int frame;
+  };
+  std::vector<Line> lines;
+  const Plane& p0 = c.closed;
+  const std::size_t min_size =
+      std::max<std::size_t>(static_cast<std::size_t>(o_.min_moving_points), c.region.size() / 6);
+  for (const SeenPlane& sp : seen_) {
+    if (sp.region.size() < min_size) continue;
+    const double sin_turn = p0.n.cross(sp.plane.n).norm();
+    // Nearly parallel planes meet far off and badly; beyond ~85 degrees the panel is edge-on.
+    if (sin_turn < std::sin(10.0 * M_PI / 180.0) || std::abs(p0.n.dot(sp.plane.n)) < 0.09) continue;
+    const Eigen::Vector3d a = p0.n.cross(sp.plane.n).normalized();
+    Eigen::Matrix3d M;
+    M.row(0) = p0.n.transpose();
+    M.row(1) = sp.plane.n.transpose();
+    M.row(2) = a.transpose();
+    const Eigen::Vector3d x =
+        M.colPivHouseholderQr().solve(Eigen::Vector3d(p0.d, sp.plane.d, a.dot(mean0)));
+    if (!x.allFinite()) continue;
+    lines.push_back({a, x, std::sqrt(static_cast<double>(sp.region.size())) * sin_turn, sp.frame});
+  }
+  if (lines.size() < 2) return false;
+  const double cos_tol = std::cos(4.0 * M_PI / 180.0);
+  const double dist_tol = 0.03;
+  const auto agrees = [&](const Line& l, const Line& m) {
+    if (std::abs(l.a.dot(m.a)) < cos_tol) return false;
+    Eigen::Vector3d d = m.p - l.p;
+    d -= l.a * l.a.dot(d);
+    return d.norm() < dist_tol;
+  };
+  std::size_t best = 0;
+  double best_w = -1.0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    double w = 0.0;
+    for (const Line& m : lines) w += agrees(lines[i], m) ? m.w : 0.0;
+    if (w > best_w) {
+      best_w = w;
+      best = i;
+    }
+  }
+  Eigen::Vector3d a_sum = Eigen::Vector3d::Zero(), p_sum = Eigen::Vector3d::Zero();
+  double w_sum = 0.0;
+  std::set<int> frames;
+  planes = 0;
+  for (const Line& m : lines) {
+    if (!agrees(lines[best], m)) continue;
+    a_sum += (m.a.dot(lines[best].a) < 0 ? -m.a : m.a) * m.w;
+    p_sum += m.p * m.w;
+    w_sum += m.w;
+    frames.insert(m.frame);
+    ++planes;
+  }
+  if (frames.size() < 2 || w_sum <= 0.0) return false;
+  axis = (a_sum - p0.n * p0.n.dot(a_sum)).normalized();  // in the closed plane
+  point = p_sum / w_sum;
+  return true;
 }
 
 std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
@@ -575,7 +783,7 @@ void Detector::evaluate(Candidate& c) const {
   if (c.closed.n.z() < 0) c.closed = {-c.closed.n, -c.closed.d};
   std::size_t closed_in = 0;
   for (const auto& p : p0) closed_in += std::abs(c.closed.distance(p)) < o_.plane_inlier_m;
-  const double closed_fraction = static_cast<double>(closed_in) / static_cast<double>(p0.size());
+  double closed_fraction = static_cast<double>(closed_in) / static_cast<double>(p0.size());
   // Drawer or door: did the plane keep its orientation over its track, or turn?
   const double closed_angle = std::acos(std::clamp(c.closed.n.dot(c.open.n), -1.0, 1.0));
   const double angle = std::max(c.track_turn_rad, c.track_turn_rad > 0.14 ? closed_angle : 0.0);
@@ -595,6 +803,11 @@ void Detector::evaluate(Candidate& c) const {
     // its closed footprint, so the same pixels cannot be compared with frame 0).
     c.h.cls = ArticulationClass::kDrawer;
     track_drawer(c);
+    // The front slides along its own normal: the open plane's (many points, and a drawer's)
+    // rather than that of whatever plane the reference showed behind it.
+    c.x_A = c.closed.n;
+    c.z_A = (up_ - c.x_A * c.x_A.dot(up_)).normalized();
+    c.y_A = c.z_A.cross(c.x_A);
     c.h.travel_m = *std::max_element(c.states.begin(), c.states.end());
     if (c.h.travel_m < o_.min_travel_m) {
       c.h.verdict = "moved only " + std::to_string(c.h.travel_m) + " m along its normal";
@@ -626,7 +839,8 @@ void Detector::evaluate(Candidate& c) const {
         const int gu = cell % g_.cols, gv = cell / g_.cols;
         return gu <= 1 || gv <= 1 || gu >= g_.cols - 2 || gv >= g_.rows - 2;
       };
-      std::array<std::vector<double>, 4> side;  // y-, y+, z-, z+: frames clear of the border
+      std::array<std::vector<double>, 4> side;         // y-, y+, z-, z+: frames clear of the border
+      std::array<std::vector<double>, 4> hidden_side;  // clear of the border, maybe occluded
       c.truncated = false;
       for (std::size_t k = 0; k < c.support.size(); ++k) {
         const auto& cells = c.support[k];
@@ -649,11 +863,59 @@ void Detector::evaluate(Candidate& c) const {
           if (zk[i] < b0 + 0.01) cut[2] = true;
           if (zk[i] > b1 - 0.01) cut[3] = true;
         }
-        const std::array<double, 4> v{a0, a1, b0, b1};
-        for (int i = 0; i < 4; ++i) {
-          if (!cut[static_cast<std::size_t>(i)]) {
-            side[static_cast<std::size_t>(i)].push_back(v[static_cast<std::size_t>(i)]);
+        // A side is only seen where the scene just beyond it lies behind the front: something
+        // in front of the front there (the demonstrator's arm, a passing object) may hide its
+        // edge. Points nearer the camera than the front are taken along their ray onto the
+        // front's plane; a few of them just outside a side make that side occluded.
+        std::array<bool, 4> hidden{};
+        {
+          double offset_k = 0.0;
+          for (int cell : cells) offset_k += c.x_A.dot(*at(static_cast<int>(k), cell));
+          offset_k /= static_cast<double>(cells.size());
+          // Per side, which 2 cm stretches along it have something in front just beyond it.
+          const double bin = 0.02;
+          const int ny = std::max(1, static_cast<int>(std::ceil((a1 - a0) / bin)));
+          const int nz = std::max(1, static_cast<int>(std::ceil((b1 - b0) / bin)));
+          std::array<std::vector<char>, 4> covered{
+              std::vector<char>(static_cast<std::size_t>(nz), 0),
+              std::vector<char>(static_cast<std::size_t>(nz), 0),
+              std::vector<char>(static_cast<std::size_t>(ny), 0),
+              std::vector<char>(static_cast<std::size_t>(ny), 0)};
+          // Whatever stands in front of the front came there after the reference: it moved.
+          const std::vector<char>& moved = moved_mask(static_cast<int>(k));
+          for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
+            if (!moved[static_cast<std::size_t>(cell)]) continue;
+            const auto p = at(static_cast<int>(k), cell);
+            if (!p) continue;
+            const double np = c.x_A.dot(*p);
+            if (np > offset_k - 0.02 || np < 0.05) continue;
+            const Eigen::Vector3d q = *p * (offset_k / np) + shift - origin;
+            const double qy = q.dot(c.y_A), qz = q.dot(c.z_A);
+            const bool in_z = qz > b0 && qz<b1, in_y = qy> a0 && qy < a1;
+            const auto iz = static_cast<std::size_t>(std::clamp((qz - b0) / bin, 0.0, nz - 1.0));
+            const auto iy = static_cast<std::size_t>(std::clamp((qy - a0) / bin, 0.0, ny - 1.0));
+            if (in_z && qy < a0 + 0.01 && qy > a0 - 0.04) covered[0][iz] = 1;
+            if (in_z && qy > a1 - 0.01 && qy < a1 + 0.04) covered[1][iz] = 1;
+            if (in_y && qz < b0 + 0.01 && qz > b0 - 0.04) covered[2][iy] = 1;
+            if (in_y && qz > b1 - 0.01 && qz < b1 + 0.04) covered[3][iy] = 1;
           }
+          // Hidden when most of the side is: a partly hidden side still shows its extent.
+          for (int i = 0; i < 4; ++i) {
+            const auto& cv = covered[static_cast<std::size_t>(i)];
+            hidden[static_cast<std::size_t>(i)] =
+                2 * std::count(cv.begin(), cv.end(), 1) > static_cast<std::ptrdiff_t>(cv.size());
+          }
+        }
+        const std::array<double, 4> v{a0, a1, b0, b1};
+        if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+          std::fprintf(stderr, "  sides frame %zu: y %.3f..%.3f (%d%d) z %.3f..%.3f (%d%d) n %zu\n",
+                       k, a0, a1, cut[0] + 2 * hidden[0], cut[1] + 2 * hidden[1], b0, b1,
+                       cut[2] + 2 * hidden[2], cut[3] + 2 * hidden[3], cells.size());
+        }
+        for (int i = 0; i < 4; ++i) {
+          const auto si = static_cast<std::size_t>(i);
+          if (cut[si]) continue;
+          (hidden[si] ? hidden_side[si] : side[si]).push_back(v[si]);
         }
       }
       // The median over the frames: one frame's outliers (the arm at the front's offset) or
@@ -661,8 +923,15 @@ void Detector::evaluate(Candidate& c) const {
       const std::array<double*, 4> out{&y0, &y1, &z0, &z1};
       for (int i = 0; i < 4; ++i) {
         auto& vals = side[static_cast<std::size_t>(i)];
+        const auto& maybe = hidden_side[static_cast<std::size_t>(i)];
         if (!vals.empty()) {
           *out[static_cast<std::size_t>(i)] = percentile(vals, 0.5);
+        } else if (!maybe.empty()) {
+          // Occluded in every frame: the outermost extent seen is the best (a lower) bound.
+          *out[static_cast<std::size_t>(i)] = i % 2 == 0
+                                                  ? *std::min_element(maybe.begin(), maybe.end())
+                                                  : *std::max_element(maybe.begin(), maybe.end());
+          c.occluded = true;
         } else {
           c.truncated = true;
         }
@@ -680,25 +949,32 @@ void Detector::evaluate(Candidate& c) const {
     // Revolute: the hinge is the line any two states of the door share. The closed plane is
     // frame 0's when it contains the hinge direction the track shows, else the track's other
     // state stands in for it.
-    Eigen::Vector3d a = c.other_state.n.cross(c.open.n).normalized();
-    if (std::abs(c.closed.n.dot(a)) > 0.09 || closed_angle < o_.min_angle_rad) {
-      c.closed = c.other_state;
-      if (c.closed.n.z() < 0) c.closed = {-c.closed.n, -c.closed.d};
-    }
-    a = c.closed.n.cross(c.open.n);
-    a.normalize();
-    // A point on both planes: solve n0.x = d0, n1.x = d1, a.x = a.(centroid of the region).
     Eigen::Vector3d mean0 = Eigen::Vector3d::Zero();
     for (const auto& p : p0) mean0 += p;
     mean0 /= static_cast<double>(p0.size());
-    Eigen::Matrix3d M;
-    M.row(0) = c.closed.n.transpose();
-    M.row(1) = c.open.n.transpose();
-    M.row(2) = a.transpose();
-    const Eigen::Vector3d h =
-        M.colPivHouseholderQr().solve(Eigen::Vector3d(c.closed.d, c.open.d, a.dot(mean0)));
+    Eigen::Vector3d a, h;
+    int hinge_planes = 0;
+    if (!consensus_hinge(c, mean0, h, a, hinge_planes)) {
+      a = c.other_state.n.cross(c.open.n).normalized();
+      if (std::abs(c.closed.n.dot(a)) > 0.09 || closed_angle < o_.min_angle_rad) {
+        c.closed = c.other_state;
+        if (c.closed.n.z() < 0) c.closed = {-c.closed.n, -c.closed.d};
+      }
+      a = c.closed.n.cross(c.open.n);
+      a.normalize();
+      // A point on both planes: solve n0.x = d0, n1.x = d1, a.x = a.(centroid of the region).
+      Eigen::Matrix3d M;
+      M.row(0) = c.closed.n.transpose();
+      M.row(1) = c.open.n.transpose();
+      M.row(2) = a.transpose();
+      h = M.colPivHouseholderQr().solve(Eigen::Vector3d(c.closed.d, c.open.d, a.dot(mean0)));
+    }
     c.hinge_point = h;
     c.hinge_axis = a;
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "hinge point %.3f %.3f %.3f axis %.3f %.3f %.3f (%d planes)\n", h.x(),
+                   h.y(), h.z(), a.x(), a.y(), a.z(), hinge_planes);
+    }
     // The open panel (all of it moved, so all of it is in the region): its extent from the hinge
     // and along it, then turned back into the closed plane.
     Eigen::Vector3d meank = Eigen::Vector3d::Zero();
@@ -728,8 +1004,50 @@ void Detector::evaluate(Candidate& c) const {
     c.h.angle_rad = angle;
     c.h.cls = ArticulationClass::kDoor;
     const double pad = g_.step * meank.z() / s_.intrinsics.fx * 0.5;
-    const double reach = percentile(xs, 0.998) + pad;
-    const double v0 = percentile(vs, 0.002) - pad, v1 = percentile(vs, 0.998) + pad;
+    double reach = percentile(xs, 0.998) + pad;
+    double v0 = percentile(vs, 0.002) - pad, v1 = percentile(vs, 0.998) + pad;
+    // The closed door's footprint: pixels that saw the closed plane in the reference and later
+    // saw farther (the door swung away from in front of them).
+    {
+      std::vector<double> fx;
+      std::vector<char> receded(static_cast<std::size_t>(g_.cols * g_.rows), 0);
+      for (std::size_t k = 1; k < s_.depth_m.size(); ++k) {
+        const auto& dk = s_.depth_m[k];
+        for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
+          const std::size_t px = static_cast<std::size_t>((cell / g_.cols) * g_.step) * s_.width() +
+                                 static_cast<std::size_t>((cell % g_.cols) * g_.step);
+          const float r0 = reference_[px], zk = dk[px];
+          if (std::isfinite(r0) && std::isfinite(zk) && zk - r0 > o_.motion_threshold_m) {
+            receded[static_cast<std::size_t>(cell)] = 1;
+          }
+        }
+      }
+      for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
+        if (!receded[static_cast<std::size_t>(cell)]) continue;
+        const auto p = ref_at(cell);
+        if (!p || std::abs(c.closed.distance(*p)) > 0.01) continue;
+        const double along = (*p - h).dot(a);
+        if (along < v0 - 0.02 || along > v1 + 0.02) continue;  // beside the door
+        fx.push_back((*p - h).dot(closed_dir));
+      }
+      // Its far edge is the door's reach where enough of it was uncovered: the open panel may
+      // run out of the image or merge with a plane beside it, the footprint does not.
+      const std::size_t need_fp = std::max<std::size_t>(60, c.region.size() / 50);
+      if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+        std::fprintf(stderr,
+                     "door extent: open reach %.3f v %.3f..%.3f; footprint %zu reach %.3f\n", reach,
+                     v0, v1, fx.size(), fx.empty() ? 0.0 : percentile(fx, 0.995));
+      }
+      if (fx.size() >= need_fp) reach = percentile(fx, 0.995) + pad;
+    }
+    // The open panel starts at its hinge: only the pixels too near it to move 1.5 cm are
+    // missing there. A panel that starts far from the line is not turning about it.
+    c.hinge_gap_m = percentile(xs, 0.01);
+    c.hinge_gap_max_m = 0.05 + 0.03 / std::max(0.1, std::sin(angle));
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "door panel starts %.3f from the hinge (at most %.3f)\n", c.hinge_gap_m,
+                   c.hinge_gap_max_m);
+    }
     // The door runs from the hinge (pixels near it barely move) to its far edge.
     const bool axis_vertical = std::abs(a.dot(up_)) > 0.7;
     c.h.width_m = axis_vertical ? reach : v1 - v0;
@@ -737,15 +1055,39 @@ void Detector::evaluate(Candidate& c) const {
     c.door_reach = reach;
     c.door_v0 = v0;
     c.door_v1 = v1;
+    track_door(c);
+    // Along the hinge, the key frame's panel may have merged with a plane beside it at that
+    // angle: the extent over the frames where the panel was found holds.
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "door along: key %.3f..%.3f frames:", v0, v1);
+      for (std::size_t i = 0; i < c.door_lows.size(); ++i)
+        std::fprintf(stderr, " %.3f..%.3f", c.door_lows[i], c.door_highs[i]);
+      std::fprintf(stderr, "\n");
+    }
+    if (c.door_lows.size() >= 3) {
+      // Frames where part of the panel is hidden or out of view show less of it: the more
+      // extended quartile.
+      const double lo = percentile(c.door_lows, 0.25) - pad;
+      const double hi = percentile(c.door_highs, 0.75) + pad;
+      if (hi - lo < v1 - v0 - 0.01) {
+        v0 = std::max(v0, lo);
+        v1 = std::min(v1, hi);
+        c.door_v0 = v0;
+        c.door_v1 = v1;
+        (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;
+      }
+    }
     c.centre0 = h + c.closed_dir * 0.5 * reach + a * 0.5 * (v0 + v1);
     c.centre0 -= c.x_A * c.closed.distance(c.centre0);
-    track_door(c);
   } else {
     c.h.verdict =
         "the moving plane neither translated along its normal nor turned about an "
         "axis (turned " +
         std::to_string(angle * 180.0 / M_PI) + " deg)";
     return;
+  }
+  if (c.h.cls == ArticulationClass::kDrawer) {
+    closed_fraction = std::max(closed_fraction, c.first_closed_fraction);
   }
   c.h.centre_C = c.centre0;
   c.h.normal_C = c.x_A;
@@ -770,6 +1112,20 @@ void Detector::evaluate(Candidate& c) const {
                   " between two frames: something passing by, not a part being opened";
   } else if (closed_fraction < 0.2) {
     c.h.verdict = "its pixels in the first frame are not one plane (not a closed front)";
+  } else if (c.h.cls == ArticulationClass::kDoor && c.hinge_gap_m > 1.5 * c.hinge_gap_max_m) {
+    c.h.verdict = "its open panel starts " + std::to_string(c.hinge_gap_m) +
+                  " m from the line its states share: not a door turning about it";
+  } else if (c.h.cls == ArticulationClass::kDoor) {
+    // The angle followed about the hinge must be the key plane's turn from the closed one: a
+    // hinge in the wrong place (or planes of something else) gives another.
+    const double key_turn = std::acos(std::clamp(std::abs(c.closed.n.dot(c.open.n)), 0.0, 1.0));
+    const double key_state = c.states[static_cast<std::size_t>(c.key_frame)];
+    if (std::abs(key_state - key_turn) > std::max(0.1, 0.25 * key_turn)) {
+      c.h.verdict = "its angle about the hinge in frame " + std::to_string(c.key_frame) + " (" +
+                    std::to_string(key_state * 180.0 / M_PI) +
+                    " deg) is not its plane's turn from the closed door (" +
+                    std::to_string(key_turn * 180.0 / M_PI) + " deg): no hinge explains it";
+    }
   }
 }
 
@@ -815,12 +1171,8 @@ DetectionResult Detector::run() {
     return r;
   }
   // Planes among each frame's moved points (up to three per frame, largest first).
-  struct Seen {
-    int frame;
-    Plane plane;
-    std::vector<int> region;
-  };
-  std::vector<Seen> seen;
+  std::vector<SeenPlane>& seen = seen_;
+  seen.clear();
   for (int k = 1; k < frames; ++k) {
     std::vector<char> remaining = moved_mask(k);
     for (int h = 0; h < 3; ++h) {
@@ -871,7 +1223,7 @@ DetectionResult Detector::run() {
     return seen[static_cast<std::size_t>(x)].frame < seen[static_cast<std::size_t>(y)].frame;
   });
   for (int i : order) {
-    const Seen& sp = seen[static_cast<std::size_t>(i)];
+    const SeenPlane& sp = seen[static_cast<std::size_t>(i)];
     Track* best_track = nullptr;
     double best_dot = std::cos(12.0 * M_PI / 180.0);
     for (Track& t : tracks) {
@@ -990,6 +1342,12 @@ DetectionResult Detector::run() {
   const bool cut = c.h.cls == ArticulationClass::kDrawer
                        ? c.truncated
                        : at_border * 100 > static_cast<int>(c.region.size());
+  if (c.h.cls == ArticulationClass::kDrawer && c.occluded && !cut) {
+    r.confidence *= 0.6;
+    r.reason +=
+        "; a side of the front was hidden behind something nearer the camera in every frame, so "
+        "its size is a lower bound";
+  }
   if (cut) {
     r.confidence *= 0.3;
     r.reason +=

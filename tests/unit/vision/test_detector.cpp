@@ -179,6 +179,77 @@ TEST(Detector, RecognisesADoorAndItsHinge) {
   fs::remove_all(rec.dir);
 }
 
+namespace {
+
+// A sample of the `mixed` dataset preset, recorded with 20 frames like `drawerctl sim dataset`.
+Recorded record_sample(const std::string& name, std::uint64_t seed, int index) {
+  const sim::DatasetSample sample = sim::generate_sample("mixed", seed, index);
+  Recorded rec;
+  rec.dir = temp_dir(name);
+  sim::DemoOptions o = sample.demo;
+  o.frames = 20;
+  rec.truth = truth_of(sim::write_demonstration(sample.scenario, o, rec.dir));
+  rec.seq = vision::load_depth_sequence(rec.dir);
+  return rec;
+}
+
+}  // namespace
+
+TEST(Detector, FindsADoorsHingeFromAllTheStatesItWasSeenIn) {
+  // Seed 2026, sample 19: a door seen from the right, opened by 54 degrees. Where its plane is
+  // largest it is barely open (7 degrees); the hinge comes from every state seen, each meeting
+  // the closed door's plane in nearly the same line.
+  const Recorded rec = record_sample("fast_door", 2026, 19);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  ASSERT_TRUE(m.hinge_axis_C.has_value());
+  const Eigen::Vector3d axis(rec.truth.json["hinge_axis_C"][0], rec.truth.json["hinge_axis_C"][1],
+                             rec.truth.json["hinge_axis_C"][2]);
+  EXPECT_LT(std::min(angle_deg(*m.hinge_axis_C, axis), angle_deg(-*m.hinge_axis_C, axis)), 3.0);
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02);
+  const auto& states = rec.truth.json["states_rad"];
+  ASSERT_EQ(m.states_rad.size(), states.size());
+  EXPECT_NEAR(m.states_rad.back(), states.back().get<double>(), 0.05);
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, IgnoresAnObjectPassingInFrontOfTheDrawer) {
+  // Seed 2026, sample 159: a box passes between the camera and the drawer, its face parallel
+  // to the front; the front is followed from its closed offset and within its footprint.
+  const Recorded rec = record_sample("passing", 2026, 159);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const auto& states = rec.truth.json["states_m"];
+  ASSERT_EQ(m.states_m.size(), states.size());
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    EXPECT_NEAR(m.states_m[k], states[k].get<double>(), 0.015) << "frame " << k;
+  }
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02);
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, BridgesAFrameWithoutDepth) {
+  // A depth image that came back empty (a dropped frame) is not "the drawer closed".
+  Recorded rec = record("dropped", "thesis_two_drawers", "cabinet/lower", 0.2, false);
+  const std::size_t k = rec.seq.depth_m.size() - 3;
+  std::fill(rec.seq.depth_m[k].begin(), rec.seq.depth_m[k].end(), std::nanf(""));
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const auto& states = rec.truth.json["states_m"];
+  ASSERT_EQ(m.states_m.size(), states.size());
+  EXPECT_NEAR(m.states_m[k], states[k].get<double>(), 0.015);
+  EXPECT_GT(m.confidence, 0.5);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, SaysUnknownWithAReasonWhenNothingMovedOrTheCameraMoved) {
   const Recorded rec = record("static", "thesis_two_drawers", "cabinet/lower", 0.2, false);
   // Nothing moved: every frame is the first one.
