@@ -23,9 +23,11 @@
 #include "core/common/input_error.hpp"
 #include "core/geometry/ur_pose.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "core/recording/demonstration.hpp"
 #include "core/robot/primary_client.hpp"
 #include "core/robot/robotiq_gripper_client.hpp"
 #include "core/robot/rtde_client.hpp"
+#include "core/sim/dataset.hpp"
 #include "core/sim/sim_camera.hpp"
 #include "core/vision/detector.hpp"
 #include "core/vision/model_json.hpp"
@@ -214,41 +216,33 @@ struct DemoOptions {
   std::string fault = "none";
 };
 
-int run_demo_main(const DemoOptions& o) {
-  if (!(o.speedup >= 1.0 && o.speedup <= 20.0)) {
-    throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
-  }
-  const std::vector<std::string> faults = {"none", "grasp-miss", "stuck", "connection-drop",
-                                           "frame-loss"};
-  if (std::find(faults.begin(), faults.end(), o.fault) == faults.end()) {
-    throw InputError("--fault", "", "\"" + o.fault + "\"",
-                     "use none, grasp-miss, stuck, connection-drop or frame-loss");
-  }
-  const auto seed = static_cast<std::uint64_t>(o.seed);
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto say = [&o](const std::string& s) {
-    if (!o.json) std::cerr << "demo: " << s << "\n";
-  };
-  workflow::Workspace ws(o.workspace);
-  std::string stamp = calibration::utc_now_iso8601();
-  std::replace(stamp.begin(), stamp.end(), ':', '-');
-  std::string name = "trials/" + stamp + "-seed" + std::to_string(o.seed);
-  for (int i = 2; fs::exists(fs::path(o.workspace) / name); ++i) name += "-" + std::to_string(i);
-  const fs::path folder = fs::path(o.workspace) / name;
-  fs::create_directories(folder);
+// One simulated trial after calibration: the cell, the demonstration, detection, planning and
+// execution; the result as drawerctl demo's JSON, and a row in the workspace.
+struct SimTrialConfig {
+  sim::Scenario scenario;
+  sim::DemoOptions demo;
+  std::string fault = "none";
+  double speedup = 5.0;
+  bool step = false, quiet = false;
+  std::string scenario_name;
+  std::int64_t seed = 1;
+  double calibration_s = 0.0;  // added to the trial's duration
+};
 
-  // 1. Calibration (hand-eye in the same cell type, with a board; T_T_G as an operator would
-  //    measure it, thesis 5.3.2).
-  double cal_et = 0.0, cal_er = 0.0;
-  say("calibrating the camera (automatic viewpoints around a board)");
-  calibration::CalibrationFile cal =
-      simulated_calibration(o.scenario, seed, 10.0, &cal_et, &cal_er);
-  sim::Scenario scenario = sim::builtin_scenario(o.scenario, seed);
-  if (scenario.recording_q) scenario.initial_q = scenario.recording_q;
-  if (o.fault == "stuck") {
+nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::CalibrationFile cal,
+                                   double cal_et, double cal_er, const fs::path& folder,
+                                   const std::string& folder_name, workflow::Workspace& ws) {
+  const auto t0 = std::chrono::steady_clock::now();
+  sim::Scenario scenario = c.scenario;
+  if (c.demo.q)
+    scenario.initial_q = c.demo.q;
+  else if (scenario.recording_q)
+    scenario.initial_q = scenario.recording_q;
+  if (c.fault == "stuck") {
     for (auto& cab : scenario.cabinets) {
       for (auto& dr : cab.drawers) {
-        if (cab.name + "/" + dr.name == o.part) dr.coulomb_friction_n = 400.0;
+        if (c.demo.part.empty() || cab.name + "/" + dr.name == c.demo.part)
+          dr.coulomb_friction_n = 400.0;
       }
     }
   }
@@ -257,14 +251,15 @@ int run_demo_main(const DemoOptions& o) {
   calibration::write_calibration(cal, folder / "calibration.json");
 
   // 2. The cell, and the robot at its capture pose.
-  SimCellServers cell(scenario, o.speedup, true);
+  SimCellServers cell(scenario, c.speedup, true);
   UrTrialRobot robot("127.0.0.1", cell.rtde->port(), cell.primary->primary_port());
   ModbusTrialGripper gripper("127.0.0.1", cell.gripper->port());
-  SimTrialCamera camera(scenario, *cell.controller, seed * 31 + 7, o.fault == "frame-loss");
+  SimTrialCamera camera(scenario, *cell.controller, static_cast<std::uint64_t>(c.seed) * 31 + 7,
+                        c.fault == "frame-loss");
   workflow::TrialOptions to;
   to.folder = folder;
-  to.step_through = o.step;
-  if (o.step) {
+  to.step_through = c.step;
+  if (c.step) {
     to.go = [](workflow::TrialStep s) {
       std::cerr << "next: " << workflow::to_string(s)
                 << " - press Enter to go, q to abort: " << std::flush;
@@ -274,9 +269,9 @@ int run_demo_main(const DemoOptions& o) {
     };
   }
   std::thread dropper;
-  to.progress = [&o, &cell, &dropper](const std::string& s) {
-    if (!o.json) std::cerr << "demo: " << s << "\n";
-    if (o.fault == "connection-drop" && s == "open: started" && !dropper.joinable()) {
+  to.progress = [&c, &cell, &dropper](const std::string& s) {
+    if (!c.quiet) std::cerr << "demo: " << s << "\n";
+    if (c.fault == "connection-drop" && s == "open: started" && !dropper.joinable()) {
       dropper = std::thread([&cell] {
         std::this_thread::sleep_for(500ms);
         cell.rtde->stop();
@@ -288,17 +283,13 @@ int run_demo_main(const DemoOptions& o) {
   runner.log_event(
       "calibration", "done",
       "T_T_C error " + std::to_string(cal_et * 1000.0) + " mm, " + std::to_string(cal_er) + " deg");
-  runner.log_event("capture pose", "done", "robot at the scenario's recording pose");
+  runner.log_event("capture pose", "done", "robot at the recording pose");
 
   // 3. The demonstration: a simulated person opens and closes the drawer in front of the camera.
-  sim::DemoOptions d;
-  d.part = o.part;
-  d.frames = 20;
-  d.close_again = true;
-  d.opening = 0.25;
-  runner.log_event("record demonstration", "started", o.part);
+  const sim::DemoOptions& d = c.demo;
+  runner.log_event("record demonstration", "started", c.demo.part);
   const std::string truth_text = sim::write_demonstration(scenario, d, folder / "demo");
-  runner.log_event("record demonstration", "done", "20 frames");
+  runner.log_event("record demonstration", "done", std::to_string(d.frames) + " frames");
 
   // 4. Detect.
   const vision::DepthSequence seq = vision::load_depth_sequence(folder / "demo");
@@ -308,7 +299,7 @@ int run_demo_main(const DemoOptions& o) {
   dopt.up_in_camera =
       (capture * cal.hand_eye->T_T_C).linear().transpose() * Eigen::Vector3d::UnitZ();
   vision::DetectionResult model = vision::detect(seq, dopt);
-  if (o.fault == "grasp-miss" && model.handle_C) {
+  if (c.fault == "grasp-miss" && model.handle_C) {
     // The detected handle 3 cm lower than it is (along the front's z_A, "up").
     *model.handle_C -= Eigen::Isometry3d(model.T_C_A).linear().col(2) * 0.03;
   }
@@ -316,10 +307,11 @@ int run_demo_main(const DemoOptions& o) {
   const auto truth = nlohmann::json::parse(truth_text);
   Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();
   for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) T_true(r, c) = truth["T_C_A"][r][c].get<double>();
+    for (int col = 0; col < 4; ++col) T_true(r, col) = truth["T_C_A"][r][col].get<double>();
   }
   const double centre_error = (model.T_C_A.block<3, 1>(0, 3) - T_true.block<3, 1>(0, 3)).norm();
-  const bool detection_ok = model.cls == vision::ArticulationClass::kDrawer &&
+  // Detection is right when the class is the true one and the front is where it is.
+  const bool detection_ok = vision::to_string(model.cls) == truth["class"].get<std::string>() &&
                             model.confidence >= 0.5 && centre_error <= 0.01;
   runner.log_event("detect", detection_ok ? "done" : "failed",
                    vision::to_string(model.cls) + ", confidence " +
@@ -358,13 +350,14 @@ int run_demo_main(const DemoOptions& o) {
   if (!detection_ok)
     comment = "detection: " + runner_detection_note(model, centre_error) + "; " + comment;
   const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() +
+      c.calibration_s;
 
   workflow::Workspace::TrialRow row;
   row.created_utc = calibration::utc_now_iso8601();
-  row.folder = name;
-  row.scenario = o.scenario;
-  row.seed = o.seed;
+  row.folder = folder_name;
+  row.scenario = c.scenario_name;
+  row.seed = c.seed;
   row.detection = detection_ok;
   row.robot_protection = protection_ok;
   row.open_close = open_close_ok;
@@ -376,7 +369,7 @@ int run_demo_main(const DemoOptions& o) {
   ws.add_trial(row);
 
   const nlohmann::json j = {
-      {"fault", o.fault},
+      {"fault", c.fault},
       {"phases",
        {{"detection", detection_ok},
         {"robot_protection", protection_ok},
@@ -401,23 +394,75 @@ int run_demo_main(const DemoOptions& o) {
       {"scripts", (folder / "script.urscript").string()},
       {"trial_folder", folder.string()},
       {"seconds", seconds}};
+  return j;
+}
+
+int run_demo_main(const DemoOptions& o) {
+  if (!(o.speedup >= 1.0 && o.speedup <= 20.0)) {
+    throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
+  }
+  const std::vector<std::string> faults = {"none", "grasp-miss", "stuck", "connection-drop",
+                                           "frame-loss"};
+  if (std::find(faults.begin(), faults.end(), o.fault) == faults.end()) {
+    throw InputError("--fault", "", "\"" + o.fault + "\"",
+                     "use none, grasp-miss, stuck, connection-drop or frame-loss");
+  }
+  const auto seed = static_cast<std::uint64_t>(o.seed);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto say = [&o](const std::string& s) {
+    if (!o.json) std::cerr << "demo: " << s << "\n";
+  };
+  workflow::Workspace ws(o.workspace);
+  std::string stamp = calibration::utc_now_iso8601();
+  std::replace(stamp.begin(), stamp.end(), ':', '-');
+  std::string name = "trials/" + stamp + "-seed" + std::to_string(o.seed);
+  for (int i = 2; fs::exists(fs::path(o.workspace) / name); ++i) name += "-" + std::to_string(i);
+  const fs::path folder = fs::path(o.workspace) / name;
+  fs::create_directories(folder);
+
+  // 1. Calibration (hand-eye in the same cell type, with a board; T_T_G as an operator would
+  //    measure it, thesis 5.3.2).
+  double cal_et = 0.0, cal_er = 0.0;
+  say("calibrating the camera (automatic viewpoints around a board)");
+  calibration::CalibrationFile cal =
+      simulated_calibration(o.scenario, seed, 10.0, &cal_et, &cal_er);
+  SimTrialConfig cfg;
+  cfg.scenario = sim::builtin_scenario(o.scenario, seed);
+  cfg.demo.part = o.part;
+  cfg.demo.frames = 20;
+  cfg.demo.close_again = true;
+  cfg.demo.opening = 0.25;
+  cfg.fault = o.fault;
+  cfg.speedup = o.speedup;
+  cfg.step = o.step;
+  cfg.quiet = o.json;
+  cfg.scenario_name = o.scenario;
+  cfg.seed = o.seed;
+  cfg.calibration_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json j = run_simulated_trial(cfg, cal, cal_et, cal_er, folder, name, ws);
+  const bool success = j["success"].get<bool>();
+
   if (o.json) {
     print_json(j);
   } else {
     std::cout << "DrawerBench demo (scenario " << o.scenario << ", seed " << o.seed << ", "
               << o.part << ")\n"
-              << "  detection:        " << (detection_ok ? "yes" : "no") << "  ("
-              << vision::to_string(model.cls) << ", confidence " << std::fixed
-              << std::setprecision(2) << model.confidence << ", centre " << std::setprecision(1)
-              << centre_error * 1000.0 << " mm off)\n"
-              << "  robot protection: " << (protection_ok ? "yes" : "no") << "\n"
-              << "  opening/closing:  " << (open_close_ok ? "yes" : "no") << "  (opened "
-              << std::setprecision(3) << result.opening_achieved_m << " m of " << plan.opening_m
-              << " m)\n"
-              << "  result:           " << (success ? "SUCCESS" : "FAILED") << " - " << comment
-              << "\n"
-              << "  lateral force:    peak " << std::setprecision(1) << result.peak_lateral_n
-              << " N, RMS " << result.rms_lateral_n << " N\n"
+              << std::fixed
+              << "  detection:        " << (j["phases"]["detection"].get<bool>() ? "yes" : "no")
+              << "  (" << j["detection"]["class"].get<std::string>() << ", confidence "
+              << std::setprecision(2) << j["detection"]["confidence"].get<double>() << ", centre "
+              << std::setprecision(1) << j["detection"]["centre_error_m"].get<double>() * 1000.0
+              << " mm off)\n"
+              << "  robot protection: "
+              << (j["phases"]["robot_protection"].get<bool>() ? "yes" : "no") << "\n"
+              << "  opening/closing:  " << (j["phases"]["open_close"].get<bool>() ? "yes" : "no")
+              << "  (opened " << std::setprecision(3) << j["opening_achieved_m"].get<double>()
+              << " m of " << j["opening_planned_m"].get<double>() << " m)\n"
+              << "  result:           " << (success ? "SUCCESS" : "FAILED") << " - "
+              << j["comment"].get<std::string>() << "\n"
+              << "  lateral force:    peak " << std::setprecision(1)
+              << j["peak_lateral_n"].get<double>() << " N, RMS " << j["rms_lateral_n"].get<double>()
+              << " N\n"
               << "  logs:             " << folder.string()
               << "/{force.csv, events.jsonl, script.urscript}\n";
   }
@@ -425,6 +470,244 @@ int run_demo_main(const DemoOptions& o) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- run (a real robot)
+
+// No camera source for a real robot yet (camera sources come with core/camera): verification
+// falls back on the robot's own travel along the axis, and the events say so.
+class NoTrialCamera : public workflow::TrialCamera {
+ public:
+  std::optional<vision::DepthSequence> frame() override { return std::nullopt; }
+};
+
+struct RunOptions {
+  std::string host;
+  std::uint16_t rtde_port = 30004, primary_port = 30001, gripper_port = 502;
+  std::string gripper_host;  // default: the robot's host
+  std::string model, calibration, demo;
+  bool step = false;
+  std::string workspace = "drawerbench-runs";
+  bool json = false;
+};
+
+int run_on_robot(const RunOptions& o) {
+  const vision::DetectionResult model = vision::read_model(o.model);
+  const calibration::CalibrationFile cal = calibration::read_calibration(o.calibration);
+  const auto meta = recording::read_demonstration_meta(o.demo);
+  const Eigen::Isometry3d capture =
+      geometry::to_isometry(geometry::UrPose::from_array(meta.frames.front().tcp_pose));
+  workflow::Workspace ws(o.workspace);
+  std::string stamp = calibration::utc_now_iso8601();
+  std::replace(stamp.begin(), stamp.end(), ':', '-');
+  const std::string name = "trials/" + stamp + "-" + o.host;
+  const fs::path folder = fs::path(o.workspace) / name;
+  fs::create_directories(folder);
+  UrTrialRobot robot(o.host, o.rtde_port, o.primary_port);
+  ModbusTrialGripper gripper(o.gripper_host.empty() ? o.host : o.gripper_host, o.gripper_port);
+  NoTrialCamera camera;
+  // Where the robot is now: the first RTDE sample.
+  std::optional<workflow::RobotSample> now;
+  for (int i = 0; i < 200 && !now; ++i) {
+    const auto samples = robot.take_samples();
+    if (!samples.empty()) now = samples.back();
+    std::this_thread::sleep_for(10ms);
+  }
+  if (!now) throw std::runtime_error("no RTDE data from " + o.host + " within 2 s");
+  workflow::TrialPlanRequest req;
+  req.model = &model;
+  req.calibration = &cal;
+  req.capture_T_B_T = capture;
+  req.q_now = now->q;
+  const kinematics::RobotModel& robot_model = kinematics::builtin_robot_model("ur5");
+  const planning::TrialPlan plan =
+      workflow::plan_from_model(robot_model, req, o.model, o.calibration);
+  workflow::TrialOptions to;
+  to.folder = folder;
+  to.step_through = o.step;
+  to.go = [](workflow::TrialStep st) {
+    std::cerr << "next: " << workflow::to_string(st)
+              << " - press Enter to go, q to abort: " << std::flush;
+    std::string line;
+    std::getline(std::cin, line);
+    return line != "q";
+  };
+  if (!o.json) to.progress = [](const std::string& st) { std::cerr << "run: " << st << "\n"; };
+  workflow::TrialRunner runner(robot, gripper, camera, robot_model, to);
+  runner.log_event("plan", plan.feasible ? "done" : "refused", plan.failure);
+  const workflow::TrialResult r = runner.run(plan, model, cal.hand_eye->T_T_C, capture);
+  workflow::Workspace::TrialRow row;
+  row.created_utc = calibration::utc_now_iso8601();
+  row.folder = name;
+  row.detection = model.cls == vision::ArticulationClass::kDrawer;
+  row.robot_protection = plan.feasible && !r.protective_stop;
+  row.open_close = r.completed;
+  row.opening_m = r.opening_achieved_m;
+  row.peak_lateral_n = r.peak_lateral_n;
+  row.rms_lateral_n = r.rms_lateral_n;
+  row.comment = r.comment;
+  ws.add_trial(row);
+  const nlohmann::json j = {{"feasible", plan.feasible},
+                            {"completed", r.completed},
+                            {"failed_step", r.failed_step},
+                            {"comment", r.comment},
+                            {"opening_achieved_m", r.opening_achieved_m},
+                            {"peak_lateral_n", r.peak_lateral_n},
+                            {"rms_lateral_n", r.rms_lateral_n},
+                            {"force_log", (folder / "force.csv").string()},
+                            {"events", (folder / "events.jsonl").string()}};
+  if (o.json) {
+    print_json(j);
+  } else {
+    std::cout << (r.completed ? "done: " : "ended: ") << r.comment << "\nlogs: " << folder.string()
+              << "\n";
+  }
+  return r.completed ? 0 : 3;
+}
+
+// ---------------------------------------------------------------- campaign
+
+struct CampaignOptions {
+  int trials = 20;
+  std::int64_t seed = 1;
+  std::string preset = "mixed";
+  double speedup = 10.0;
+  std::string workspace = "drawerbench-campaign";
+  bool json = false;
+};
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
+}
+
+int run_campaign(const CampaignOptions& o) {
+  if (o.trials < 1 || o.trials > 10000) {
+    throw InputError("--trials", "", "value " + std::to_string(o.trials), "use 1..10000 trials");
+  }
+  if (!(o.speedup >= 1.0 && o.speedup <= 20.0)) {
+    throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
+  }
+  bool known = false;
+  for (const auto& p : sim::dataset_presets()) known = known || p.name == o.preset;
+  if (!known) {
+    std::string names;
+    for (const auto& p : sim::dataset_presets()) names += (names.empty() ? "" : ", ") + p.name;
+    throw InputError("--preset", "", "unknown preset \"" + o.preset + "\"", "use one of " + names);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  workflow::Workspace ws(o.workspace);
+  std::string stamp = calibration::utc_now_iso8601();
+  std::replace(stamp.begin(), stamp.end(), ':', '-');
+  const std::string base = "trials/campaign-" + stamp + "-seed" + std::to_string(o.seed);
+  // One calibration for the campaign, as in a lab: the tool does not change between trials.
+  double cal_et = 0.0, cal_er = 0.0;
+  const calibration::CalibrationFile cal = simulated_calibration(
+      "thesis_two_drawers", static_cast<std::uint64_t>(o.seed), 10.0, &cal_et, &cal_er);
+  nlohmann::json trials = nlohmann::json::array();
+  int det = 0, prot = 0, oc = 0, full = 0;
+  std::vector<double> peaks;
+  for (int i = 0; i < o.trials; ++i) {
+    const std::string name = base + "/trial-" + std::to_string(i);
+    const fs::path folder = fs::path(o.workspace) / name;
+    fs::create_directories(folder);
+    nlohmann::json t = {{"trial", i + 1}};
+    try {
+      const sim::DatasetSample sample =
+          sim::generate_sample(o.preset, static_cast<std::uint64_t>(o.seed), i);
+      SimTrialConfig cfg;
+      cfg.scenario = sample.scenario;
+      cfg.demo = sample.demo;
+      cfg.demo.close_again = true;
+      cfg.speedup = o.speedup;
+      cfg.quiet = true;
+      cfg.scenario_name = o.preset + " #" + std::to_string(i);
+      cfg.seed = o.seed;
+      const nlohmann::json j = run_simulated_trial(cfg, cal, cal_et, cal_er, folder, name, ws);
+      t["view"] = sample.view;
+      t["part"] = sample.door ? "door" : "drawer";
+      t["distance_m"] = sample.distance_m;
+      t["detection"] = j["phases"]["detection"];
+      t["robot_protection"] = j["phases"]["robot_protection"];
+      t["open_close"] = j["phases"]["open_close"];
+      t["success"] = j["success"];
+      t["comment"] = j["comment"];
+      t["peak_lateral_n"] = j["peak_lateral_n"];
+      t["rms_lateral_n"] = j["rms_lateral_n"];
+      t["trial_folder"] = j["trial_folder"];
+      if (j["opening_achieved_m"].get<double>() > 0.0)
+        peaks.push_back(j["peak_lateral_n"].get<double>());
+    } catch (const std::exception& e) {
+      // A trial that cannot even start is a recorded failure, never the end of the campaign.
+      t["detection"] = false;
+      t["robot_protection"] = false;
+      t["open_close"] = false;
+      t["success"] = false;
+      t["comment"] = std::string("could not run: ") + e.what();
+      t["peak_lateral_n"] = 0.0;
+    }
+    det += t["detection"].get<bool>() ? 1 : 0;
+    prot += t["robot_protection"].get<bool>() ? 1 : 0;
+    oc += t["open_close"].get<bool>() ? 1 : 0;
+    full += t["success"].get<bool>() ? 1 : 0;
+    if (!o.json) {
+      std::cerr << "campaign: trial " << i + 1 << "/" << o.trials << ": "
+                << (t["success"].get<bool>() ? "success"
+                                             : "failed - " + t["comment"].get<std::string>())
+                << "\n";
+    }
+    trials.push_back(t);
+  }
+  const double n = o.trials;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json totals = {{"count", o.trials},
+                                 {"full_success_rate", full / n},
+                                 {"detection_rate", det / n},
+                                 {"protection_rate", prot / n},
+                                 {"open_close_rate", oc / n},
+                                 {"median_peak_lateral_n", percentile(peaks, 0.5)},
+                                 {"p95_peak_lateral_n", percentile(peaks, 0.95)},
+                                 {"seconds", seconds}};
+  if (o.json) {
+    print_json(
+        {{"preset", o.preset},
+         {"seed", o.seed},
+         {"trials", trials},
+         {"totals", totals},
+         {"calibration", {{"error_translation_m", cal_et}, {"error_rotation_deg", cal_er}}}});
+    return 0;
+  }
+  // The thesis's table 6.1 (per trial) and 6.2 (totals).
+  std::cout << "Table 6.1: trials (" << o.preset << ", seed " << o.seed << ")\n"
+            << " trial  view    part    detection  protection  open/close  comment\n";
+  const auto yn = [](const nlohmann::json& v) { return v.get<bool>() ? "yes" : "no "; };
+  for (const auto& t : trials) {
+    std::cout << std::setw(6) << t["trial"].get<int>() << "  " << std::setw(6) << std::left
+              << t.value("view", std::string("-")) << "  " << std::setw(6)
+              << t.value("part", std::string("-")) << std::right << "  " << yn(t["detection"])
+              << "        " << yn(t["robot_protection"]) << "         " << yn(t["open_close"])
+              << "         " << t["comment"].get<std::string>() << "\n";
+  }
+  const auto pct = [n](int k) {
+    std::ostringstream s;
+    s << k << " (" << std::fixed << std::setprecision(1) << 100.0 * k / n << " %)";
+    return s.str();
+  };
+  std::cout << "\nTable 6.2: totals over " << o.trials << " trials\n"
+            << "  detection        " << pct(det) << "\n"
+            << "  robot protection " << pct(prot) << "\n"
+            << "  opening/closing  " << pct(oc) << "\n"
+            << "  full success     " << pct(full) << "   (thesis: 15 of 24, 62.5 %)\n"
+            << std::fixed << std::setprecision(2)
+            << "lateral force while opening and closing: median of per-trial peaks "
+            << percentile(peaks, 0.5) << " N, p95 " << percentile(peaks, 0.95) << " N\n"
+            << std::setprecision(1) << seconds << " s in all\n";
+  return 0;
+}
 
 void add_demo_commands(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<DemoOptions>();
@@ -443,6 +726,40 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   d->add_flag("--json", o->json, "print JSON");
   d->callback([o, &exit_code] { exit_code = run_demo_main(*o); });
+
+  auto ro = std::make_shared<RunOptions>();
+  auto* rn = app.add_subcommand(
+      "run", "execute a planned trial on a robot (RTDE, primary, the gripper's Modbus)");
+  rn->add_option("--host", ro->host, "the robot's address")->required();
+  rn->add_option("--rtde-port", ro->rtde_port, "RTDE port")->capture_default_str();
+  rn->add_option("--primary-port", ro->primary_port, "primary interface port")
+      ->capture_default_str();
+  rn->add_option("--gripper-host", ro->gripper_host,
+                 "the gripper's Modbus TCP address (default: --host)");
+  rn->add_option("--gripper-port", ro->gripper_port, "the gripper's Modbus TCP port")
+      ->capture_default_str();
+  rn->add_option("--model", ro->model, "detected model")->required();
+  rn->add_option("--calibration", ro->calibration, "calibration file")->required();
+  rn->add_option("--demo", ro->demo, "the demonstration (capture pose)")->required();
+  rn->add_flag("--step", ro->step, "wait for Enter before each motion");
+  rn->add_option("--workspace", ro->workspace, "workspace folder for the logs")
+      ->capture_default_str();
+  rn->add_flag("--json", ro->json, "print JSON");
+  rn->callback([ro, &exit_code] { exit_code = run_on_robot(*ro); });
+
+  auto c = std::make_shared<CampaignOptions>();
+  auto* cp = app.add_subcommand("campaign",
+                                "randomised simulated trials on the fast clock, with the "
+                                "thesis's tables 6.1 and 6.2");
+  cp->add_option("--trials", c->trials, "number of trials")->capture_default_str();
+  cp->add_option("--seed", c->seed, "campaign seed")->capture_default_str();
+  cp->add_option("--preset", c->preset, "conditions (sim dataset presets: mixed, thesis, hard)")
+      ->capture_default_str();
+  cp->add_option("--speedup", c->speedup, "simulated clock speed-up")->capture_default_str();
+  cp->add_option("--workspace", c->workspace, "workspace folder for the logs")
+      ->capture_default_str();
+  cp->add_flag("--json", c->json, "print JSON");
+  cp->callback([c, &exit_code] { exit_code = run_campaign(*c); });
 }
 
 }  // namespace drawerbench::cli

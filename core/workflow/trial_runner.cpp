@@ -178,13 +178,14 @@ struct TrialRunner::Impl {
 
   // Waits until the program reports `code` in the output register.
   std::optional<Failure> wait_for(int code) {
-    const double start = have_sample ? last.timestamp_s : 0.0;
+    std::optional<double> start;  // controller time of the first sample seen while waiting
     const auto wall_deadline = std::chrono::steady_clock::now() +
                                std::chrono::seconds(static_cast<int>(o.step_timeout_s) + 30);
     while (true) {
       if (auto f = poll()) return f;
       if (have_sample && last.output_register == code) return std::nullopt;
-      if ((have_sample && last.timestamp_s - start > o.step_timeout_s) ||
+      if (have_sample && !start) start = last.timestamp_s;
+      if ((start && last.timestamp_s - *start > o.step_timeout_s) ||
           std::chrono::steady_clock::now() > wall_deadline) {
         return Failure{"timed out after " + fmt(o.step_timeout_s, 0) + " s"};
       }

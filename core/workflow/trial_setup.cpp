@@ -27,6 +27,13 @@ planning::TrialPlan plan_from_model(const kinematics::RobotModel& robot, const T
                          : "the detector found no drawer (" + m.reason + ")",
                      "record the demonstration again with the drawer in full view");
   }
+  if (m.confidence < r.min_confidence) {
+    throw InputError(model_source, "confidence",
+                     "the detector is not sure of this drawer (confidence " +
+                         std::to_string(m.confidence).substr(0, 4) + ", below " +
+                         std::to_string(r.min_confidence).substr(0, 4) + "): " + m.reason,
+                     "record the demonstration again from where the whole front is in view");
+  }
   planning::TrialPlanInput in;
   in.T_C_A = Eigen::Isometry3d(m.T_C_A);
   in.width_m = m.width_m;

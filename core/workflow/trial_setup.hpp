@@ -20,10 +20,12 @@ struct TrialPlanRequest {
   std::optional<kinematics::Joints> q_now;  // default: IK of the capture pose near home
   planning::TrialPlanOptions options;       // tool spheres are filled from the calibration
   calibration::QualityThresholds quality;
+  double min_confidence = 0.5;  // the detector's; below it the model is not planned on
 };
 
 // Refuses to plan, with an InputError that says why, when there is no calibration or its
-// quality is below the thresholds (every reason listed), or when the model is not a drawer;
+// quality is below the thresholds (every reason listed), when the model is not a drawer or the
+// detector's confidence is below min_confidence;
 // otherwise the planner's result (which may be infeasible, with the reason and the pose).
 planning::TrialPlan plan_from_model(const kinematics::RobotModel& robot,
                                     const TrialPlanRequest& request,

@@ -869,3 +869,79 @@ TEST(Drawerctl, DemoFaultsEndInASafeStopWithTheReasonAndTheLog) {
   EXPECT_NE(bad.out.find("--fault"), std::string::npos) << bad.out;
   std::filesystem::remove_all(ws);
 }
+
+TEST(Drawerctl, CampaignPrintsTheThesisTablesAndTotals) {
+  const auto ws = temp_dir() / "campaign_ws";
+  std::filesystem::remove_all(ws);
+  const auto j =
+      run_json("campaign --trials 2 --seed 3 --preset thesis --json --workspace " + ws.string());
+  ASSERT_EQ(j["trials"].size(), 2U);
+  const auto& t = j["totals"];
+  EXPECT_EQ(t["count"], 2);
+  for (const char* k : {"full_success_rate", "detection_rate", "protection_rate", "open_close_rate",
+                        "median_peak_lateral_n", "p95_peak_lateral_n"}) {
+    ASSERT_TRUE(t.contains(k)) << k;
+    EXPECT_GE(t[k].get<double>(), 0.0) << k;
+  }
+  for (const auto& trial : j["trials"]) {
+    for (const char* k : {"detection", "robot_protection", "open_close", "success", "comment"}) {
+      EXPECT_TRUE(trial.contains(k)) << k;
+    }
+    // Every trial explains itself, success or not.
+    EXPECT_FALSE(trial["comment"].get<std::string>().empty());
+  }
+  const auto text = run("campaign --trials 1 --seed 3 --preset thesis --workspace " + ws.string());
+  EXPECT_EQ(text.status, 0) << text.out;
+  EXPECT_NE(text.out.find("Table 6.1"), std::string::npos);
+  EXPECT_NE(text.out.find("Table 6.2"), std::string::npos);
+  EXPECT_NE(text.out.find("full success"), std::string::npos);
+  const auto bad = run("campaign --preset nowhere");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("--preset"), std::string::npos) << bad.out;
+  std::filesystem::remove_all(ws);
+}
+
+TEST(Drawerctl, RunExecutesAPlanOnAControllerInAnotherProcess) {
+  const auto dir = temp_dir() / "run_robot";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string demo = (dir / "demo").string(), model = (dir / "model.json").string();
+  const std::string cal = (dir / "cal.json").string();
+  ASSERT_EQ(run("sim demo --out " + demo +
+                " --scenario thesis_two_drawers --part cabinet/lower --close --frames 20")
+                .status,
+            0);
+  ASSERT_EQ(run("detect " + demo + " --out " + model +
+                " --camera-mount -0.0601,0.0601,0.06,0,0,-2.356194")
+                .status,
+            0);
+  ASSERT_EQ(run("calibrate handeye --sim --samples 8 --seed 2 --out " + cal).status, 0);
+  ASSERT_EQ(run("calibrate tcp-gripper --tcp-rpy-deg 90,45,0 --out " + cal).status, 0);
+  // The controller in real time in its own process, as a robot would be.
+  FILE* pipe = popen((std::string(DRAWERCTL_PATH) +
+                      " sim serve --scenario thesis_two_drawers --rtde-port 0 --dashboard-port 0 "
+                      "--primary-port 0 --secondary-port 0 --realtime-port 0 --gripper-port 0 "
+                      "--ft-port 0 --duration 90 2>&1")
+                         .c_str(),
+                     "r");
+  ASSERT_NE(pipe, nullptr);
+  char line[1024] = {};
+  ASSERT_NE(fgets(line, sizeof line, pipe), nullptr);
+  const std::string banner(line);
+  const std::string args =
+      " --host 127.0.0.1 --rtde-port " + std::to_string(port_after(banner, "RTDE on 127.0.0.1:")) +
+      " --primary-port " + std::to_string(port_after(banner, "primary on 127.0.0.1:")) +
+      " --gripper-port " + std::to_string(port_after(banner, "gripper (Modbus) on 127.0.0.1:"));
+  const auto j = run_json("run" + args + " --model " + model + " --calibration " + cal +
+                          " --demo " + demo + " --json --workspace " + (dir / "ws").string());
+  EXPECT_TRUE(j["completed"].get<bool>()) << j.dump(1);
+  EXPECT_GT(j["opening_achieved_m"].get<double>(), 0.15);
+  EXPECT_LT(j["peak_lateral_n"].get<double>(), 10.0);
+  // Without a camera source, verification says it used the robot's own travel.
+  std::ifstream ev(j["events"].get<std::string>());
+  std::ostringstream events;
+  events << ev.rdbuf();
+  EXPECT_NE(events.str().find("no camera frame"), std::string::npos);
+  pclose(pipe);
+  std::filesystem::remove_all(dir);
+}

@@ -40,6 +40,7 @@ vision::DetectionResult drawer_model() {
   m.width_m = 0.5;
   m.height_m = 0.2;
   m.states_m = {0.0, 0.1, 0.25, 0.1, 0.0};
+  m.confidence = 0.9;
   return m;
 }
 
@@ -84,6 +85,13 @@ TEST(TrialSetup, PlansOnlyWithAUsableCalibrationAndADrawer) {
   d.model = &door;
   EXPECT_NE(message([&] { plan_from_model(ur5, d, "m.json", "c.json"); }).find("door"),
             std::string::npos);
+  vision::DetectionResult unsure = model;
+  unsure.confidence = 0.3;
+  unsure.reason = "the front runs out of the image";
+  d.model = &unsure;
+  const std::string u = message([&] { plan_from_model(ur5, d, "m.json", "c.json"); });
+  EXPECT_NE(u.find("not sure"), std::string::npos) << u;
+  EXPECT_NE(u.find("runs out of the image"), std::string::npos) << u;
   vision::DetectionResult unknown = model;
   unknown.cls = vision::ArticulationClass::kUnknown;
   unknown.reason = "nothing moved";
