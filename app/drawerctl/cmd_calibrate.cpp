@@ -112,12 +112,7 @@ CameraIntrinsics from_render(const sim::render::Intrinsics& k) {
 std::string save_to_workspace(const std::string& folder, const calibration::CalibrationFile& file) {
   workflow::Workspace ws(folder);
   fs::create_directories(fs::path(folder) / "calibration");
-  std::string stamp = calibration::utc_now_iso8601();
-  std::replace(stamp.begin(), stamp.end(), ':', '-');
-  std::string name = "calibration/" + stamp + ".json";
-  for (int i = 2; fs::exists(fs::path(folder) / name); ++i) {
-    name = "calibration/" + stamp + "-" + std::to_string(i) + ".json";
-  }
+  const std::string name = ws.new_entry("calibration", "", ".json");
   calibration::write_calibration(file, fs::path(folder) / name);
   const auto stored = calibration::read_calibration(fs::path(folder) / name);
   const auto problems = calibration::calibration_problems(&stored, {});

@@ -413,10 +413,7 @@ int run_demo_main(const DemoOptions& o) {
     if (!o.json) std::cerr << "demo: " << s << "\n";
   };
   workflow::Workspace ws(o.workspace);
-  std::string stamp = calibration::utc_now_iso8601();
-  std::replace(stamp.begin(), stamp.end(), ':', '-');
-  std::string name = "trials/" + stamp + "-seed" + std::to_string(o.seed);
-  for (int i = 2; fs::exists(fs::path(o.workspace) / name); ++i) name += "-" + std::to_string(i);
+  const std::string name = ws.new_entry("trials", "-seed" + std::to_string(o.seed));
   const fs::path folder = fs::path(o.workspace) / name;
   fs::create_directories(folder);
 
@@ -497,9 +494,7 @@ int run_on_robot(const RunOptions& o) {
   const Eigen::Isometry3d capture =
       geometry::to_isometry(geometry::UrPose::from_array(meta.frames.front().tcp_pose));
   workflow::Workspace ws(o.workspace);
-  std::string stamp = calibration::utc_now_iso8601();
-  std::replace(stamp.begin(), stamp.end(), ':', '-');
-  const std::string name = "trials/" + stamp + "-" + o.host;
+  const std::string name = ws.new_entry("trials", "-" + o.host);
   const fs::path folder = fs::path(o.workspace) / name;
   fs::create_directories(folder);
   UrTrialRobot robot(o.host, o.rtde_port, o.primary_port);
@@ -600,9 +595,7 @@ int run_campaign(const CampaignOptions& o) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   workflow::Workspace ws(o.workspace);
-  std::string stamp = calibration::utc_now_iso8601();
-  std::replace(stamp.begin(), stamp.end(), ':', '-');
-  const std::string base = "trials/campaign-" + stamp + "-seed" + std::to_string(o.seed);
+  const std::string base = ws.new_entry("campaigns", "-seed" + std::to_string(o.seed));
   // One calibration for the campaign, as in a lab: the tool does not change between trials.
   double cal_et = 0.0, cal_er = 0.0;
   const calibration::CalibrationFile cal = simulated_calibration(

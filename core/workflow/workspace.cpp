@@ -2,6 +2,9 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
+#include <ctime>
+
 #include "core/common/input_error.hpp"
 
 namespace drawerbench::workflow {
@@ -83,6 +86,21 @@ Workspace::Workspace(std::filesystem::path folder) : folder_(std::move(folder)) 
 }
 
 Workspace::~Workspace() { sqlite3_close(db_); }
+
+std::string Workspace::new_entry(const std::string& kind, const std::string& suffix,
+                                 const std::string& extension) const {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H-%M-%SZ", &tm);
+  const std::string stem = kind + "/" + buf + suffix;
+  std::string name = stem + extension;
+  for (int i = 2; std::filesystem::exists(folder_ / name); ++i) {
+    name = stem + "-" + std::to_string(i) + extension;
+  }
+  return name;
+}
 
 void Workspace::exec(const char* sql) const {
   char* err = nullptr;

@@ -25,6 +25,11 @@ class Workspace {
   Workspace& operator=(const Workspace&) = delete;
 
   const std::filesystem::path& folder() const { return folder_; }
+  // A name for a new record inside the folder, relative to it: "<kind>/<UTC time><suffix>
+  // <extension>" (the time with '-' for ':', so it is a valid file name everywhere), with "-2",
+  // "-3", ... appended when it exists already.
+  std::string new_entry(const std::string& kind, const std::string& suffix = {},
+                        const std::string& extension = {}) const;
 
   struct CalibrationRow {
     std::int64_t id = 0;

@@ -53,6 +53,19 @@ std::filesystem::path temp_dir() {
   return d;
 }
 
+// A demonstration of the thesis cabinet's lower drawer, its detected model and a simulated
+// hand-eye calibration (without T_T_G): what planning and running need.
+bool record_detect_and_calibrate(const std::string& demo, const std::string& model,
+                                 const std::string& cal) {
+  return run("sim demo --out " + demo +
+             " --scenario thesis_two_drawers --part cabinet/lower --close --frames 20")
+                 .status == 0 &&
+         run("detect " + demo + " --out " + model +
+             " --camera-mount -0.0601,0.0601,0.06,0,0,-2.356194")
+                 .status == 0 &&
+         run("calibrate handeye --sim --samples 8 --seed 2 --out " + cal).status == 0;
+}
+
 }  // namespace
 
 TEST(Drawerctl, VersionAndHelp) {
@@ -750,15 +763,7 @@ TEST(Drawerctl, PlanFromADetectedDrawerAndACalibration) {
   std::filesystem::create_directories(dir);
   const std::string demo = (dir / "demo").string(), model = (dir / "model.json").string();
   const std::string cal = (dir / "cal.json").string();
-  ASSERT_EQ(run("sim demo --out " + demo +
-                " --scenario thesis_two_drawers --part cabinet/lower --close --frames 20")
-                .status,
-            0);
-  ASSERT_EQ(run("detect " + demo + " --out " + model +
-                " --camera-mount -0.0601,0.0601,0.06,0,0,-2.356194")
-                .status,
-            0);
-  ASSERT_EQ(run("calibrate handeye --sim --samples 8 --seed 2 --out " + cal).status, 0);
+  ASSERT_TRUE(record_detect_and_calibrate(demo, model, cal));
   // Without T_T_G the planner refuses and says why.
   const auto refused = run("plan --model " + model + " --calibration " + cal + " --demo " + demo);
   EXPECT_EQ(refused.status, 2) << refused.out;
@@ -907,21 +912,14 @@ TEST(Drawerctl, RunExecutesAPlanOnAControllerInAnotherProcess) {
   std::filesystem::create_directories(dir);
   const std::string demo = (dir / "demo").string(), model = (dir / "model.json").string();
   const std::string cal = (dir / "cal.json").string();
-  ASSERT_EQ(run("sim demo --out " + demo +
-                " --scenario thesis_two_drawers --part cabinet/lower --close --frames 20")
-                .status,
-            0);
-  ASSERT_EQ(run("detect " + demo + " --out " + model +
-                " --camera-mount -0.0601,0.0601,0.06,0,0,-2.356194")
-                .status,
-            0);
-  ASSERT_EQ(run("calibrate handeye --sim --samples 8 --seed 2 --out " + cal).status, 0);
+  ASSERT_TRUE(record_detect_and_calibrate(demo, model, cal));
   ASSERT_EQ(run("calibrate tcp-gripper --tcp-rpy-deg 90,45,0 --out " + cal).status, 0);
-  // The controller in real time in its own process, as a robot would be.
+  // The controller in real time in its own process, as a robot would be (for 60 s: the trial
+  // takes about 30; pclose waits for the server to end).
   FILE* pipe = popen((std::string(DRAWERCTL_PATH) +
                       " sim serve --scenario thesis_two_drawers --rtde-port 0 --dashboard-port 0 "
                       "--primary-port 0 --secondary-port 0 --realtime-port 0 --gripper-port 0 "
-                      "--ft-port 0 --duration 90 2>&1")
+                      "--ft-port 0 --duration 60 2>&1")
                          .c_str(),
                      "r");
   ASSERT_NE(pipe, nullptr);
