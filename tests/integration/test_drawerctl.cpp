@@ -418,10 +418,11 @@ TEST(Drawerctl, BadScenariosNameTheFieldAndExit2) {
 // drawerctl robot ... against `drawerctl sim serve` in another process, as a lab would use it
 // against a real controller.
 TEST(Drawerctl, RobotCommandsTalkToASimulatedController) {
+  // The server must outlive every command below on a loaded machine (pclose waits for it).
   FILE* pipe = popen((std::string(DRAWERCTL_PATH) +
                       " sim serve --scenario thesis_two_drawers --rtde-port 0 --dashboard-port 0 "
                       "--primary-port 0 --secondary-port 0 --realtime-port 0 --gripper-port 0 "
-                      "--ft-port 0 --duration 15 2>&1")
+                      "--ft-port 0 --duration 30 2>&1")
                          .c_str(),
                      "r");
   ASSERT_NE(pipe, nullptr);
