@@ -9,6 +9,7 @@
 #include "core/calibration/board.hpp"
 #include "core/calibration/calibration_file.hpp"
 #include "core/calibration/detection.hpp"
+#include "core/calibration/intrinsics.hpp"
 #include "core/calibration/viewpoints.hpp"
 #include "core/common/input_error.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
@@ -133,6 +134,63 @@ TEST(Board, DetectionSaysWhyWhenTheBoardIsMissingOrCut) {
   const GreyImage empty;
   EXPECT_EQ(detect_board(b, empty).problem, "empty or malformed image");
   EXPECT_THROW(read_grey_image("/nonexistent/board.png"), InputError);
+}
+
+TEST(Board, AChessboardIsTheFallback) {
+  BoardConfig b;
+  b.type = BoardConfig::Type::kChessboard;
+  b.squares_x = 9;
+  b.squares_y = 6;
+  b.square_m = 0.03;
+  validate_board(b, "b.json");
+  const BoardDetection d = detect_board(b, render_board(b, 60.0, 0.01));
+  ASSERT_TRUE(d.usable()) << d.problem;
+  EXPECT_EQ(d.size(), 40U);  // 8 x 5 inner corners
+  // Neighbouring corners lie one square apart in the image (60 dpi: 71 px per 30 mm square).
+  EXPECT_NEAR((d.image_points[1] - d.image_points[0]).norm(), 71.0, 1.0);
+}
+
+TEST(Intrinsics, RecoversTheCameraAndFlagsAnOutlierView) {
+  CameraIntrinsics truth;
+  truth.width = 640;
+  truth.height = 480;
+  truth.fx = 606.8;
+  truth.fy = 607.2;
+  truth.cx = 319.8;
+  truth.cy = 236.5;
+  const BoardConfig b;
+  const auto corners = board_corners(b);
+  std::vector<BoardDetection> views;
+  for (int v = 0; v < 12; ++v) {
+    // The board 0.45-0.6 m away, tilted about both axes, moved around the image.
+    const double a = 0.5 * std::sin(1.3 * v), c = 0.5 * std::cos(0.9 * v);
+    const Eigen::Isometry3d T_C_board =
+        Eigen::Translation3d(-0.14 + 0.08 * std::sin(2.1 * v), -0.1 + 0.06 * std::cos(1.7 * v),
+                             0.45 + 0.012 * v) *
+        Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()) *
+        Eigen::AngleAxisd(c, Eigen::Vector3d::UnitY());
+    BoardDetection d;
+    for (std::size_t i = 0; i < corners.size(); ++i) {
+      d.ids.push_back(static_cast<int>(i));
+      d.object_points.push_back(corners[i]);
+      Eigen::Vector2d uv = truth.project(T_C_board * corners[i]);
+      if (v == 5)
+        uv += Eigen::Vector2d(i % 2 == 0 ? 2.5 : -2.5, i % 3 == 0 ? 2.5 : -2.0);  // a bad view
+      d.image_points.push_back(uv);
+    }
+    views.push_back(d);
+  }
+  const IntrinsicsCalibration cal = calibrate_intrinsics(b, views, 640, 480);
+  ASSERT_EQ(cal.outliers.size(), 1U);
+  EXPECT_EQ(cal.outliers[0], 5U);
+  EXPECT_EQ(cal.used.size(), 11U);
+  EXPECT_NEAR(cal.intrinsics.fx, truth.fx, 0.5);
+  EXPECT_NEAR(cal.intrinsics.cy, truth.cy, 0.5);
+  EXPECT_LT(cal.rms_px, 0.01);
+  EXPECT_GT(cal.per_view_px[5], 1.0);
+  // Too few views is an error that names the views.
+  views.resize(3);
+  EXPECT_THROW(calibrate_intrinsics(b, views, 640, 480), InputError);
 }
 
 CalibrationFile complete_file() {
