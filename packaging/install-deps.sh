@@ -7,8 +7,9 @@ packages=(
   # toolchain
   build-essential cmake ninja-build ccache pkg-config git clang-format clang-tidy
   clang libclang-rt-14-dev  # libFuzzer targets (-DDRAWERBENCH_FUZZ=ON)
-  # Qt6 (Widgets, OpenGLWidgets, Concurrent, Test, PrintSupport are in qt6-base-dev / libqt6opengl6-dev)
-  qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev libqcustomplot-dev
+  # Qt6 (Widgets, OpenGLWidgets, Concurrent, Test, PrintSupport are in qt6-base-dev / libqt6opengl6-dev;
+  # Svg for the force plot's SVG export)
+  qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev libqcustomplot-dev qt6-svg-dev
   # 3D, perception, calibration
   libvtk9-dev libpcl-dev libopencv-dev libopencv-contrib-dev libeigen3-dev libceres-dev libembree-dev
   liburdfdom-dev

@@ -74,6 +74,9 @@ Conditions conditions_of(const std::string& preset) {
   return c;
 }
 
+// How far inside the image border the closed moving front must lie (fraction of the image).
+constexpr double kFramingMargin = 0.04;
+
 // A camera pose the UR5 reaches comfortably, looking along `look` (base frame), with the image's
 // x axis horizontal.
 Eigen::Isometry3d camera_pose(const Eigen::Vector3d& position, const Eigen::Vector3d& look) {
@@ -94,7 +97,8 @@ std::vector<DatasetPreset> dataset_presets() {
   return {
       {"mixed",
        "everything that matters, mixed: camera in front of, left of, right of, above and below "
-       "the drawer, 0.5-1.5 m away, up to 60 deg oblique; 1-4 fronts (coplanar neighbours), "
+       "the drawer, 0.5-1.5 m away, up to 60 deg oblique, the closed front framed inside the "
+       "image; 1-4 fronts (coplanar neighbours), "
        "drawers and doors, bar and knob handles; dark fronts, low light, clutter, a second "
        "moving object, the demonstrator's arm in front"},
       {"thesis",
@@ -242,6 +246,38 @@ DatasetSample generate_sample(const std::string& preset, std::uint64_t seed, int
       wall.size_m = Eigen::Vector3d(0.1, 3.0, 3.0);
       wall.appearance.color = Eigen::Vector3d::Constant(draw.uniform(0.5, 0.9));
       s.obstacles = {wall};
+    }
+    // The operator frames the part: the moving front, closed, lies inside the image with a
+    // margin (a front the image border cuts has no measurable size; the detector says so, and
+    // the capture view shows the operator where to stand).
+    {
+      double fw = 0.0, fh = 0.0;
+      if (c.thesis_cabinet) {
+        const DrawerSpec& d = s.cabinets[0].drawers[1];
+        fw = d.width_m;
+        fh = d.height_m;
+      } else {
+        fw = s.cabinets[0].size_m.y() - 0.04;
+        fh = (s.cabinets[0].size_m.z() - 0.04) / out.fronts - 0.005;
+      }
+      const Eigen::Isometry3d T_C_B = T_B_C.inverse();
+      const render::Intrinsics in = out.demo.camera.intrinsics;
+      bool inside = true;
+      for (const double sy : {-0.5, 0.5}) {
+        for (const double sz : {-0.5, 0.5}) {
+          const Eigen::Vector3d corner_B =
+              center + T_B_K.linear() * Eigen::Vector3d(0.0, sy * fw, sz * fh);
+          const Eigen::Vector3d p = T_C_B * corner_B;
+          if (p.z() <= 0.1) {
+            inside = false;
+            continue;
+          }
+          const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
+          const double mu = kFramingMargin * in.width, mv = kFramingMargin * in.height;
+          inside = inside && u >= mu && u <= in.width - mu && v >= mv && v <= in.height - mv;
+        }
+      }
+      if (!inside) continue;  // not framed: draw again
     }
     out.scenario = s;
     out.demo.part = part;

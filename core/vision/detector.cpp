@@ -199,6 +199,36 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
+// The extent of a front along one axis from its points' coordinates `along` it and `across` it:
+// per 2 cm stretch across, the outermost points; then the 75th percentile of those outwards.
+// Something in front of part of a side (the demonstrator's arm) shortens only the stretches it
+// hides, and a few stray points beyond a side move only their own stretch.
+std::pair<double, double> side_extent(const std::vector<double>& along,
+                                      const std::vector<double>& across) {
+  const double lo = percentile(along, 0.005), hi = percentile(along, 0.995);
+  if (along.size() < 40) return {lo, hi};
+  const double c0 = percentile(across, 0.005), c1 = percentile(across, 0.995);
+  const double bin = 0.02;
+  const int bins = std::clamp(static_cast<int>(std::ceil((c1 - c0) / bin)), 1, 400);
+  std::vector<double> mins(static_cast<std::size_t>(bins), 1e9), maxs(mins.size(), -1e9);
+  std::vector<int> count(mins.size(), 0);
+  for (std::size_t i = 0; i < along.size(); ++i) {
+    if (across[i] < c0 || across[i] > c1) continue;
+    const auto b = static_cast<std::size_t>(std::clamp((across[i] - c0) / bin, 0.0, bins - 1.0));
+    mins[b] = std::min(mins[b], along[i]);
+    maxs[b] = std::max(maxs[b], along[i]);
+    ++count[b];
+  }
+  std::vector<double> low, high;
+  for (std::size_t b = 0; b < mins.size(); ++b) {
+    if (count[b] < 3) continue;
+    low.push_back(mins[b]);
+    high.push_back(maxs[b]);
+  }
+  if (low.size() < 3) return {lo, hi};
+  return {percentile(low, 0.25), percentile(high, 0.75)};
+}
+
 bool camera_moved(const DepthSequence& s, std::string& why) {
   const auto& p0 = s.tcp_poses.front();
   for (std::size_t k = 1; k < s.tcp_poses.size(); ++k) {
@@ -245,6 +275,11 @@ struct Candidate {
   double first_closed_fraction = 0.0;               // drawers: see track_drawer
   std::vector<double> door_lows, door_highs;        // doors: the panel's extent along the hinge
   double hinge_gap_m = 0.0, hinge_gap_max_m = 1.0;  // doors: the open panel's start, its limit
+  bool force_prismatic = false;    // evaluate as a drawer whatever the track's planes turned
+  double open_coverage = 0.0;      // drawers: the front's share of its key region while open
+  double closed_angle = 0.0;       // between the key plane and the plane behind it in frame 0
+  std::vector<double> normal_dev;  // drawers: per frame, its support's plane against the normal
+  double open_normal_dev = 0.0;    // drawers: that angle while open (75th percentile, rad)
 };
 
 class Detector {
@@ -405,6 +440,7 @@ void Detector::track_drawer(Candidate& c) const {
   // nothing, anywhere in the range.
   for (const bool strict : {true, false}) {
     std::fill(offset.begin(), offset.end(), std::nullopt);
+    c.normal_dev.assign(static_cast<std::size_t>(frames), 0.0);
     for (auto& cl : cells_at) cl.clear();
     for (int k = 1; k < frames; ++k) {
       const std::vector<char>& m = moved_mask(k);
@@ -468,7 +504,35 @@ void Detector::track_drawer(Candidate& c) const {
         }
         if (patch) {
           offset[static_cast<std::size_t>(k)] = *v;
+          // The front also lies where the reference saw something as near (the demonstrator's
+          // arm resting there while the recording began): its cells on the plane, connected to
+          // the moved ones and within the footprint, belong to it too.
+          {
+            std::vector<char> in(m.size(), 0);
+            std::vector<int> queue = support;
+            for (int cell : support) in[static_cast<std::size_t>(cell)] = 1;
+            for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+              const int cell = queue[qi];
+              const int gu = cell % g_.cols, gv = cell / g_.cols;
+              const int nb[4][2] = {{gu + 1, gv}, {gu - 1, gv}, {gu, gv + 1}, {gu, gv - 1}};
+              for (const auto& q : nb) {
+                if (q[0] < 0 || q[1] < 0 || q[0] >= g_.cols || q[1] >= g_.rows) continue;
+                const int nc = g_.index(q[0], q[1]);
+                if (in[static_cast<std::size_t>(nc)]) continue;
+                in[static_cast<std::size_t>(nc)] = 1;
+                const auto p = at(k, nc);
+                if (!p || std::abs(n.dot(*p) - *v) >= o_.plane_inlier_m) continue;
+                const double t1 = e1.dot(*p), t2 = e2.dot(*p);
+                if (t1 < lo1 || t1 > hi1 || t2 < lo2 || t2 > hi2) continue;
+                queue.push_back(nc);
+              }
+            }
+            support = std::move(queue);
+          }
           cells_at[static_cast<std::size_t>(k)] = std::move(support);
+          const Plane fit = detail::fit_plane(pts);
+          c.normal_dev[static_cast<std::size_t>(k)] =
+              std::acos(std::clamp(std::abs(fit.n.dot(n)), 0.0, 1.0));
         }
       }
     }
@@ -526,6 +590,20 @@ void Detector::track_drawer(Candidate& c) const {
   c.max_jump = 0.0;
   for (std::size_t k = 1; k < c.states.size(); ++k) {
     c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
+  }
+  // How much of the key region the front covers while it is well open: a front that slides
+  // keeps its whole face at one offset; a door's turning panel has only a strip at any offset.
+  {
+    const double peak = *std::max_element(c.states.begin(), c.states.end());
+    std::vector<double> cover, dev;
+    for (std::size_t k = 1; k < c.states.size(); ++k) {
+      if (peak <= 0.0 || c.states[k] < 0.5 * peak || c.support[k].empty()) continue;
+      cover.push_back(static_cast<double>(c.support[k].size()) /
+                      static_cast<double>(std::max<std::size_t>(1, c.region.size())));
+      dev.push_back(c.normal_dev[k]);
+    }
+    c.open_coverage = cover.empty() ? 0.0 : percentile(cover, 0.5);
+    c.open_normal_dev = dev.empty() ? M_PI / 2 : percentile(dev, 0.75);
   }
 }
 
@@ -786,6 +864,7 @@ void Detector::evaluate(Candidate& c) const {
   double closed_fraction = static_cast<double>(closed_in) / static_cast<double>(p0.size());
   // Drawer or door: did the plane keep its orientation over its track, or turn?
   const double closed_angle = std::acos(std::clamp(c.closed.n.dot(c.open.n), -1.0, 1.0));
+  c.closed_angle = closed_angle;
   const double angle = std::max(c.track_turn_rad, c.track_turn_rad > 0.14 ? closed_angle : 0.0);
   c.x_A = c.closed.n;
   // Canonical in-plane axes from "up".
@@ -797,7 +876,7 @@ void Detector::evaluate(Candidate& c) const {
   c.z_A = z.normalized();
   c.y_A = c.z_A.cross(c.x_A);
 
-  if (angle < 0.07) {
+  if (angle < 0.07 || c.force_prismatic) {
     // Prismatic: the front keeps its orientation and slides along its normal. Its offset along
     // the normal is followed frame by frame (in oblique views the open front no longer covers
     // its closed footprint, so the same pixels cannot be compared with frame 0).
@@ -854,14 +933,41 @@ void Detector::evaluate(Candidate& c) const {
           yk.push_back(q.dot(c.y_A));
           zk.push_back(q.dot(c.z_A));
         }
-        const double a0 = percentile(yk, 0.005), a1 = percentile(yk, 0.995);
-        const double b0 = percentile(zk, 0.005), b1 = percentile(zk, 0.995);
+        const auto [a0, a1] = side_extent(yk, zk);
+        const auto [b0, b1] = side_extent(zk, yk);
         for (std::size_t i = 0; i < cells.size(); ++i) {
           if (!near_border(cells[i])) continue;
           if (yk[i] < a0 + 0.01) cut[0] = true;
           if (yk[i] > a1 - 0.01) cut[1] = true;
           if (zk[i] < b0 + 0.01) cut[2] = true;
           if (zk[i] > b1 - 0.01) cut[3] = true;
+        }
+        // A side is also cut where its edge, at the extent measured, leaves the image (or comes
+        // near its border) anywhere along its length: the front's corner may run out of the
+        // image while the rest of that edge is in view, and the visible part then ends short.
+        {
+          double off = 0.0;
+          for (int cell : cells) off += c.x_A.dot(*at(static_cast<int>(k), cell));
+          off /= static_cast<double>(cells.size());
+          const Eigen::Vector3d base = origin - shift;
+          const auto on_plane = [&](double along_y, double along_z) {
+            Eigen::Vector3d p = base + along_y * c.y_A + along_z * c.z_A;
+            return Eigen::Vector3d(p + c.x_A * (off - c.x_A.dot(p)));
+          };
+          const auto& in = s_.intrinsics;
+          const double m = 3.0 * g_.step;
+          const auto outside = [&](const Eigen::Vector3d& p) {
+            if (p.z() <= 0.05) return true;
+            const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
+            return u < m || v < m || u > s_.width() - 1 - m || v > s_.height() - 1 - m;
+          };
+          for (int j = 0; j <= 8; ++j) {
+            const double ty = a0 + (a1 - a0) * j / 8.0, tz = b0 + (b1 - b0) * j / 8.0;
+            if (outside(on_plane(a0, tz))) cut[0] = true;
+            if (outside(on_plane(a1, tz))) cut[1] = true;
+            if (outside(on_plane(ty, b0))) cut[2] = true;
+            if (outside(on_plane(ty, b1))) cut[3] = true;
+          }
         }
         // A side is only seen where the scene just beyond it lies behind the front: something
         // in front of the front there (the demonstrator's arm, a passing object) may hide its
@@ -1278,7 +1384,28 @@ DetectionResult Detector::run() {
         c.other_state = pm;
       }
     }
+    Candidate as_drawer = c;
     evaluate(c);
+    if (c.h.cls != ArticulationClass::kDrawer && c.closed_angle < 0.07) {
+      // Planes of the arm linked into a front's track can make a sliding front look as if it
+      // turned. Followed as a drawer, a front that slides keeps most of its face at one offset
+      // while open, continuously and without jumps; a turning door cannot.
+      as_drawer.force_prismatic = true;
+      evaluate(as_drawer);
+      const bool door_ok = c.h.cls == ArticulationClass::kDoor && c.h.verdict.empty();
+      const bool slides = as_drawer.h.cls == ArticulationClass::kDrawer &&
+                          as_drawer.h.verdict.empty() && as_drawer.open_coverage >= 0.6 &&
+                          as_drawer.open_normal_dev < 0.035;
+      if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+        std::fprintf(stderr,
+                     "as a drawer: %s coverage %.2f normal %.1f deg score %.1f (door %d score "
+                     "%.1f)\n",
+                     as_drawer.h.verdict.c_str(), as_drawer.open_coverage,
+                     as_drawer.open_normal_dev * 180.0 / M_PI, as_drawer.h.score, door_ok ? 1 : 0,
+                     c.h.score);
+      }
+      if (slides && (!door_ok || as_drawer.h.score >= 2.0 * c.h.score)) c = std::move(as_drawer);
+    }
     candidates.push_back(std::move(c));
   }
   std::sort(candidates.begin(), candidates.end(),

@@ -22,3 +22,8 @@ endfunction()
 drawerbench_gui_test(test_vtk_view SOURCES test_vtk_view.cpp
   LIBS DrawerBench::widgets ${VTK_LIBRARIES})
 vtk_module_autoinit(TARGETS test_vtk_view MODULES ${VTK_LIBRARIES})
+
+drawerbench_gui_test(test_force_plot SOURCES test_force_plot.cpp
+  LIBS DrawerBench::widgets DrawerBench::robot QCustomPlotQt6::QCustomPlotQt6)
+# The lab's real FT 300 recordings are read from ../shared/data when that folder is there.
+target_compile_definitions(test_force_plot PRIVATE DRAWERBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

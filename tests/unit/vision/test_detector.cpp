@@ -196,10 +196,10 @@ Recorded record_sample(const std::string& name, std::uint64_t seed, int index) {
 }  // namespace
 
 TEST(Detector, FindsADoorsHingeFromAllTheStatesItWasSeenIn) {
-  // Seed 2026, sample 19: a door seen from the right, opened by 54 degrees. Where its plane is
-  // largest it is barely open (7 degrees); the hinge comes from every state seen, each meeting
+  // Seed 2026, sample 22: a door seen from the right (45 degrees off its normal), opened by 56
+  // degrees in five frames; the hinge comes from every state seen (eight planes), each meeting
   // the closed door's plane in nearly the same line.
-  const Recorded rec = record_sample("fast_door", 2026, 19);
+  const Recorded rec = record_sample("fast_door", 2026, 22);
   vision::DetectorOptions opt;
   opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
   const vision::DetectionResult m = vision::detect(rec.seq, opt);
@@ -213,6 +213,38 @@ TEST(Detector, FindsADoorsHingeFromAllTheStatesItWasSeenIn) {
   const auto& states = rec.truth.json["states_rad"];
   ASSERT_EQ(m.states_rad.size(), states.size());
   EXPECT_NEAR(m.states_rad.back(), states.back().get<double>(), 0.05);
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, MeasuresTheFullWidthOfAnObliqueFrontWhoseFarSideTheArmPartlyHides) {
+  // Seed 2026, sample 53: a 0.74 m front seen from the right, 37 degrees off its normal; the
+  // demonstrator's arm hides more than half of the far side's length in the open frames. The
+  // side's extent comes from the stretches of it that are in view.
+  const Recorded rec = record_sample("oblique_arm", 2026, 53);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.01);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.01);
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, KeepsASlidingFrontADrawerWhenItsTrackPicksUpTurningPlanes) {
+  // Seed 2026, sample 56: a single drawer seen from the front. Planes of the arm join the
+  // front's track and make it look as if it turned; followed as a drawer, the front keeps its
+  // whole face at one offset while open, so it is one.
+  const Recorded rec = record_sample("track_turn", 2026, 56);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
+  const auto& states = rec.truth.json["states_m"];
+  ASSERT_EQ(m.states_m.size(), states.size());
+  double peak = 0.0;
+  for (const auto& v : states) peak = std::max(peak, v.get<double>() - states[0].get<double>());
+  EXPECT_NEAR(*std::max_element(m.states_m.begin(), m.states_m.end()), peak, 0.01);
   fs::remove_all(rec.dir);
 }
 
