@@ -229,6 +229,10 @@ std::pair<double, double> side_extent(const std::vector<double>& along,
   return {percentile(low, 0.25), percentile(high, 0.75)};
 }
 
+// A person pulls a drawer at up to about 1 m/s; followed faster than this, the "front" is
+// something else (pieces of a turning door, the arm) or it was lost and found again elsewhere.
+constexpr double kMaxDrawerSpeed = 2.0;
+
 bool camera_moved(const DepthSequence& s, std::string& why) {
   const auto& p0 = s.tcp_poses.front();
   for (std::size_t k = 1; k < s.tcp_poses.size(); ++k) {
@@ -275,9 +279,10 @@ struct Candidate {
   double first_closed_fraction = 0.0;               // drawers: see track_drawer
   std::vector<double> door_lows, door_highs;        // doors: the panel's extent along the hinge
   double hinge_gap_m = 0.0, hinge_gap_max_m = 1.0;  // doors: the open panel's start, its limit
-  bool force_prismatic = false;    // evaluate as a drawer whatever the track's planes turned
-  double open_coverage = 0.0;      // drawers: the front's share of its key region while open
-  double closed_angle = 0.0;       // between the key plane and the plane behind it in frame 0
+  double max_speed = 0.0;        // drawers: the largest change of state between frames, per second
+  bool force_prismatic = false;  // evaluate as a drawer whatever the track's planes turned
+  double open_coverage = 0.0;    // drawers: the front's share of its key region while open
+  double closed_angle = 0.0;     // between the key plane and the plane behind it in frame 0
   std::vector<double> normal_dev;  // drawers: per frame, its support's plane against the normal
   double open_normal_dev = 0.0;    // drawers: that angle while open (75th percentile, rad)
 };
@@ -588,8 +593,16 @@ void Detector::track_drawer(Candidate& c) const {
   }
   fill_blank_frames(c.states);
   c.max_jump = 0.0;
+  c.max_speed = 0.0;
   for (std::size_t k = 1; k < c.states.size(); ++k) {
-    c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
+    const double step = std::abs(c.states[k] - c.states[k - 1]);
+    c.max_jump = std::max(c.max_jump, step);
+    double dt = 0.1;
+    if (s_.timestamps_s.size() == c.states.size()) {
+      const double t = s_.timestamps_s[k] - s_.timestamps_s[k - 1];
+      if (std::isfinite(t) && t > 1e-3) dt = t;
+    }
+    c.max_speed = std::max(c.max_speed, step / dt);
   }
   // How much of the key region the front covers while it is well open: a front that slides
   // keeps its whole face at one offset; a door's turning panel has only a strip at any offset.
@@ -758,13 +771,27 @@ bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
 }
 
 std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
-  // Points standing 1-8 cm out of the front, inside its outline, in the first frame (the arm
-  // reaches the handle later) - else in the key frame, moved back by its opening.
+  // Points standing 1-8 cm out of the front, inside its outline. The first frame is tried first
+  // (the arm reaches the handle later), then the key frame, then (drawers) the others from the
+  // last, each moved back by its state: the demonstrator's arm may hang in front of the handle
+  // at the start. A patch larger than a handle (the hand on it, the arm) is not taken.
   const double hw = 0.5 * c.h.width_m - 0.005, hh = 0.5 * c.h.height_m - 0.005;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const int k = attempt == 0 ? 0 : c.key_frame;
-    const Eigen::Vector3d shift =
-        attempt == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(c.x_A * c.h.travel_m);
+  const int frames = static_cast<int>(s_.depth_m.size());
+  std::vector<int> order{0, c.key_frame};
+  if (c.h.cls == ArticulationClass::kDrawer) {
+    for (int k = frames - 1; k >= 1; --k) {
+      if (k != c.key_frame) order.push_back(k);
+    }
+  }
+  for (int k : order) {
+    if (blank_[static_cast<std::size_t>(k)]) continue;
+    double state = 0.0;
+    if (c.h.cls == ArticulationClass::kDrawer) {
+      state = c.states[static_cast<std::size_t>(k)];
+    } else if (k != 0) {
+      state = c.h.travel_m;  // doors: only the key frame, as before
+    }
+    const Eigen::Vector3d shift = c.x_A * state;
     std::vector<char> mask(static_cast<std::size_t>(g_.cols * g_.rows), 0);
     int count = 0;
     for (int gv = 0; gv < g_.rows; ++gv) {
@@ -780,16 +807,26 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
         ++count;
       }
     }
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "handle search in frame %d: %d points 1-8 cm out of the front\n", k,
+                   count);
+    }
     if (count < 6) continue;
     const std::vector<int> comp = largest_component(mask, g_);
     if (comp.size() < 6) continue;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    std::vector<double> outs;
+    std::vector<double> outs, ys, zs;
     for (int cell : comp) {
       const Eigen::Vector3d q = *at(k, cell) + shift;
       sum += q;
       outs.push_back(-(q - c.centre0).dot(c.x_A));
+      ys.push_back((q - c.centre0).dot(c.y_A));
+      zs.push_back((q - c.centre0).dot(c.z_A));
     }
+    // A handle is at most a bar: long one way, a few centimetres the other.
+    const double ext_y = percentile(ys, 0.98) - percentile(ys, 0.02);
+    const double ext_z = percentile(zs, 0.98) - percentile(zs, 0.02);
+    if (std::min(ext_y, ext_z) > 0.06 || std::max(ext_y, ext_z) > 0.4) continue;
     Eigen::Vector3d centre = sum / static_cast<double>(comp.size());
     // The visible surface is the handle's front: its centre lies about half a grip's thickness
     // (~1 cm) behind the outermost points.
@@ -1216,6 +1253,11 @@ void Detector::evaluate(Candidate& c) const {
   if (jump_ratio > 0.6) {
     c.h.verdict = "moved in a jump of " + std::to_string(c.max_jump) +
                   " between two frames: something passing by, not a part being opened";
+  } else if (c.h.cls == ArticulationClass::kDrawer && c.max_speed > kMaxDrawerSpeed) {
+    c.h.score *= 0.2;
+    c.h.verdict = "moved " + std::to_string(c.max_jump) + " m between two frames (" +
+                  std::to_string(c.max_speed) +
+                  " m/s), faster than a hand opens a drawer: not a front followed continuously";
   } else if (closed_fraction < 0.2) {
     c.h.verdict = "its pixels in the first frame are not one plane (not a closed front)";
   } else if (c.h.cls == ArticulationClass::kDoor && c.hinge_gap_m > 1.5 * c.hinge_gap_max_m) {

@@ -248,6 +248,21 @@ TEST(Detector, KeepsASlidingFrontADrawerWhenItsTrackPicksUpTurningPlanes) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, DoesNotTakeSlicesOfATurningDoorForADrawer) {
+  // Seed 2026, sample 158: a door seen from the front, opened by 66 degrees. Slices of its panel
+  // at one offset look like a front sliding 0.59 m, in jumps of 0.29 m between two frames
+  // (2.9 m/s, faster than a hand pulls a drawer); the door is the answer.
+  const Recorded rec = record_sample("door_slices", 2026, 158);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  const auto& states = rec.truth.json["states_rad"];
+  ASSERT_EQ(m.states_rad.size(), states.size());
+  EXPECT_NEAR(m.states_rad.back(), states.back().get<double>(), 0.05);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, IgnoresAnObjectPassingInFrontOfTheDrawer) {
   // Seed 2026, sample 159: a box passes between the camera and the drawer, its face parallel
   // to the front; the front is followed from its closed offset and within its footprint.
