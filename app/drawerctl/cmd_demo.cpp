@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -244,6 +245,9 @@ nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::Calibra
         if (c.demo.part.empty() || cab.name + "/" + dr.name == c.demo.part)
           dr.coulomb_friction_n = 400.0;
       }
+      for (auto& door : cab.doors) {
+        if (cab.name + "/" + door.name == c.demo.part) door.coulomb_friction_nm = 150.0;
+      }
     }
   }
   cal.tcp_to_gripper =
@@ -322,7 +326,8 @@ nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::Calibra
   workflow::TrialResult result;
   planning::TrialPlan plan;
   std::string plan_refusal;
-  if (model.cls == vision::ArticulationClass::kDrawer) {
+  if (model.cls == vision::ArticulationClass::kDrawer ||
+      model.cls == vision::ArticulationClass::kDoor) {
     workflow::TrialPlanRequest req;
     req.model = &model;
     req.calibration = &cal;
@@ -339,7 +344,7 @@ nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::Calibra
     runner.log_event("plan", plan.feasible ? "done" : "refused", plan_refusal);
     if (plan.feasible) result = runner.run(plan, model, cal.hand_eye->T_T_C, capture);
   } else {
-    plan_refusal = "no drawer to plan for: " + model.reason;
+    plan_refusal = "no drawer or door to plan for: " + model.reason;
     runner.log_event("plan", "refused", plan_refusal);
   }
   if (dropper.joinable()) dropper.join();
@@ -383,6 +388,11 @@ nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::Calibra
       {"opening_achieved_m", result.opening_achieved_m},
       {"opening_seen_m", result.opening_seen_m},
       {"closed_seen_m", result.closed_seen_m},
+      {"door", plan.door.has_value()},
+      {"opening_planned_rad", plan.opening_rad},
+      {"opening_achieved_rad", result.opening_achieved_rad},
+      {"opening_seen_rad", result.opening_seen_rad},
+      {"closed_seen_rad", result.closed_seen_rad},
       {"failed_step", result.failed_step},
       {"calibration", {{"error_translation_m", cal_et}, {"error_rotation_deg", cal_er}}},
       {"detection",
@@ -429,6 +439,15 @@ int run_demo_main(const DemoOptions& o) {
   cfg.demo.frames = 20;
   cfg.demo.close_again = true;
   cfg.demo.opening = 0.25;
+  // A door: the person swings it open by about 69 degrees (the plan takes that minus 5, capped
+  // at 60), over 40 frames so that it turns less than the detector's 9 degrees a frame.
+  for (const auto& cab : cfg.scenario.cabinets) {
+    for (const auto& door : cab.doors) {
+      if (cab.name + "/" + door.name != o.part) continue;
+      cfg.demo.opening = 1.2;
+      cfg.demo.frames = 40;
+    }
+  }
   cfg.fault = o.fault;
   cfg.speedup = o.speedup;
   cfg.step = o.step;
@@ -438,6 +457,18 @@ int run_demo_main(const DemoOptions& o) {
   cfg.calibration_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const nlohmann::json j = run_simulated_trial(cfg, cal, cal_et, cal_er, folder, name, ws);
   const bool success = j["success"].get<bool>();
+  const auto opened_text = [&j] {
+    std::ostringstream s;
+    s << std::fixed;
+    if (j["door"].get<bool>()) {
+      s << std::setprecision(1) << j["opening_achieved_rad"].get<double>() * 180.0 / M_PI
+        << " deg of " << j["opening_planned_rad"].get<double>() * 180.0 / M_PI << " deg";
+    } else {
+      s << std::setprecision(3) << j["opening_achieved_m"].get<double>() << " m of "
+        << j["opening_planned_m"].get<double>() << " m";
+    }
+    return s.str();
+  };
 
   if (o.json) {
     print_json(j);
@@ -453,8 +484,7 @@ int run_demo_main(const DemoOptions& o) {
               << "  robot protection: "
               << (j["phases"]["robot_protection"].get<bool>() ? "yes" : "no") << "\n"
               << "  opening/closing:  " << (j["phases"]["open_close"].get<bool>() ? "yes" : "no")
-              << "  (opened " << std::setprecision(3) << j["opening_achieved_m"].get<double>()
-              << " m of " << j["opening_planned_m"].get<double>() << " m)\n"
+              << "  (opened " << opened_text() << ")\n"
               << "  result:           " << (success ? "SUCCESS" : "FAILED") << " - "
               << j["comment"].get<std::string>() << "\n"
               << "  lateral force:    peak " << std::setprecision(1)
@@ -579,6 +609,74 @@ double percentile(std::vector<double> v, double p) {
   return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
 }
 
+// A campaign's cell is set up as a lab sets one up: the robot reaches the part. The sample's
+// true model (its ground truth, from a two-frame recording) goes to the planner with the
+// campaign's calibration; when the planner refuses it (out of reach, a collision, a wrist
+// singularity), no detector could make the trial work, and the sample is drawn again. Returns
+// the planner's refusal, or "" when the true model can be planned (or the planner does not take
+// that kind of part: then the trial itself reports it).
+std::string true_model_refusal(const sim::DatasetSample& sample, calibration::CalibrationFile cal,
+                               const fs::path& scratch) {
+  // First the cheap test: the part's centre beyond the arm's reach (0.85 m from the shoulder
+  // to the flange, plus the gripper and a margin) needs no recording to be refused.
+  for (const auto& cab : sample.scenario.cabinets) {
+    const auto far = [&](const std::string& part, const Eigen::Vector2d& centre_K) {
+      if (cab.name + "/" + part != sample.demo.part) return false;
+      const Eigen::Vector3d c_B = sample.scenario.base_pose.inverse() * cab.pose *
+                                  Eigen::Vector3d(0.0, centre_K.x(), centre_K.y());
+      return (c_B - Eigen::Vector3d(0.0, 0.0, 0.089)).norm() > 1.3;
+    };
+    for (const auto& d : cab.drawers) {
+      if (far(d.name, d.center_m)) return "out of the robot's reach at the front";
+    }
+    for (const auto& d : cab.doors) {
+      if (far(d.name, d.center_m)) return "out of the robot's reach at the front";
+    }
+  }
+  sim::DemoOptions d = sample.demo;
+  d.frames = 2;
+  d.write_labels = false;
+  d.distractor.reset();
+  const auto truth = nlohmann::json::parse(sim::write_demonstration(sample.scenario, d, scratch));
+  fs::remove_all(scratch);
+  vision::DetectionResult m;
+  const bool door = truth["class"].get<std::string>() == "door";
+  m.cls = door ? vision::ArticulationClass::kDoor : vision::ArticulationClass::kDrawer;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) m.T_C_A(r, c) = truth["T_C_A"][r][c].get<double>();
+  }
+  m.width_m = truth["width_m"].get<double>();
+  m.height_m = truth["height_m"].get<double>();
+  const auto vec = [&](const char* key) {
+    return Eigen::Vector3d(truth[key][0].get<double>(), truth[key][1].get<double>(),
+                           truth[key][2].get<double>());
+  };
+  m.handle_C = vec("handle_C");
+  m.opening_direction_C = -m.T_C_A.block<3, 1>(0, 0);
+  m.confidence = 1.0;
+  if (door) {
+    m.hinge_point_C = vec("hinge_point_C");
+    m.hinge_axis_C = vec("hinge_axis_C");
+    m.states_rad = {0.0, sample.demo.opening};
+  } else {
+    m.states_m = {0.0, sample.demo.opening};
+  }
+  cal.tcp_to_gripper =
+      calibration::CalibrationFile::TcpToGripper{sample.scenario.tool.gripper_mount, "measured"};
+  workflow::TrialPlanRequest req;
+  req.model = &m;
+  req.calibration = &cal;
+  req.capture_T_B_T = kinematics::forward_kinematics(sample.scenario.robot, *sample.demo.q);
+  req.q_now = sample.demo.q;
+  try {
+    const planning::TrialPlan plan =
+        workflow::plan_from_model(sample.scenario.robot, req, "true model", "campaign calibration");
+    return plan.feasible ? "" : plan.failure + " at " + plan.failed_pose;
+  } catch (const InputError&) {
+    return "";
+  }
+}
+
 int run_campaign(const CampaignOptions& o) {
   if (o.trials < 1 || o.trials > 10000) {
     throw InputError("--trials", "", "value " + std::to_string(o.trials), "use 1..10000 trials");
@@ -603,14 +701,29 @@ int run_campaign(const CampaignOptions& o) {
   nlohmann::json trials = nlohmann::json::array();
   int det = 0, prot = 0, oc = 0, full = 0;
   std::vector<double> peaks;
+  int next_sample = 0, redrawn = 0;
+  std::map<std::string, int> redraw_reasons;
   for (int i = 0; i < o.trials; ++i) {
     const std::string name = base + "/trial-" + std::to_string(i);
     const fs::path folder = fs::path(o.workspace) / name;
     fs::create_directories(folder);
     nlohmann::json t = {{"trial", i + 1}};
     try {
-      const sim::DatasetSample sample =
-          sim::generate_sample(o.preset, static_cast<std::uint64_t>(o.seed), i);
+      sim::DatasetSample sample;
+      for (int tries = 0;; ++tries) {
+        sample = sim::generate_sample(o.preset, static_cast<std::uint64_t>(o.seed), next_sample++);
+        const std::string refusal = true_model_refusal(sample, cal, folder / "reach-check");
+        if (refusal.empty()) break;
+        ++redrawn;
+        // The reason without the numbers, so that the summary groups them.
+        std::string kind = refusal.substr(0, refusal.find_first_of("0123456789(:"));
+        while (!kind.empty() && kind.back() == ' ') kind.pop_back();
+        ++redraw_reasons[kind];
+        if (tries >= 50) {
+          throw std::runtime_error("50 cells in a row the robot cannot work in; last: " + refusal);
+        }
+      }
+      t["sample"] = next_sample - 1;
       SimTrialConfig cfg;
       cfg.scenario = sample.scenario;
       cfg.demo = sample.demo;
@@ -664,7 +777,9 @@ int run_campaign(const CampaignOptions& o) {
                                  {"open_close_rate", oc / n},
                                  {"median_peak_lateral_n", percentile(peaks, 0.5)},
                                  {"p95_peak_lateral_n", percentile(peaks, 0.95)},
-                                 {"seconds", seconds}};
+                                 {"seconds", seconds},
+                                 {"samples_redrawn", redrawn},
+                                 {"redraw_reasons", redraw_reasons}};
   if (o.json) {
     print_json(
         {{"preset", o.preset},
@@ -699,6 +814,12 @@ int run_campaign(const CampaignOptions& o) {
             << "lateral force while opening and closing: median of per-trial peaks "
             << percentile(peaks, 0.5) << " N, p95 " << percentile(peaks, 0.95) << " N\n"
             << std::setprecision(1) << seconds << " s in all\n";
+  if (redrawn > 0) {
+    std::cout << redrawn << " drawn cells were set up again because the robot could not work "
+              << "in them (the planner refused their true model):";
+    for (const auto& [why, count] : redraw_reasons) std::cout << " " << why << " (" << count << ")";
+    std::cout << "\n";
+  }
   return 0;
 }
 

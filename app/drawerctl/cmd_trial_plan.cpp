@@ -2,6 +2,7 @@
 // model (issue 9, planning).
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -25,6 +26,8 @@ struct TrialPlanCliOptions {
   std::string robot = "ur5", robot_file;
   double opening_m = 0.0;  // 0: from the demonstration
   double step_m = 0.05;
+  double opening_deg = 0.0;  // doors; 0: from the demonstration
+  double step_deg = 5.0;
   std::string handle = "horizontal";
   bool json = false;
 };
@@ -33,7 +36,8 @@ nlohmann::json pose_json(const planning::PlannedPose& p) {
   return {{"name", p.name},
           {"tcp_pose", geometry::to_ur_pose(p.T_B_T).to_array()},
           {"q", p.q},
-          {"opening_m", p.opening_m}};
+          {"opening_m", p.opening_m},
+          {"angle_rad", p.angle_rad}};
 }
 
 int run_trial_plan(const TrialPlanCliOptions& o) {
@@ -62,6 +66,12 @@ int run_trial_plan(const TrialPlanCliOptions& o) {
   req.q_now = q_now;
   req.options.step_m = o.step_m;
   if (o.opening_m > 0.0) req.options.opening_m = o.opening_m;
+  if (o.opening_deg > 0.0) req.options.door_opening_rad = o.opening_deg * M_PI / 180.0;
+  if (!(o.step_deg > 0.5 && o.step_deg <= 20.0)) {
+    throw InputError("--step-deg", "", "value " + std::to_string(o.step_deg),
+                     "use 0.5..20 degrees");
+  }
+  req.options.door_step_rad = o.step_deg * M_PI / 180.0;
   if (o.handle == "vertical") {
     req.options.handle = planning::HandleOrientation::kVertical;
   } else if (o.handle != "horizontal") {
@@ -82,12 +92,22 @@ int run_trial_plan(const TrialPlanCliOptions& o) {
                 {"failed_pose", plan.failed_pose},
                 {"opening_m", plan.opening_m},
                 {"step_m", plan.step_m},
+                {"door", plan.door.has_value()},
+                {"opening_rad", plan.opening_rad},
+                {"step_rad", plan.step_rad},
                 {"T_B_A", geometry::to_ur_pose(plan.T_B_A).to_array()},
                 {"checks", plan.checks},
                 {"poses", poses}});
   } else if (plan.feasible) {
-    std::cout << "plan: open by " << std::fixed << std::setprecision(3) << plan.opening_m
-              << " m in steps of " << plan.step_m << " m; every pose passed:";
+    if (plan.door) {
+      std::cout << "plan: open the door by " << std::fixed << std::setprecision(1)
+                << plan.opening_rad * 180.0 / M_PI << " deg in steps of "
+                << plan.step_rad * 180.0 / M_PI << " deg (the handle " << std::setprecision(3)
+                << plan.door->handle_radius_m << " m from the hinge); every pose passed:";
+    } else {
+      std::cout << "plan: open by " << std::fixed << std::setprecision(3) << plan.opening_m
+                << " m in steps of " << plan.step_m << " m; every pose passed:";
+    }
     for (const auto& c : plan.checks) std::cout << "\n  - " << c;
     std::cout << "\n";
     const auto line = [](const planning::PlannedPose& p) {
@@ -119,8 +139,13 @@ void add_trial_plan_commands(CLI::App& app, int& exit_code) {
   plan->add_option("--q", o->q_now, "the robot's joints now (default: the capture's)");
   plan->add_option("--robot", o->robot, "robot model")->capture_default_str();
   plan->add_option("--robot-file", o->robot_file, "robot model file");
-  plan->add_option("--opening", o->opening_m, "opening length, m (default: demonstrated - 3 cm)");
+  plan->add_option("--opening", o->opening_m,
+                   "drawers: opening length, m (default: demonstrated - 3 cm)");
   plan->add_option("--step", o->step_m, "waypoint spacing, m")->capture_default_str();
+  plan->add_option("--opening-deg", o->opening_deg,
+                   "doors: opening angle, degrees (default: demonstrated - 5, at most 60)");
+  plan->add_option("--step-deg", o->step_deg, "doors: waypoint spacing along the arc, degrees")
+      ->capture_default_str();
   plan->add_option("--handle", o->handle, "horizontal or vertical bar")->capture_default_str();
   plan->add_flag("--json", o->json, "print JSON");
   plan->callback([plan, o, &exit_code] {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -21,16 +22,23 @@ std::string fmt(double v, int p = 3) {
   return s.str();
 }
 
-// The cabinet around the drawer at opening d, in the base frame.
-std::vector<kinematics::ObstacleBox> cabinet_boxes(const Eigen::Isometry3d& T_B_A, double w,
-                                                   double h, double d, const TrialPlanOptions& o) {
-  std::vector<kinematics::ObstacleBox> boxes;
+double deg(double rad) { return rad * 180.0 / M_PI; }
+
+// The carcass behind the front plane, as far as the model tells (base frame).
+kinematics::ObstacleBox carcass_box(const Eigen::Isometry3d& T_B_A, double w, double h,
+                                    const TrialPlanOptions& o) {
   kinematics::ObstacleBox carcass;
   carcass.name = "the cabinet";
   carcass.pose = T_B_A * Eigen::Translation3d(o.carcass_depth_m / 2.0, 0, 0);
   carcass.size =
       Eigen::Vector3d(o.carcass_depth_m, w + 2 * o.carcass_margin_m, h + 2 * o.carcass_margin_m);
-  boxes.push_back(carcass);
+  return carcass;
+}
+
+// The cabinet around the drawer at opening d, in the base frame.
+std::vector<kinematics::ObstacleBox> cabinet_boxes(const Eigen::Isometry3d& T_B_A, double w,
+                                                   double h, double d, const TrialPlanOptions& o) {
+  std::vector<kinematics::ObstacleBox> boxes{carcass_box(T_B_A, w, h, o)};
   if (d > 1e-4) {
     kinematics::ObstacleBox drawer;
     drawer.name = "the opened drawer";
@@ -41,22 +49,48 @@ std::vector<kinematics::ObstacleBox> cabinet_boxes(const Eigen::Isometry3d& T_B_
   return boxes;
 }
 
-}  // namespace
-
-std::vector<std::pair<Eigen::Vector3d, double>> thesis_body_spheres(
-    const Eigen::Isometry3d& T_T_C) {
-  return {{Eigen::Vector3d(0, 0, 0.03), 0.06},
-          {Eigen::Vector3d(0, 0, 0.11), 0.065},
-          {Eigen::Vector3d(0, 0, 0.19), 0.055},
-          {T_T_C.translation(), 0.045}};
+// The cabinet around a door opened by `angle`: the carcass and the panel turned about the hinge.
+std::vector<kinematics::ObstacleBox> door_boxes(const Eigen::Isometry3d& T_B_A,
+                                                const DoorHinge& hinge, double w, double h,
+                                                double angle, const TrialPlanOptions& o) {
+  std::vector<kinematics::ObstacleBox> boxes{carcass_box(T_B_A, w, h, o)};
+  if (angle > 1e-4) {
+    kinematics::ObstacleBox panel;
+    panel.name = "the opened door";
+    panel.pose =
+        door_rotation(hinge, angle) * T_B_A * Eigen::Translation3d(o.door_thickness_m / 2.0, 0, 0);
+    panel.size = Eigen::Vector3d(o.door_thickness_m, w, h);
+    boxes.push_back(panel);
+  }
+  return boxes;
 }
 
-std::vector<std::pair<Eigen::Vector3d, double>> thesis_fingertip_spheres() {
-  return {{Eigen::Vector3d(0, 0, 0.25), 0.035}};
+// The grasp on the front (shared by drawers and doors): the frame at the handle (or in front of
+// the front's centre), oriented as eq. 3-5, turned 90 degrees for a vertical bar, and the grasp
+// TCP pose (eq. 3-13). Returns the reason when the handle is not where a handle can be.
+std::string grasp_at_handle(const TrialPlanInput& in, const TrialPlanOptions& o,
+                            Eigen::Isometry3d& T_A_G, geometry::T_B_T& grasp) {
+  Eigen::Vector3d grasp_A(-o.handle_standoff_m, 0.0, 0.0);
+  if (in.handle_C) grasp_A = in.T_C_A.inverse() * *in.handle_C;
+  if (grasp_A.x() > 0.01 || grasp_A.x() < -0.12) {
+    return "the handle is " + fmt(-grasp_A.x() * 1000.0, 0) +
+           " mm in front of the front face; a handle stands 0-120 mm out";
+  }
+  if (std::abs(grasp_A.y()) > in.width_m / 2.0 + 0.02 ||
+      std::abs(grasp_A.z()) > in.height_m / 2.0 + 0.02) {
+    return "the handle lies outside the detected front";
+  }
+  T_A_G = thesis_T_A_G(0.0).isometry();
+  if (o.handle == HandleOrientation::kVertical)
+    T_A_G.rotate(Eigen::AngleAxisd(M_PI / 2.0, Eigen::Vector3d::UnitZ()));
+  T_A_G.translation() = grasp_A;
+  grasp =
+      grasp_tcp_pose(geometry::T_B_T(in.capture_T_B_T), geometry::T_T_C(in.T_T_C),
+                     geometry::T_C_A(in.T_C_A), geometry::T_A_G(T_A_G), geometry::T_T_G(in.T_T_G));
+  return "";
 }
 
-TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& in,
-                     const TrialPlanOptions& o, const kinematics::Joints& q_now) {
+void check_input(const TrialPlanInput& in, const TrialPlanOptions& o) {
   for (const Eigen::Matrix4d& m :
        {in.T_C_A.matrix(), in.T_T_C.matrix(), in.T_T_G.matrix(), in.capture_T_B_T.matrix()}) {
     if (!m.allFinite()) throw std::invalid_argument("plan_trial: non-finite transform");
@@ -67,70 +101,21 @@ TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& 
   if (!(o.step_m > 0.005 && o.step_m <= 0.2)) {
     throw std::invalid_argument("plan_trial: step must be in (0.005, 0.2] m");
   }
-  TrialPlan plan;
+}
+
+// What drawer and door plans share: the feasibility of a sequence (pre-grasp, grasp, n_open
+// opening waypoints, the closing ones, retreat) before anything moves. `state(pose)` is the
+// part's state at a pose (drawer opening or door angle), `cabinet_at(state)` the cabinet's
+// boxes then. Fills plan's poses (or its failure).
+void check_sequence(const kinematics::RobotModel& model, const std::vector<PlannedPose>& seq,
+                    std::size_t n_open, const std::function<double(const PlannedPose&)>& state,
+                    const std::function<std::vector<kinematics::ObstacleBox>(double)>& cabinet_at,
+                    const TrialPlanOptions& o, const kinematics::Joints& q_now, TrialPlan& plan) {
   const auto fail = [&plan](const std::string& why, const std::string& where) {
     plan.feasible = false;
     plan.failure = why;
     plan.failed_pose = where;
-    return plan;
   };
-  plan.T_B_A = in.capture_T_B_T * in.T_T_C * in.T_C_A;
-  // The grasp frame at the handle (or in front of the front's centre), oriented as eq. 3-5.
-  Eigen::Vector3d grasp_A(-o.handle_standoff_m, 0.0, 0.0);
-  if (in.handle_C) grasp_A = in.T_C_A.inverse() * *in.handle_C;
-  if (grasp_A.x() > 0.01 || grasp_A.x() < -0.12) {
-    return fail("the handle is " + fmt(-grasp_A.x() * 1000.0, 0) +
-                    " mm in front of the front face; a handle stands 0-120 mm out",
-                "grasp");
-  }
-  if (std::abs(grasp_A.y()) > in.width_m / 2.0 + 0.02 ||
-      std::abs(grasp_A.z()) > in.height_m / 2.0 + 0.02) {
-    return fail("the handle lies outside the detected front", "grasp");
-  }
-  Eigen::Isometry3d T_A_G = thesis_T_A_G(0.0).isometry();
-  if (o.handle == HandleOrientation::kVertical)
-    T_A_G.rotate(Eigen::AngleAxisd(M_PI / 2.0, Eigen::Vector3d::UnitZ()));
-  T_A_G.translation() = grasp_A;
-  plan.T_A_G = T_A_G;
-  const geometry::T_T_G tg(in.T_T_G);
-  const geometry::T_B_T grasp =
-      grasp_tcp_pose(geometry::T_B_T(in.capture_T_B_T), geometry::T_T_C(in.T_T_C),
-                     geometry::T_C_A(in.T_C_A), geometry::T_A_G(T_A_G), tg);
-  // The approach axis: z_G (= x_A, into the cabinet).
-  const Eigen::Vector3d approach = (plan.T_B_A * T_A_G).linear().col(2);
-  const auto backed_off = [&](double m) {
-    Eigen::Isometry3d T = grasp.isometry();
-    T.translation() -= approach * m;
-    return T;
-  };
-  plan.opening_m = o.opening_m ? *o.opening_m : in.largest_opening_seen_m - o.opening_margin_m;
-  if (!(plan.opening_m >= o.min_opening_m)) {
-    return fail("the opening length " + fmt(plan.opening_m) + " m is below " +
-                    fmt(o.min_opening_m) + " m (the demonstration opened the drawer by " +
-                    fmt(in.largest_opening_seen_m) +
-                    " m; give the length explicitly if the drawer opens further)",
-                "opening");
-  }
-  const auto opening =
-      opening_waypoints_for_length(grasp, tg, geometry::T_A_G(T_A_G), plan.opening_m, o.step_m);
-  plan.step_m = plan.opening_m / static_cast<double>(opening.size());
-
-  // The sequence to check, with the drawer's opening at each pose.
-  std::vector<PlannedPose> seq;
-  seq.push_back({"pre-grasp", backed_off(o.pregrasp_backoff_m), {}, 0.0});
-  seq.push_back({"grasp", grasp.isometry(), {}, 0.0});
-  for (std::size_t k = 0; k < opening.size(); ++k) {
-    seq.push_back(
-        {"open " + std::to_string(k + 1), opening[k].isometry(), {}, plan.step_m * (k + 1.0)});
-  }
-  for (std::size_t k = 0; k + 1 < opening.size(); ++k) {
-    const std::size_t j = opening.size() - 2 - k;
-    seq.push_back(
-        {"close " + std::to_string(k + 1), opening[j].isometry(), {}, plan.step_m * (j + 1.0)});
-  }
-  seq.push_back({"close " + std::to_string(opening.size()), grasp.isometry(), {}, 0.0});
-  seq.push_back({"retreat", backed_off(o.retreat_m), {}, 0.0});
-
   kinematics::WorkcellModel full;
   full.floor_z_m = o.floor_z_m;
   full.clearance_m = o.clearance_m;
@@ -143,17 +128,10 @@ TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& 
   body.tool_spheres = o.body_spheres;
   const auto cell_at = [&](const kinematics::WorkcellModel& base, double d) {
     kinematics::WorkcellModel c = base;
-    c.obstacles = cabinet_boxes(plan.T_B_A, in.width_m, in.height_m, d, o);
+    c.obstacles = cabinet_at(d);
     c.obstacles.insert(c.obstacles.end(), o.extra_obstacles.begin(), o.extra_obstacles.end());
     return c;
   };
-  plan.checks = {
-      "inverse kinematics on one branch for every pose (no flips, away from singularities)",
-      "joint limits",
-      "tool and arm against the cabinet at each pose's opening",
-      "floor and extra obstacles",
-      "camera holder against the forearm",
-      "joint path to the pre-grasp and the straight approach"};
 
   // Every IK branch of the grasp pose is tried; the others are chained nearest-neighbour from it
   // (the pre-grasp backwards, the waypoints forwards). The feasible branch furthest from the
@@ -238,7 +216,7 @@ TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& 
       // Collisions at the pose: fingertips count only away from the handle.
       const bool at_handle = p.name != "pre-grasp" && p.name != "retreat";
       const std::string why =
-          kinematics::collision_reason(model, q, cell_at(at_handle ? body : full, p.opening_m));
+          kinematics::collision_reason(model, q, cell_at(at_handle ? body : full, state(p)));
       if (!why.empty()) return stop(i, why, p.name);
       // Paths: the joint move to the pre-grasp, the approach, the waypoint segments, the retreat.
       const int samples = i == 0 ? 20 : 4;
@@ -246,8 +224,7 @@ TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& 
         kinematics::Joints mid{};
         for (std::size_t j = 0; j < 6; ++j) mid[j] = prev[j] + (q[j] - prev[j]) * s / samples;
         const double d =
-            i == 0 ? 0.0
-                   : seq[i - 1].opening_m + (p.opening_m - seq[i - 1].opening_m) * s / samples;
+            i == 0 ? 0.0 : state(seq[i - 1]) + (state(p) - state(seq[i - 1])) * s / samples;
         const std::string w =
             kinematics::collision_reason(model, mid, cell_at(i == 0 ? full : body, d));
         if (!w.empty()) return stop(i, "on the way: " + w, "path to " + p.name);
@@ -290,15 +267,258 @@ TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& 
         failed[0].failure + (others.empty() ? "" : " (other arm configurations: " + others + ")"),
         failed[0].where);
   }
-  seq = best->seq;
-  plan.pregrasp = seq[0];
-  plan.grasp = seq[1];
-  plan.opening.assign(seq.begin() + 2,
-                      seq.begin() + 2 + static_cast<std::ptrdiff_t>(opening.size()));
-  plan.closing.assign(seq.begin() + 2 + static_cast<std::ptrdiff_t>(opening.size()), seq.end() - 1);
-  plan.retreat = seq.back();
+  const std::vector<PlannedPose>& done = best->seq;
+  plan.pregrasp = done[0];
+  plan.grasp = done[1];
+  plan.opening.assign(done.begin() + 2, done.begin() + 2 + static_cast<std::ptrdiff_t>(n_open));
+  plan.closing.assign(done.begin() + 2 + static_cast<std::ptrdiff_t>(n_open), done.end() - 1);
+  plan.retreat = done.back();
   plan.feasible = true;
+}
+
+}  // namespace
+
+std::vector<std::pair<Eigen::Vector3d, double>> thesis_body_spheres(
+    const Eigen::Isometry3d& T_T_C) {
+  return {{Eigen::Vector3d(0, 0, 0.03), 0.06},
+          {Eigen::Vector3d(0, 0, 0.11), 0.065},
+          {Eigen::Vector3d(0, 0, 0.19), 0.055},
+          {T_T_C.translation(), 0.045}};
+}
+
+std::vector<std::pair<Eigen::Vector3d, double>> thesis_fingertip_spheres() {
+  return {{Eigen::Vector3d(0, 0, 0.25), 0.035}};
+}
+
+TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& in,
+                     const TrialPlanOptions& o, const kinematics::Joints& q_now) {
+  check_input(in, o);
+  TrialPlan plan;
+  const auto fail = [&plan](const std::string& why, const std::string& where) {
+    plan.feasible = false;
+    plan.failure = why;
+    plan.failed_pose = where;
+    return plan;
+  };
+  plan.T_B_A = in.capture_T_B_T * in.T_T_C * in.T_C_A;
+  Eigen::Isometry3d T_A_G = Eigen::Isometry3d::Identity();
+  geometry::T_B_T grasp;
+  if (const std::string why = grasp_at_handle(in, o, T_A_G, grasp); !why.empty())
+    return fail(why, "grasp");
+  plan.T_A_G = T_A_G;
+  const geometry::T_T_G tg(in.T_T_G);
+  // The approach axis: z_G (= x_A, into the cabinet).
+  const Eigen::Vector3d approach = (plan.T_B_A * T_A_G).linear().col(2);
+  const auto backed_off = [&](double m) {
+    Eigen::Isometry3d T = grasp.isometry();
+    T.translation() -= approach * m;
+    return T;
+  };
+  plan.opening_m = o.opening_m ? *o.opening_m : in.largest_opening_seen_m - o.opening_margin_m;
+  if (!(plan.opening_m >= o.min_opening_m)) {
+    return fail("the opening length " + fmt(plan.opening_m) + " m is below " +
+                    fmt(o.min_opening_m) + " m (the demonstration opened the drawer by " +
+                    fmt(in.largest_opening_seen_m) +
+                    " m; give the length explicitly if the drawer opens further)",
+                "opening");
+  }
+  const auto opening =
+      opening_waypoints_for_length(grasp, tg, geometry::T_A_G(T_A_G), plan.opening_m, o.step_m);
+  plan.step_m = plan.opening_m / static_cast<double>(opening.size());
+
+  // The sequence to check, with the drawer's opening at each pose.
+  std::vector<PlannedPose> seq;
+  seq.push_back({"pre-grasp", backed_off(o.pregrasp_backoff_m), {}, 0.0});
+  seq.push_back({"grasp", grasp.isometry(), {}, 0.0});
+  for (std::size_t k = 0; k < opening.size(); ++k) {
+    seq.push_back(
+        {"open " + std::to_string(k + 1), opening[k].isometry(), {}, plan.step_m * (k + 1.0)});
+  }
+  for (std::size_t k = 0; k + 1 < opening.size(); ++k) {
+    const std::size_t j = opening.size() - 2 - k;
+    seq.push_back(
+        {"close " + std::to_string(k + 1), opening[j].isometry(), {}, plan.step_m * (j + 1.0)});
+  }
+  seq.push_back({"close " + std::to_string(opening.size()), grasp.isometry(), {}, 0.0});
+  seq.push_back({"retreat", backed_off(o.retreat_m), {}, 0.0});
+
+  plan.checks = {
+      "inverse kinematics on one branch for every pose (no flips, away from singularities)",
+      "joint limits",
+      "tool and arm against the cabinet at each pose's opening",
+      "floor and extra obstacles",
+      "camera holder against the forearm",
+      "joint path to the pre-grasp and the straight approach"};
+  check_sequence(
+      model, seq, opening.size(), [](const PlannedPose& p) { return p.opening_m; },
+      [&](double d) { return cabinet_boxes(plan.T_B_A, in.width_m, in.height_m, d, o); }, o, q_now,
+      plan);
   return plan;
+}
+
+Eigen::Isometry3d door_rotation(const DoorHinge& hinge, double angle_rad) {
+  return Eigen::Translation3d(hinge.point_B) * Eigen::AngleAxisd(angle_rad, hinge.axis_B) *
+         Eigen::Translation3d(-hinge.point_B);
+}
+
+Eigen::Isometry3d door_task_frame(const DoorHinge& hinge, double angle_rad) {
+  return door_rotation(hinge, angle_rad) * hinge.T_B_D0;
+}
+
+double door_angle_from_tcp(const DoorHinge& hinge, const Eigen::Isometry3d& grasp_T_B_T,
+                           const Eigen::Isometry3d& T_B_T) {
+  const Eigen::AngleAxisd turn(T_B_T.linear() * grasp_T_B_T.linear().transpose());
+  return turn.angle() * turn.axis().dot(hinge.axis_B);
+}
+
+TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanInput& in,
+                          const TrialPlanOptions& o, const kinematics::Joints& q_now) {
+  check_input(in, o);
+  if (!in.hinge_point_C || !in.hinge_axis_C || !in.hinge_point_C->allFinite() ||
+      !in.hinge_axis_C->allFinite() || in.hinge_axis_C->norm() < 1e-9) {
+    throw std::invalid_argument("plan_door_trial: a door needs a finite hinge point and axis");
+  }
+  if (!(o.door_step_rad > 0.005 && o.door_step_rad <= 0.35)) {
+    throw std::invalid_argument("plan_door_trial: door step must be in (0.005, 0.35] rad");
+  }
+  TrialPlan plan;
+  const auto fail = [&plan](const std::string& why, const std::string& where) {
+    plan.feasible = false;
+    plan.failure = why;
+    plan.failed_pose = where;
+    return plan;
+  };
+  const Eigen::Isometry3d T_B_C = in.capture_T_B_T * in.T_T_C;
+  plan.T_B_A = T_B_C * in.T_C_A;
+  Eigen::Isometry3d T_A_G = Eigen::Isometry3d::Identity();
+  geometry::T_B_T grasp;
+  if (const std::string why = grasp_at_handle(in, o, T_A_G, grasp); !why.empty())
+    return fail(why, "grasp");
+  plan.T_A_G = T_A_G;
+  const Eigen::Isometry3d T_B_G = plan.T_B_A * T_A_G;
+  const Eigen::Vector3d approach = T_B_G.linear().col(2);
+  const auto backed_off = [&](double m) {
+    Eigen::Isometry3d T = grasp.isometry();
+    T.translation() -= approach * m;
+    return T;
+  };
+
+  // The hinge: in the front's plane, the axis signed so that a positive turn swings the grasp
+  // point out of the cabinet (towards -x_A).
+  DoorHinge hinge;
+  hinge.point_B = T_B_C * *in.hinge_point_C;
+  Eigen::Vector3d u = (T_B_C.linear() * *in.hinge_axis_C).normalized();
+  const Eigen::Vector3d x_A = plan.T_B_A.linear().col(0);
+  if (std::abs(u.dot(x_A)) > std::sin(15.0 * M_PI / 180.0)) {
+    return fail("the detected hinge axis is " +
+                    fmt(deg(std::asin(std::min(1.0, std::abs(u.dot(x_A))))), 0) +
+                    " degrees out of the door's plane (at most 15)",
+                "hinge");
+  }
+  const Eigen::Vector3d g = T_B_G.translation();
+  Eigen::Vector3d r = g - hinge.point_B;
+  r -= u * u.dot(r);
+  hinge.handle_radius_m = r.norm();
+  if (hinge.handle_radius_m < o.min_door_radius_m) {
+    return fail("the handle is " + fmt(hinge.handle_radius_m * 1000.0, 0) +
+                    " mm from the hinge (at least " + fmt(o.min_door_radius_m * 1000.0, 0) +
+                    " mm to turn the door by it)",
+                "grasp");
+  }
+  if (hinge.handle_radius_m > in.width_m + 0.10) {
+    return fail("the handle is " + fmt(hinge.handle_radius_m, 3) +
+                    " m from the hinge, beyond the door's width of " + fmt(in.width_m, 3) + " m",
+                "grasp");
+  }
+  if (u.cross(r).dot(x_A) > 0.0) u = -u;
+  hinge.axis_B = u;
+  // The task frame at the grasp point: x_D against the direction the grasp point moves when the
+  // door opens (like x_A, into the cabinet), z_D along the hinge (the side closest to z_A).
+  const Eigen::Vector3d z_A = plan.T_B_A.linear().col(2);
+  const Eigen::Vector3d z_D = u.dot(z_A) >= 0.0 ? u : Eigen::Vector3d(-u);
+  const Eigen::Vector3d x_D = -u.cross(r).normalized();
+  hinge.T_B_D0.linear().col(0) = x_D;
+  hinge.T_B_D0.linear().col(1) = z_D.cross(x_D);
+  hinge.T_B_D0.linear().col(2) = z_D;
+  hinge.T_B_D0.translation() = g;
+
+  plan.opening_rad = o.door_opening_rad ? *o.door_opening_rad
+                                        : std::min(o.max_door_opening_rad,
+                                                   in.largest_angle_seen_rad - o.door_margin_rad);
+  if (!(plan.opening_rad >= o.min_door_opening_rad)) {
+    return fail("the opening angle " + fmt(deg(plan.opening_rad), 1) + " degrees is below " +
+                    fmt(deg(o.min_door_opening_rad), 1) +
+                    " degrees (the demonstration opened the door by " +
+                    fmt(deg(in.largest_angle_seen_rad), 1) +
+                    " degrees; give the angle explicitly if the door opens further)",
+                "opening");
+  }
+  if (plan.opening_rad > M_PI / 2.0 + 1e-9) {
+    return fail("the opening angle " + fmt(deg(plan.opening_rad), 1) +
+                    " degrees is beyond 90 degrees (the grasp would have to turn past the "
+                    "hinge's side)",
+                "opening");
+  }
+  plan.door = hinge;
+  // The sequence for an opening angle, checked: the grasp pose turned about the hinge line in
+  // equal steps, with the door's angle (and the grasp point's arc length) at each pose.
+  const auto attempt = [&](double opening_rad) {
+    TrialPlan p = plan;
+    const auto n =
+        static_cast<std::size_t>(std::max(1.0, std::ceil(opening_rad / o.door_step_rad - 1e-9)));
+    p.opening_rad = opening_rad;
+    p.step_rad = opening_rad / static_cast<double>(n);
+    p.opening_m = opening_rad * hinge.handle_radius_m;
+    p.step_m = p.step_rad * hinge.handle_radius_m;
+    const auto at = [&](const std::string& name, double angle) {
+      PlannedPose pose{
+          name, door_rotation(hinge, angle) * grasp.isometry(), {}, angle * hinge.handle_radius_m};
+      pose.angle_rad = angle;
+      return pose;
+    };
+    std::vector<PlannedPose> seq;
+    seq.push_back({"pre-grasp", backed_off(o.pregrasp_backoff_m), {}, 0.0});
+    seq.push_back({"grasp", grasp.isometry(), {}, 0.0});
+    for (std::size_t k = 1; k <= n; ++k)
+      seq.push_back(at("open " + std::to_string(k), p.step_rad * static_cast<double>(k)));
+    for (std::size_t k = 1; k < n; ++k)
+      seq.push_back(at("close " + std::to_string(k), p.step_rad * static_cast<double>(n - k)));
+    seq.push_back({"close " + std::to_string(n), grasp.isometry(), {}, 0.0});
+    seq.push_back({"retreat", backed_off(o.retreat_m), {}, 0.0});
+    p.checks = {
+        "inverse kinematics on one branch for every pose (no flips, away from singularities)",
+        "joint limits",
+        "tool and arm against the cabinet and the door panel at each pose's angle",
+        "floor and extra obstacles",
+        "camera holder against the forearm",
+        "joint path to the pre-grasp, the straight approach and every arc segment"};
+    check_sequence(
+        model, seq, n, [](const PlannedPose& pose) { return pose.angle_rad; },
+        [&](double angle) {
+          return door_boxes(plan.T_B_A, hinge, in.width_m, in.height_m, angle, o);
+        },
+        o, q_now, p);
+    return p;
+  };
+  TrialPlan result = attempt(plan.opening_rad);
+  // With the default angle, a door the robot cannot follow all the way is opened as far as it
+  // can (down to the minimum): the angle of the last opening waypoint before the failing one.
+  const double wanted = plan.opening_rad;
+  while (!result.feasible && !o.door_opening_rad && o.door_open_as_far_as_feasible) {
+    const std::string& where = result.failed_pose;
+    const std::string tag = where.rfind("path to ", 0) == 0 ? where.substr(8) : where;
+    if (tag.rfind("open ", 0) != 0) break;
+    const int k = std::stoi(tag.substr(5));
+    const double shorter = result.step_rad * (k - 1);
+    if (k < 2 || shorter < o.min_door_opening_rad - 1e-9) break;
+    const std::string why = result.failure + " at " + where;
+    result = attempt(shorter);
+    if (result.feasible) {
+      result.checks.push_back("opening limited to " + fmt(deg(shorter), 1) + " of " +
+                              fmt(deg(wanted), 1) + " degrees: further, " + why);
+    }
+  }
+  return result;
 }
 
 }  // namespace drawerbench::planning

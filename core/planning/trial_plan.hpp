@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <utility>
@@ -11,14 +12,18 @@
 
 namespace drawerbench::planning {
 
-// What the planner needs from a detected drawer, the calibration and the capture.
+// What the planner needs from a detected drawer or door, the calibration and the capture.
 struct TrialPlanInput {
   Eigen::Isometry3d T_C_A = Eigen::Isometry3d::Identity();  // canonical front frame (closed)
   double width_m = 0.0, height_m = 0.0;
-  std::optional<Eigen::Vector3d> handle_C;                  // the handle's centre, camera frame
-  double largest_opening_seen_m = 0.0;                      // from the demonstration
-  Eigen::Isometry3d T_T_C = Eigen::Isometry3d::Identity();  // hand-eye
-  Eigen::Isometry3d T_T_G = Eigen::Isometry3d::Identity();  // TCP-to-gripper
+  std::optional<Eigen::Vector3d> handle_C;  // the handle's centre, camera frame
+  double largest_opening_seen_m = 0.0;      // drawers: from the demonstration
+  // Doors (plan_door_trial): the hinge line in the camera frame (a point on it and its
+  // direction, either sign) and the largest angle the demonstration showed.
+  std::optional<Eigen::Vector3d> hinge_point_C, hinge_axis_C;
+  double largest_angle_seen_rad = 0.0;
+  Eigen::Isometry3d T_T_C = Eigen::Isometry3d::Identity();          // hand-eye
+  Eigen::Isometry3d T_T_G = Eigen::Isometry3d::Identity();          // TCP-to-gripper
   Eigen::Isometry3d capture_T_B_T = Eigen::Isometry3d::Identity();  // TCP at the capture
 };
 
@@ -42,6 +47,19 @@ struct TrialPlanOptions {
   // The cabinet as far as the model tells: the carcass behind the front plane, extending this
   // far beyond the front on every side, and this deep.
   double carcass_margin_m = 0.30, carcass_depth_m = 0.40;
+  // Doors: the opening angle (default: the demonstration's largest angle - margin, at most
+  // max_door_opening_rad), waypoints at most door_step_rad apart along the arc, and the panel
+  // (a box this thick behind the front face, turning about the hinge) for the collision checks.
+  std::optional<double> door_opening_rad;
+  double door_margin_rad = 5.0 * M_PI / 180.0;
+  double max_door_opening_rad = 60.0 * M_PI / 180.0;
+  double min_door_opening_rad = 15.0 * M_PI / 180.0;
+  double door_step_rad = 5.0 * M_PI / 180.0;
+  double door_thickness_m = 0.02;
+  double min_door_radius_m = 0.10;  // a handle closer to the hinge than this cannot open it
+  // With the default angle: when a pose or path on the arc is not feasible, open only to the
+  // last feasible waypoint before it (at least min_door_opening_rad; said in checks).
+  bool door_open_as_far_as_feasible = true;
   std::vector<kinematics::ObstacleBox> extra_obstacles;  // base frame (table, walls)
   double floor_z_m = -0.05;
   double clearance_m = 0.02;
@@ -51,7 +69,20 @@ struct PlannedPose {
   std::string name;  // "pre-grasp", "grasp", "open 1", ..., "close 1", ..., "retreat"
   Eigen::Isometry3d T_B_T = Eigen::Isometry3d::Identity();
   kinematics::Joints q{};
-  double opening_m = 0.0;  // the drawer's opening at this pose
+  double opening_m = 0.0;  // the drawer's opening at this pose (doors: the handle's arc length)
+  double angle_rad = 0.0;  // doors: the door's angle at this pose
+};
+
+// A door's hinge in the base frame: a point on the line and the unit axis about which a
+// positive rotation opens the door (right-hand rule).
+struct DoorHinge {
+  Eigen::Vector3d point_B = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_B = Eigen::Vector3d::UnitZ();
+  double handle_radius_m = 0.0;  // the grasp point's distance from the hinge line
+  // The task frame at the closed door (base frame), at the grasp point: x along the door's
+  // normal where the grasp point's path leaves it (axial: -x is the direction of opening),
+  // z along the hinge (the side closest to z_A), y = z x x (radial, towards the hinge or away).
+  Eigen::Isometry3d T_B_D0 = Eigen::Isometry3d::Identity();
 };
 
 struct TrialPlan {
@@ -60,7 +91,9 @@ struct TrialPlan {
   std::string failed_pose;                                  // the pose (or path) that failed
   Eigen::Isometry3d T_B_A = Eigen::Isometry3d::Identity();  // the drawer in the base frame
   Eigen::Isometry3d T_A_G = Eigen::Isometry3d::Identity();  // the grasp on the drawer
-  double opening_m = 0.0, step_m = 0.0;
+  double opening_m = 0.0, step_m = 0.0;      // doors: the handle's arc length and arc step
+  std::optional<DoorHinge> door;             // set for a door plan
+  double opening_rad = 0.0, step_rad = 0.0;  // doors: opening angle and angle step
   PlannedPose pregrasp, grasp, retreat;
   std::vector<PlannedPose> opening, closing;  // closing ends at the grasp pose
   std::vector<std::string> checks;            // what was checked, for the report
@@ -81,5 +114,26 @@ std::vector<std::pair<Eigen::Vector3d, double>> thesis_fingertip_spheres();
 // plan says why and which pose. Throws std::invalid_argument for non-finite input or sizes.
 TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& input,
                      const TrialPlanOptions& options, const kinematics::Joints& q_now);
+
+// The same for a door (input.hinge_point_C and hinge_axis_C required): the grasp at the handle
+// as for a drawer (approach along the front's normal, the handle orientation picks the roll),
+// the opening waypoints on the arc about the hinge line (the grasp pose turned about the hinge
+// by k * step, steps of at most door_step_rad, up to the opening angle), the closing arc back to
+// the grasp, release and retreat; every pose and path checked as plan_trial does, with the door
+// panel turned to each pose's angle. Refuses (with the pose and the reason) a hinge not in the
+// front's plane, a handle too close to the hinge and an opening angle below the minimum. With
+// the default angle, an arc that becomes infeasible part-way is shortened to its last feasible
+// waypoint when that is still at least min_door_opening_rad (checks says so).
+TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanInput& input,
+                          const TrialPlanOptions& options, const kinematics::Joints& q_now);
+
+// The rigid motion that turns the door by angle_rad about its hinge (base frame).
+Eigen::Isometry3d door_rotation(const DoorHinge& hinge, double angle_rad);
+// The door's task frame at angle_rad: T_B_D0 turned with the door.
+Eigen::Isometry3d door_task_frame(const DoorHinge& hinge, double angle_rad);
+// The door's angle that a TCP pose holding the grasp implies: the TCP's rotation from the grasp
+// pose, about the hinge axis.
+double door_angle_from_tcp(const DoorHinge& hinge, const Eigen::Isometry3d& grasp_T_B_T,
+                           const Eigen::Isometry3d& T_B_T);
 
 }  // namespace drawerbench::planning

@@ -87,6 +87,20 @@ struct TrialRunner::Impl {
   bool measure_forces = false;
   double grasp_axis_position = 0.0;
   int next_done = kFirstDone;
+  // Doors: the hinge and the grasp pose; the task frame turns with the door.
+  std::optional<planning::DoorHinge> door;
+  Eigen::Isometry3d grasp_T_B_T = Eigen::Isometry3d::Identity();
+
+  // The door's angle the TCP's rotation from the grasp pose implies (doors only).
+  double door_angle(const Eigen::Isometry3d& T_B_T) const {
+    return planning::door_angle_from_tcp(*door, grasp_T_B_T, T_B_T);
+  }
+  // The task frame's rotation for a sample: the drawer frame A, or the door's frame turned to
+  // the angle the TCP shows while it holds the handle (closed before and after).
+  Eigen::Matrix3d task_rotation(const Eigen::Isometry3d& T_B_T) const {
+    if (!door) return T_B_A.linear();
+    return planning::door_task_frame(*door, measure_forces ? door_angle(T_B_T) : 0.0).linear();
+  }
 
   Impl(TrialRobot& r, TrialGripper& g, TrialCamera& c, const kinematics::RobotModel& m,
        TrialOptions opt)
@@ -125,9 +139,11 @@ struct TrialRunner::Impl {
       last = s;
       have_sample = true;
       ++result->samples;
-      // The TCP force in the drawer's frame: x_A axial, y_A and z_A lateral.
+      // The TCP force in the task frame: the drawer's (x_A axial, y_A and z_A lateral) or the
+      // door's turned with it (x_D along the arc, y_D radial and z_D along the hinge lateral).
+      const Eigen::Matrix3d R_B_K = task_rotation(s.T_B_T);
       const Eigen::Vector3d f_B(s.tcp_force[0], s.tcp_force[1], s.tcp_force[2]);
-      const Eigen::Vector3d f_A = T_B_A.linear().transpose() * f_B;
+      const Eigen::Vector3d f_A = R_B_K.transpose() * f_B;
       const double lateral = std::hypot(f_A.y(), f_A.z());
       const double axial = std::abs(f_A.x());
       if (log) {
@@ -140,8 +156,8 @@ struct TrialRunner::Impl {
         const Eigen::Vector3d mT =
             R_T_B * Eigen::Vector3d(s.tcp_force[3], s.tcp_force[4], s.tcp_force[5]);
         row.wrench_sensor = {fT.x(), fT.y(), fT.z(), mT.x(), mT.y(), mT.z()};
-        const Eigen::Vector3d mA = T_B_A.linear().transpose() *
-                                   Eigen::Vector3d(s.tcp_force[3], s.tcp_force[4], s.tcp_force[5]);
+        const Eigen::Vector3d mA =
+            R_B_K.transpose() * Eigen::Vector3d(s.tcp_force[3], s.tcp_force[4], s.tcp_force[5]);
         row.wrench_task = robot::Wrench{f_A.x(), f_A.y(), f_A.z(), mA.x(), mA.y(), mA.z()};
         row.tcp_pose = geometry::to_ur_pose(s.T_B_T);
         log->write(row);
@@ -151,10 +167,17 @@ struct TrialRunner::Impl {
         result->peak_axial_n = std::max(result->peak_axial_n, axial);
         sum_lateral_sq += lateral * lateral;
         ++lateral_count;
-        // The opening achieved: the TCP's travel against x_A.
-        const double along = -(T_B_A.inverse() * s.T_B_T.translation()).x();
-        result->opening_achieved_m =
-            std::max(result->opening_achieved_m, along - grasp_axis_position);
+        if (door) {
+          // The angle achieved: the TCP's rotation about the hinge; the grasp point's arc.
+          result->opening_achieved_rad =
+              std::max(result->opening_achieved_rad, door_angle(s.T_B_T));
+          result->opening_achieved_m = result->opening_achieved_rad * door->handle_radius_m;
+        } else {
+          // The opening achieved: the TCP's travel against x_A.
+          const double along = -(T_B_A.inverse() * s.T_B_T.translation()).x();
+          result->opening_achieved_m =
+              std::max(result->opening_achieved_m, along - grasp_axis_position);
+        }
       }
       if (s.safety_mode == 3 || s.safety_mode == 6 || s.safety_mode == 7) {
         return Failure{
@@ -223,12 +246,17 @@ struct TrialRunner::Impl {
     moved.T_C_A = (T_Cnow_Ccap * Eigen::Isometry3d(det.T_C_A)).matrix();
     moved.opening_direction_C = T_Cnow_Ccap.linear() * det.opening_direction_C;
     if (det.handle_C) moved.handle_C = T_Cnow_Ccap * *det.handle_C;
+    if (det.hinge_point_C) moved.hinge_point_C = T_Cnow_Ccap * *det.hinge_point_C;
+    if (det.hinge_axis_C) moved.hinge_axis_C = T_Cnow_Ccap.linear() * *det.hinge_axis_C;
     const vision::StateEstimate e = vision::estimate_state(moved, *frame, 0);
     if (!e.valid) {
       note = "state not measurable from this view: " + e.reason;
       return -1.0;
     }
-    note = "camera: " + fmt(e.state) + " m (confidence " + fmt(e.confidence, 2) + ")";
+    note = "camera: " +
+           (det.cls == vision::ArticulationClass::kDoor ? fmt(e.state * 180.0 / M_PI, 1) + " deg"
+                                                        : fmt(e.state) + " m") +
+           " (confidence " + fmt(e.confidence, 2) + ")";
     return e.state;
   }
 };
@@ -251,6 +279,9 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
   TrialResult r;
   m.result = &r;
   m.T_B_A = plan.T_B_A;
+  m.door = plan.door;
+  m.grasp_T_B_T = plan.grasp.T_B_T;
+  r.door = plan.door.has_value();
   if (!plan.feasible) {
     r.failed_step = "plan";
     r.comment = "the plan was refused: " + plan.failure + " (" + plan.failed_pose + ")";
@@ -259,9 +290,12 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
   }
   if (!m.o.folder.empty()) {
     robot::ForceLogWriterOptions lo;
-    lo.source = "RTDE actual_TCP_force (TCP frame); task frame = the drawer frame A";
+    lo.source = plan.door ? "RTDE actual_TCP_force (TCP frame); task frame = the door frame D "
+                            "turned with the door (the angle from the TCP's rotation), given "
+                            "here closed"
+                          : "RTDE actual_TCP_force (TCP frame); task frame = the drawer frame A";
     lo.nominal_rate_hz = m.model.controller_rate_hz();
-    lo.task_frame = robot::T_B_K(plan.T_B_A);
+    lo.task_frame = robot::T_B_K(plan.door ? plan.door->T_B_D0 : plan.T_B_A);
     lo.overwrite = true;
     m.log = std::make_unique<robot::ForceLogWriter>(m.o.folder / "force.csv", lo);
   }
@@ -354,14 +388,37 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
   if (!timed(TrialStep::kOpen, [&] {
         robot::urscript::Program p("drawerbench_open_close");
         p.set_output_register(kRegister, 0);
-        p.assign("task_frame", robot::urscript::Expr::call("get_actual_tcp_pose"));
-        p.force_mode(robot::urscript::Expr::name("task_frame"), m.o.force);
-        for (const auto& w : plan.opening)
-          p.movej_pose(geometry::to_ur_pose(w.T_B_T), m.o.waypoints);
-        p.set_output_register(kRegister, kOpened);
-        p.wait_for_input_register(kRegister, 1);
-        for (const auto& w : plan.closing)
-          p.movej_pose(geometry::to_ur_pose(w.T_B_T), m.o.waypoints);
+        if (plan.door) {
+          // Along the arc: force mode in the door's frame at each segment's middle angle (zero
+          // force radially and along the hinge, position along the arc), re-issued per
+          // waypoint so that the compliant directions turn with the door; at the hold points the
+          // frame at the angle held.
+          const auto frame_at = [&](double angle) {
+            return robot::urscript::Expr::pose(
+                geometry::to_ur_pose(planning::door_task_frame(*plan.door, angle)));
+          };
+          const auto arc = [&](const std::vector<planning::PlannedPose>& ws, double from) {
+            for (const auto& w : ws) {
+              p.force_mode(frame_at(0.5 * (from + w.angle_rad)), m.o.door_force);
+              p.movej_pose(geometry::to_ur_pose(w.T_B_T), m.o.waypoints);
+              from = w.angle_rad;
+            }
+            p.force_mode(frame_at(from), m.o.door_force);
+          };
+          arc(plan.opening, 0.0);
+          p.set_output_register(kRegister, kOpened);
+          p.wait_for_input_register(kRegister, 1);
+          arc(plan.closing, plan.opening.empty() ? 0.0 : plan.opening.back().angle_rad);
+        } else {
+          p.assign("task_frame", robot::urscript::Expr::call("get_actual_tcp_pose"));
+          p.force_mode(robot::urscript::Expr::name("task_frame"), m.o.force);
+          for (const auto& w : plan.opening)
+            p.movej_pose(geometry::to_ur_pose(w.T_B_T), m.o.waypoints);
+          p.set_output_register(kRegister, kOpened);
+          p.wait_for_input_register(kRegister, 1);
+          for (const auto& w : plan.closing)
+            p.movej_pose(geometry::to_ur_pose(w.T_B_T), m.o.waypoints);
+        }
         p.set_output_register(kRegister, kClosed);
         p.wait_for_input_register(kRegister, 2);
         p.end_force_mode();
@@ -374,7 +431,27 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
       }))
     return finish();
   const double expected_open = plan.opening_m;
-  if (!timed(TrialStep::kVerifyOpen, [&]() -> std::optional<Failure> {
+  const double deg = 180.0 / M_PI;
+  if (plan.door && !timed(TrialStep::kVerifyOpen, [&]() -> std::optional<Failure> {
+        // The door's angle: the camera's estimate, else the TCP's rotation about the hinge.
+        std::string note;
+        r.opening_seen_rad = m.seen_state(det, T_T_C, capture_T_B_T, note);
+        const double robot_angle = m.door_angle(m.last.T_B_T);
+        const double measured = r.opening_seen_rad > -1.0 ? r.opening_seen_rad : robot_angle;
+        m.event("verify open", "measured",
+                note + "; robot: " + fmt(robot_angle * deg, 1) + " deg; expected " +
+                    fmt(plan.opening_rad * deg, 1) + " deg");
+        if (std::abs(measured - plan.opening_rad) > m.o.verify_tolerance_rad) {
+          return Failure{"the door is open " + fmt(measured * deg, 1) + " deg, expected " +
+                         fmt(plan.opening_rad * deg, 1) + " +- " +
+                         fmt(m.o.verify_tolerance_rad * deg, 1) +
+                         " deg (stuck, or the grasp slipped)"};
+        }
+        r.opened = true;
+        return m.poll();
+      }))
+    return finish();
+  if (!plan.door && !timed(TrialStep::kVerifyOpen, [&]() -> std::optional<Failure> {
         std::string note;
         r.opening_seen_m = m.seen_state(det, T_T_C, capture_T_B_T, note);
         const double measured = r.opening_seen_m >= 0 ? r.opening_seen_m : r.opening_achieved_m;
@@ -395,7 +472,21 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
         return m.wait_for(kClosed);
       }))
     return finish();
-  if (!timed(TrialStep::kVerifyClosed, [&]() -> std::optional<Failure> {
+  if (plan.door && !timed(TrialStep::kVerifyClosed, [&]() -> std::optional<Failure> {
+        std::string note;
+        r.closed_seen_rad = m.seen_state(det, T_T_C, capture_T_B_T, note);
+        const double robot_angle = m.door_angle(m.last.T_B_T);
+        const double measured = r.closed_seen_rad > -1.0 ? r.closed_seen_rad : robot_angle;
+        m.event("verify closed", "measured",
+                note + "; robot: " + fmt(robot_angle * deg, 1) + " deg");
+        if (std::abs(measured) > m.o.verify_tolerance_rad) {
+          return Failure{"the door is still open by " + fmt(measured * deg, 1) + " deg"};
+        }
+        r.closed = true;
+        return m.poll();
+      }))
+    return finish();
+  if (!plan.door && !timed(TrialStep::kVerifyClosed, [&]() -> std::optional<Failure> {
         std::string note;
         r.closed_seen_m = m.seen_state(det, T_T_C, capture_T_B_T, note);
         const double along =
@@ -423,8 +514,10 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
       }))
     return finish();
   r.completed = true;
-  r.comment = "opened " + fmt(r.opening_achieved_m) + " m and closed; peak lateral force " +
-              fmt(r.peak_lateral_n, 1) + " N";
+  r.comment =
+      (plan.door ? "opened the door " + fmt(r.opening_achieved_rad * deg, 1) + " deg and closed it"
+                 : "opened " + fmt(r.opening_achieved_m) + " m and closed") +
+      "; peak lateral force " + fmt(r.peak_lateral_n, 1) + " N";
   return finish();
 }
 

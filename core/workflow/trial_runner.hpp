@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -82,14 +83,22 @@ struct TrialOptions {
   bool step_through = false;  // each motion waits for `go`
   // Called before each step in step-through mode; return false to abort the trial.
   std::function<bool(TrialStep)> go;
-  robot::urscript::ForceModeSettings force;  // thesis settings by default
+  robot::urscript::ForceModeSettings force;  // thesis settings by default (drawers)
+  // Doors: force mode in the door's frame D (x_D along the arc, y_D radial, z_D along the
+  // hinge), re-issued at every waypoint with D turned to the segment's middle angle: zero force
+  // radially and along the hinge (so hinge-position errors of a centimetre or two build no large
+  // forces), position along the arc and in every rotation.
+  robot::urscript::ForceModeSettings door_force{
+      {0, 1, 1, 0, 0, 0}, {0, 0, 0, 0, 0, 0}, 2, {0.1, 0.2, 0.2, 0.6, 0.6, 0.6}, std::nullopt};
   robot::urscript::MoveParams approach{1.2, 0.5, 0.0, 0.0};
   robot::urscript::MoveParams straight{0.5, 0.05, 0.0, 0.0};
   robot::urscript::MoveParams waypoints{1.4, 0.2, 0.0, 0.0};  // the thesis's a and v
-  double lateral_limit_n = 40.0;  // watchdog: force across the opening axis
-  double axial_limit_n = 80.0;    // along it
+  double lateral_limit_n = 40.0;  // watchdog: force across the opening axis (doors: radial and
+                                  // along the hinge)
+  double axial_limit_n = 80.0;    // along it (doors: along the arc)
   double verify_tolerance_m = 0.01;
-  double step_timeout_s = 60.0;  // controller time
+  double verify_tolerance_rad = 5.0 * M_PI / 180.0;  // doors: the angle seen against the plan's
+  double step_timeout_s = 60.0;                      // controller time
   std::filesystem::path folder;  // trial folder: force.csv, events.jsonl, script.urscript
   const std::atomic<bool>* stop = nullptr;  // set from any thread: stop at once
   std::function<void(const std::string&)> progress;
@@ -103,6 +112,11 @@ struct TrialResult {
   double opening_achieved_m = 0.0;  // from the TCP's travel along the axis
   double opening_seen_m = -1.0;     // from the camera (verify open), -1 when not measured
   double closed_seen_m = -1.0;      // verify closed
+  // Doors (opening_achieved_m is then the grasp point's arc length, the *_seen_m stay -1).
+  bool door = false;
+  double opening_achieved_rad = 0.0;  // from the TCP's rotation about the hinge
+  double opening_seen_rad = -1.0;     // from the camera (verify open), -1 when not measured
+  double closed_seen_rad = -1.0;      // verify closed
   double peak_lateral_n = 0.0, rms_lateral_n = 0.0, peak_axial_n = 0.0;
   std::size_t samples = 0;
   std::vector<std::pair<std::string, double>> step_durations_s;
@@ -110,7 +124,8 @@ struct TrialResult {
 
 // The execution part of a trial (approach .. retreat) as a state machine. Every transition is
 // written to folder/events.jsonl with its time, every robot sample to folder/force.csv (lateral
-// and axial force in the drawer's frame), every program to folder/script.urscript; all of it is
+// and axial force in the drawer's frame, or in the door's frame turned with the door), every
+// program to folder/script.urscript; all of it is
 // flushed as it goes, so a crash or a lost connection keeps what happened. The watchdog checks
 // every sample; a protective stop, a program error, a lost connection, the stop flag or a
 // watchdog trip stops the robot (program stopped, force mode ended) and ends the trial with the

@@ -19,18 +19,21 @@ planning::TrialPlan plan_from_model(const kinematics::RobotModel& robot, const T
   if (r.model == nullptr)
     throw InputError(model_source, "", "no model", "run drawerctl detect first");
   const vision::DetectionResult& m = *r.model;
-  if (m.cls != vision::ArticulationClass::kDrawer) {
+  const bool door = m.cls == vision::ArticulationClass::kDoor;
+  if (m.cls == vision::ArticulationClass::kUnknown) {
     throw InputError(model_source, "class",
-                     m.cls == vision::ArticulationClass::kDoor
-                         ? "the model is a door; DrawerBench plans straight opening paths for "
-                           "drawers only"
-                         : "the detector found no drawer (" + m.reason + ")",
-                     "record the demonstration again with the drawer in full view");
+                     "the detector found no drawer or door (" + m.reason + ")",
+                     "record the demonstration again with the drawer or door in full view");
+  }
+  if (door && (!m.hinge_point_C || !m.hinge_axis_C)) {
+    throw InputError(model_source, "hinge_point_C",
+                     "the door model has no hinge: the opening arc cannot be planned",
+                     "detect again (drawerctl detect) with the whole door in view");
   }
   if (m.confidence < r.min_confidence) {
     throw InputError(model_source, "confidence",
-                     "the detector is not sure of this drawer (confidence " +
-                         std::to_string(m.confidence).substr(0, 4) + ", below " +
+                     std::string("the detector is not sure of this ") + (door ? "door" : "drawer") +
+                         " (confidence " + std::to_string(m.confidence).substr(0, 4) + ", below " +
                          std::to_string(r.min_confidence).substr(0, 4) + "): " + m.reason,
                      "record the demonstration again from where the whole front is in view");
   }
@@ -40,6 +43,9 @@ planning::TrialPlan plan_from_model(const kinematics::RobotModel& robot, const T
   in.height_m = m.height_m;
   in.handle_C = m.handle_C;
   for (double s : m.states_m) in.largest_opening_seen_m = std::max(in.largest_opening_seen_m, s);
+  for (double s : m.states_rad) in.largest_angle_seen_rad = std::max(in.largest_angle_seen_rad, s);
+  in.hinge_point_C = m.hinge_point_C;
+  in.hinge_axis_C = m.hinge_axis_C;
   in.T_T_C = r.calibration->hand_eye->T_T_C;
   in.T_T_G = r.calibration->tcp_to_gripper->T_T_G;
   in.capture_T_B_T = r.capture_T_B_T;
@@ -57,7 +63,7 @@ planning::TrialPlan plan_from_model(const kinematics::RobotModel& robot, const T
   } else if (const auto near = kinematics::inverse_kinematics_near(robot, r.capture_T_B_T, q)) {
     q = *near;
   }
-  return planning::plan_trial(robot, in, o, q);
+  return door ? planning::plan_door_trial(robot, in, o, q) : planning::plan_trial(robot, in, o, q);
 }
 
 }  // namespace drawerbench::workflow

@@ -24,9 +24,10 @@ struct TrialPlanRequest {
 };
 
 // Refuses to plan, with an InputError that says why, when there is no calibration or its
-// quality is below the thresholds (every reason listed), when the model is not a drawer or the
-// detector's confidence is below min_confidence;
-// otherwise the planner's result (which may be infeasible, with the reason and the pose).
+// quality is below the thresholds (every reason listed), when the model is "unknown" or a door
+// without a hinge, or the detector's confidence is below min_confidence; otherwise the
+// planner's result (plan_trial for a drawer, plan_door_trial for a door; it may be infeasible,
+// with the reason and the pose).
 planning::TrialPlan plan_from_model(const kinematics::RobotModel& robot,
                                     const TrialPlanRequest& request,
                                     const std::string& model_source,

@@ -841,6 +841,46 @@ TEST(Drawerctl, DemoOpensAndClosesTheDrawerOnTheEmbeddedCell) {
   std::filesystem::remove_all(ws);
 }
 
+TEST(Drawerctl, DemoOpensAndClosesTheDoorOfTheESeriesCabinet) {
+  const auto ws = temp_dir() / "demo_door_ws";
+  std::filesystem::remove_all(ws);
+  const auto j = run_json(
+      "demo --scenario door_cabinet_e_series --part cabinet/door --seed 1 --json --workspace " +
+      ws.string());
+  EXPECT_EQ(j["detection"]["class"], "door") << j.dump(1);
+  EXPECT_TRUE(j["phases"]["detection"].get<bool>()) << j.dump(1);
+  EXPECT_TRUE(j["phases"]["robot_protection"].get<bool>()) << j.dump(1);
+  EXPECT_TRUE(j["phases"]["open_close"].get<bool>()) << j.dump(1);
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_TRUE(j["door"].get<bool>());
+  // Opened by the plan's angle (camera and robot agree within 5 degrees) and closed again.
+  const double deg = M_PI / 180.0;
+  const double planned = j["opening_planned_rad"].get<double>();
+  EXPECT_GE(planned, 15.0 * deg);
+  EXPECT_LE(planned, 60.0 * deg + 1e-9);
+  EXPECT_NEAR(j["opening_achieved_rad"].get<double>(), planned, 5.0 * deg);
+  EXPECT_NEAR(j["opening_seen_rad"].get<double>(), planned, 5.0 * deg);
+  EXPECT_NEAR(j["closed_seen_rad"].get<double>(), 0.0, 5.0 * deg);
+  EXPECT_LT(j["peak_lateral_n"].get<double>(), 10.0);
+  EXPECT_GT(j["peak_lateral_n"].get<double>(), 0.0);
+  const std::string events = read_text(j["events"].get<std::string>());
+  for (const char* step : {"plan", "approach", "grasp", "verify grip", "open", "verify open",
+                           "close", "verify closed", "release", "retreat"}) {
+    EXPECT_NE(events.find("\"step\":\"" + std::string(step) + "\""), std::string::npos) << step;
+  }
+  EXPECT_NE(events.find(" deg; expected "), std::string::npos);
+  // Force mode in the door's frame, re-issued along the arc.
+  const std::string scripts = read_text(j["scripts"].get<std::string>());
+  std::size_t frames = 0;
+  for (auto at = scripts.find("force_mode(p["); at != std::string::npos;
+       at = scripts.find("force_mode(p[", at + 1)) {
+    ++frames;
+  }
+  EXPECT_GT(frames, 10U);
+  EXPECT_GT(line_count(j["force_log"].get<std::string>()), 500U);
+  std::filesystem::remove_all(ws);
+}
+
 TEST(Drawerctl, DemoFaultsEndInASafeStopWithTheReasonAndTheLog) {
   const auto ws = temp_dir() / "demo_faults";
   std::filesystem::remove_all(ws);

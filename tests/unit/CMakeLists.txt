@@ -10,6 +10,7 @@ drawerbench_test(test_kinematics
 drawerbench_test(test_planning
   SOURCES planning/test_tcp_to_gripper.cpp planning/test_drawer_frame.cpp
           planning/test_grasp_and_waypoints.cpp planning/test_trial_plan.cpp
+          planning/test_door_plan.cpp
   LIBS DrawerBench::planning)
 drawerbench_test(test_robot
   SOURCES robot/test_urscript.cpp robot/test_drawer_program.cpp robot/test_rtde_protocol.cpp robot/test_primary_protocol.cpp
@@ -42,4 +43,5 @@ drawerbench_test(test_vision_detector SOURCES vision/test_detector.cpp
 drawerbench_test(test_calibration
   SOURCES calibration/test_hand_eye.cpp calibration/test_board_and_files.cpp
   LIBS DrawerBench::calibration DrawerBench::workflow)
-drawerbench_test(test_workflow SOURCES workflow/test_trial_setup.cpp LIBS DrawerBench::workflow)
+drawerbench_test(test_workflow SOURCES workflow/test_trial_setup.cpp workflow/test_door_runner.cpp
+  LIBS DrawerBench::workflow DrawerBench::sim)

@@ -53,7 +53,7 @@ std::string message(const std::function<void()>& f) {
   return "<no error>";
 }
 
-TEST(TrialSetup, PlansOnlyWithAUsableCalibrationAndADrawer) {
+TEST(TrialSetup, PlansOnlyWithAUsableCalibrationAndADrawerOrADoor) {
   const auto& ur5 = kinematics::builtin_robot_model("ur5");
   const vision::DetectionResult model = drawer_model();
   const calibration::CalibrationFile cal = good_calibration();
@@ -79,12 +79,24 @@ TEST(TrialSetup, PlansOnlyWithAUsableCalibrationAndADrawer) {
   EXPECT_NE(m.find("3.000 px is above 1.000 px"), std::string::npos) << m;
   EXPECT_NE(m.find("T_T_G"), std::string::npos) << m;
 
+  // A door without a hinge cannot be planned; with one it goes to the door planner.
   vision::DetectionResult door = model;
   door.cls = vision::ArticulationClass::kDoor;
+  door.states_m.clear();
+  door.states_rad = {0.0, 0.3, 0.6, 0.2, 0.0};
   TrialPlanRequest d = r;
   d.model = &door;
-  EXPECT_NE(message([&] { plan_from_model(ur5, d, "m.json", "c.json"); }).find("door"),
-            std::string::npos);
+  const std::string no_hinge = message([&] { plan_from_model(ur5, d, "m.json", "c.json"); });
+  EXPECT_NE(no_hinge.find("no hinge"), std::string::npos) << no_hinge;
+  const Eigen::Matrix4d& T = door.T_C_A;
+  door.hinge_point_C = Eigen::Vector3d(T.block<3, 1>(0, 3) - T.block<3, 1>(0, 1) * 0.25);
+  door.hinge_axis_C = Eigen::Vector3d(0, 0, 1);
+  door.handle_C = Eigen::Vector3d(T.block<3, 1>(0, 3) + T.block<3, 1>(0, 1) * 0.19 -
+                                  T.block<3, 1>(0, 0) * 0.035);
+  const planning::TrialPlan door_plan = plan_from_model(ur5, d, "m.json", "c.json");
+  ASSERT_TRUE(door_plan.door.has_value());
+  EXPECT_TRUE(door_plan.feasible) << door_plan.failed_pose << ": " << door_plan.failure;
+  EXPECT_NEAR(door_plan.opening_rad, 0.6 - 5.0 * M_PI / 180.0, 1e-12);  // seen - 5 degrees
   vision::DetectionResult unsure = model;
   unsure.confidence = 0.3;
   unsure.reason = "the front runs out of the image";
