@@ -941,6 +941,20 @@ TEST(Drawerctl, CampaignPrintsTheThesisTablesAndTotals) {
   EXPECT_NE(text.out.find("Table 6.1"), std::string::npos);
   EXPECT_NE(text.out.find("Table 6.2"), std::string::npos);
   EXPECT_NE(text.out.find("full success"), std::string::npos);
+  // The mixed preset places many cabinets out of the UR5's reach: those cells are set up
+  // again (the planner refuses their true model), and the campaign says how many and why.
+  const auto mixed =
+      run_json("campaign --trials 1 --seed 2026 --preset mixed --json --workspace " + ws.string());
+  ASSERT_EQ(mixed["trials"].size(), 1U);
+  const int redrawn = mixed["totals"]["samples_redrawn"].get<int>();
+  EXPECT_GT(redrawn, 0);
+  EXPECT_EQ(mixed["trials"][0]["sample"].get<int>(), redrawn);
+  int reasons = 0;
+  for (const auto& [why, count] : mixed["totals"]["redraw_reasons"].items()) {
+    EXPECT_FALSE(why.empty());
+    reasons += count.get<int>();
+  }
+  EXPECT_EQ(reasons, redrawn);
   const auto bad = run("campaign --preset nowhere");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.out.find("--preset"), std::string::npos) << bad.out;
