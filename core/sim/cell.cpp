@@ -131,6 +131,9 @@ struct SimCell::Impl {
   std::vector<Sphere> fingers;  // rebuilt from the finger positions every cycle
   Eigen::Isometry3d T_F_G, T_F_C, T_F_S;
   std::array<double, 3> finger_positions{};
+  // Between fingers B and C along x_G: the scissor axis turns them towards each other in pinch
+  // mode (a knob fits between A and the pair) and apart in wide mode.
+  double spread_m = 0.055;
 
   // Grasp coupling.
   int grasped = -1;
@@ -275,6 +278,7 @@ void SimCell::Impl::build() {
   Eigen::Vector3d holder_center = T_F_C.translation();
   holder_center.head<2>() *= 0.6;
   add_box_spheres(spheres, holder_center, scenario.tool.holder_size_m, kHolder);
+  spread_m = scenario.tool.gripper.finger_spread_m;
   rebuild_fingers();
 }
 
@@ -287,7 +291,7 @@ void SimCell::Impl::rebuild_fingers() {
     const double gap = g.open_gap_m * (1.0 - finger_positions[static_cast<std::size_t>(f)] / 255.0);
     // Fingers close along y_G: finger A on -y_G, B and C on +y_G, spread along x_G.
     const double y = f == 0 ? -(gap / 2.0 + r) : gap / 2.0 + r;
-    const double x = f == 0 ? 0.0 : (f == 1 ? g.finger_spread_m / 2.0 : -g.finger_spread_m / 2.0);
+    const double x = f == 0 ? 0.0 : (f == 1 ? spread_m / 2.0 : -spread_m / 2.0);
     const int n = std::max(2, static_cast<int>(std::ceil((g.finger_length_m - 2.0 * r) / r)) + 1);
     for (int i = 0; i < n; ++i) {
       const double z = tip - (g.finger_length_m - 2.0 * r) * i / (n - 1);
@@ -307,7 +311,7 @@ std::array<std::optional<double>, 3> SimCell::Impl::finger_contacts(
   // The bar must run across the fingers' closing direction (within 35 degrees of x_G).
   if (std::abs(axis.x()) < std::cos(35.0 * M_PI / 180.0)) return out;
   for (int f = 0; f < 3; ++f) {
-    const double x = f == 0 ? 0.0 : (f == 1 ? g.finger_spread_m / 2.0 : -g.finger_spread_m / 2.0);
+    const double x = f == 0 ? 0.0 : (f == 1 ? spread_m / 2.0 : -spread_m / 2.0);
     // Where the handle's axis crosses the finger's plane x = const.
     const double t = (x - c.x()) / axis.x();
     if (std::abs(t) > a.handle_length / 2.0 + g.finger_radius_m) continue;
@@ -391,6 +395,14 @@ void SimCell::cycle(double dt, const kinematics::Joints& q, const Eigen::Isometr
   }
   gripper_->step(dt, contact);
   m.finger_positions = gripper_->finger_positions();
+  {
+    // The scissor axis: basic mode's position (137) gives the specified spread, pinch mode's
+    // (220) the pinch spread, and in between (and beyond, towards wide mode) linearly.
+    const GripperSpec& g = scenario_.tool.gripper;
+    const double per_count = (g.pinch_spread_m - g.finger_spread_m) / (220.0 - 137.0);
+    m.spread_m = std::max(2.0 * g.finger_radius_m,
+                          g.finger_spread_m + (gripper_->scissor_position() - 137.0) * per_count);
+  }
   m.rebuild_fingers();
   if (m.slip_lockout && gripper_->output_bytes()[3] != m.slip_request) m.slip_lockout = false;
   if (m.grasped < 0 && best >= 0 && gripper_->holding_object()) {

@@ -364,7 +364,7 @@ void read_ft_sensor(const json& v, const JsonContext& ctx, FtSensorSpec& s) {
 void read_gripper(const json& v, const JsonContext& ctx, GripperSpec& g) {
   reject_unknown_members(
       v,
-      {"open_gap_m", "finger_radius_m", "finger_length_m", "finger_spread_m",
+      {"open_gap_m", "finger_radius_m", "finger_length_m", "finger_spread_m", "pinch_spread_m",
        "coupling_stiffness_n_per_m", "coupling_damping_n_s_per_m",
        "coupling_rotational_stiffness_nm_per_rad", "coupling_rotational_damping_nm_s_per_rad",
        "grip_limit_n", "body_size_m"},
@@ -373,6 +373,7 @@ void read_gripper(const json& v, const JsonContext& ctx, GripperSpec& g) {
   number(v, "finger_radius_m", ctx, g.finger_radius_m, {0.002, 0.05}, "m");
   number(v, "finger_length_m", ctx, g.finger_length_m, {0.01, 0.3}, "m");
   number(v, "finger_spread_m", ctx, g.finger_spread_m, {0.0, 0.2}, "m");
+  number(v, "pinch_spread_m", ctx, g.pinch_spread_m, {0.0, 0.2}, "m");
   number(v, "coupling_stiffness_n_per_m", ctx, g.coupling_stiffness_n_per_m, {100.0, 1e6}, "N/m");
   number(v, "coupling_damping_n_s_per_m", ctx, g.coupling_damping_n_s_per_m, kNonNegative, "N s/m");
   number(v, "coupling_rotational_stiffness_nm_per_rad", ctx,

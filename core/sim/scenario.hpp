@@ -148,7 +148,8 @@ struct GripperSpec {
   double open_gap_m = 0.155;                   // between opposing fingertips at position 0
   double finger_radius_m = 0.01;               // fingertip capsules
   double finger_length_m = 0.075;              // along z_G, ending at the tip
-  double finger_spread_m = 0.055;              // between fingers B and C along x_G
+  double finger_spread_m = 0.055;              // between fingers B and C along x_G (basic mode)
+  double pinch_spread_m = 0.025;               // the same in pinch mode (turned towards each other)
   double coupling_stiffness_n_per_m = 5000.0;  // finger compliance holding the handle
   double coupling_damping_n_s_per_m = 60.0;
   double coupling_rotational_stiffness_nm_per_rad = 60.0;

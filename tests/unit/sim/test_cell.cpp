@@ -115,6 +115,29 @@ TEST(Cell, ADrawerStopsAtItsTravelAndAHardPullSlipsOutOfTheGrip) {
   EXPECT_FALSE(cell.gripper().holding_object());
 }
 
+TEST(Cell, PinchModeTurnsFingersBAndCTogetherSoTheyHoldAKnob) {
+  // A 3 cm knob on the thesis's lower drawer: in pinch mode B and C stand 2.5 cm apart and close
+  // on it opposite A; with the basic mode's 5.5 cm spread they pass either side of it.
+  Scenario s = builtin_scenario("thesis_two_drawers");
+  DrawerSpec& spec = s.cabinets[0].drawers[1];
+  spec.handle.shape = HandleSpec::Shape::kKnob;
+  spec.handle.length_m = 0.03;
+  SimCell cell(s);
+  const ArticulationState closed = find(cell.articulations(), "cabinet/lower");
+  const Eigen::Isometry3d grasp = grasp_flange(s, closed.front_pose, spec.handle);
+  const kinematics::Joints q{0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0};
+  close_gripper(cell, grasp, q);
+  EXPECT_TRUE(cell.report().grasping);
+  const auto status = cell.gripper().object_status();
+  for (int f = 0; f < 3; ++f) EXPECT_EQ(status[static_cast<std::size_t>(f)], 2) << "finger " << f;
+
+  Scenario wide = s;
+  wide.tool.gripper.pinch_spread_m = wide.tool.gripper.finger_spread_m;
+  SimCell basic(wide);
+  close_gripper(basic, grasp, q);
+  EXPECT_FALSE(basic.report().grasping);
+}
+
 TEST(Cell, CameraHolderAgainstTheForearmIsASelfCollision) {
   const Scenario s = empty_scenario();
   SimCell cell(s);
