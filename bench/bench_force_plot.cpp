@@ -14,6 +14,7 @@
 
 #include "core/robot/force_log.hpp"
 #include "widgets/force_plot.hpp"
+#include "widgets/vtk_view.hpp"
 
 using drawerbench::robot::ForceLogSample;
 using drawerbench::widgets::ForcePlot;
@@ -111,6 +112,8 @@ BENCHMARK(BM_ForcePlotLiveFrame)
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  // The model view's benchmarks (bench_model_view.cpp) need VTK's GL format before the app.
+  drawerbench::widgets::VtkView::configure_default_surface_format();
   QApplication app(argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

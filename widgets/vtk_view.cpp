@@ -101,6 +101,9 @@ void VtkView::configure_default_surface_format() {
   format.setDepthBufferSize(24);
   format.setStencilBufferSize(8);
   format.setSamples(0);
+  // Not forward-compatible (Qt asks GLX for a forward-compatible core context unless told
+  // otherwise): there glLineWidth > 1 fails and every VTK line is 1 px wide.
+  format.setOption(QSurfaceFormat::DeprecatedFunctions);
   QSurfaceFormat::setDefaultFormat(format);
 }
 

@@ -27,3 +27,17 @@ drawerbench_gui_test(test_force_plot SOURCES test_force_plot.cpp
   LIBS DrawerBench::widgets DrawerBench::robot QCustomPlotQt6::QCustomPlotQt6)
 # The lab's real FT 300 recordings are read from ../shared/data when that folder is there.
 target_compile_definitions(test_force_plot PRIVATE DRAWERBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The 3D model view on simulated demonstrations and their detections (needs a display).
+drawerbench_gui_test(test_model_view SOURCES test_model_view.cpp
+  LIBS DrawerBench::widgets DrawerBench::sim DrawerBench::vision nlohmann_json::nlohmann_json
+       ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS test_model_view MODULES ${VTK_LIBRARIES})
+# Its geometry without VTK or a display (plain QtTest, no Xvfb).
+add_executable(test_model_view_geometry test_model_view_geometry.cpp)
+target_link_libraries(test_model_view_geometry PRIVATE DrawerBench::widgets Qt6::Test
+                                                       drawerbench_warnings)
+add_test(NAME gui.test_model_view_geometry
+         COMMAND test_model_view_geometry -o ${CMAKE_CURRENT_BINARY_DIR}/test_model_view_geometry.txt,txt
+                 -o -,txt)
+set_tests_properties(gui.test_model_view_geometry PROPERTIES TIMEOUT 60)
