@@ -343,6 +343,11 @@ nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::Calibra
       plan_refusal = plan.failure + " at " + plan.failed_pose;
     runner.log_event("plan", plan.feasible ? "done" : "refused", plan_refusal);
     if (plan.feasible) result = runner.run(plan, model, cal.hand_eye->T_T_C, capture);
+    if (result.protective_stop) {
+      // What the simulated controller saw (a real controller says it on the pendant).
+      runner.log_event("simulator", "note",
+                       "protective stop: " + cell.controller->cell_state().last_protective_stop);
+    }
   } else {
     plan_refusal = "no drawer or door to plan for: " + model.reason;
     runner.log_event("plan", "refused", plan_refusal);
@@ -598,6 +603,7 @@ struct CampaignOptions {
   double speedup = 10.0;
   std::string workspace = "drawerbench-campaign";
   bool json = false;
+  int first_sample = 0;
 };
 
 double percentile(std::vector<double> v, double p) {
@@ -681,6 +687,10 @@ int run_campaign(const CampaignOptions& o) {
   if (o.trials < 1 || o.trials > 10000) {
     throw InputError("--trials", "", "value " + std::to_string(o.trials), "use 1..10000 trials");
   }
+  if (o.first_sample < 0) {
+    throw InputError("--first-sample", "", "value " + std::to_string(o.first_sample),
+                     "use a sample number of 0 or more");
+  }
   if (!(o.speedup >= 1.0 && o.speedup <= 20.0)) {
     throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
   }
@@ -701,7 +711,7 @@ int run_campaign(const CampaignOptions& o) {
   nlohmann::json trials = nlohmann::json::array();
   int det = 0, prot = 0, oc = 0, full = 0;
   std::vector<double> peaks;
-  int next_sample = 0, redrawn = 0;
+  int next_sample = o.first_sample, redrawn = 0;
   std::map<std::string, int> redraw_reasons;
   for (int i = 0; i < o.trials; ++i) {
     const std::string name = base + "/trial-" + std::to_string(i);
@@ -867,6 +877,10 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
                                 "thesis's tables 6.1 and 6.2");
   cp->add_option("--trials", c->trials, "number of trials")->capture_default_str();
   cp->add_option("--seed", c->seed, "campaign seed")->capture_default_str();
+  cp->add_option("--first-sample", c->first_sample,
+                 "draw cells from this sample of the preset on (to run one trial again: the "
+                 "sample a trial's JSON names)")
+      ->capture_default_str();
   cp->add_option("--preset", c->preset, "conditions (sim dataset presets: mixed, thesis, hard)")
       ->capture_default_str();
   cp->add_option("--speedup", c->speedup, "simulated clock speed-up")->capture_default_str();

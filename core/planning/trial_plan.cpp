@@ -35,6 +35,29 @@ kinematics::ObstacleBox carcass_box(const Eigen::Isometry3d& T_B_A, double w, do
   return carcass;
 }
 
+// The zone in front of the carcass beside the front (other fronts' handles), as four slabs
+// around the front's outline, base frame. Checked on the way to the pre-grasp and at the
+// pre-grasp and retreat poses: at the handle the gripper's body may lean over a neighbour's edge
+// farther out than its handles stand.
+std::vector<kinematics::ObstacleBox> handle_zone(const Eigen::Isometry3d& T_B_A, double w, double h,
+                                                 const TrialPlanOptions& o) {
+  std::vector<kinematics::ObstacleBox> boxes;
+  if (o.handle_zone_m <= 0.0 || o.carcass_margin_m <= 0.0) return boxes;
+  const double t = o.handle_zone_m, m = o.carcass_margin_m;
+  const auto slab = [&](double y, double z, double sy, double sz) {
+    kinematics::ObstacleBox b;
+    b.name = "the cabinet's face beside the front (other handles)";
+    b.pose = T_B_A * Eigen::Translation3d(-t / 2.0, y, z);
+    b.size = Eigen::Vector3d(t, sy, sz);
+    boxes.push_back(b);
+  };
+  slab(0.0, h / 2.0 + m / 2.0, w + 2.0 * m, m);   // above
+  slab(0.0, -h / 2.0 - m / 2.0, w + 2.0 * m, m);  // below
+  slab(w / 2.0 + m / 2.0, 0.0, m, h);             // one side
+  slab(-w / 2.0 - m / 2.0, 0.0, m, h);            // the other
+  return boxes;
+}
+
 // The cabinet around the drawer at opening d, in the base frame.
 std::vector<kinematics::ObstacleBox> cabinet_boxes(const Eigen::Isometry3d& T_B_A, double w,
                                                    double h, double d, const TrialPlanOptions& o) {
@@ -110,7 +133,8 @@ void check_input(const TrialPlanInput& in, const TrialPlanOptions& o) {
 void check_sequence(const kinematics::RobotModel& model, const std::vector<PlannedPose>& seq,
                     std::size_t n_open, const std::function<double(const PlannedPose&)>& state,
                     const std::function<std::vector<kinematics::ObstacleBox>(double)>& cabinet_at,
-                    const TrialPlanOptions& o, const kinematics::Joints& q_now, TrialPlan& plan) {
+                    const TrialPlanOptions& o, const kinematics::Joints& q_now,
+                    const std::vector<kinematics::ObstacleBox>& handle_zone, TrialPlan& plan) {
   const auto fail = [&plan](const std::string& why, const std::string& where) {
     plan.feasible = false;
     plan.failure = why;
@@ -123,12 +147,17 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
   full.tool_spheres.insert(full.tool_spheres.end(), o.fingertip_spheres.begin(),
                            o.fingertip_spheres.end());
   full.arm_radius_m = 0.06;
-  if (!o.body_spheres.empty()) full.self_spheres = {o.body_spheres.back()};
+  // The camera (the last body sphere) and its holder (the one before) against the forearm.
+  for (std::size_t i = o.body_spheres.size() >= 2 ? o.body_spheres.size() - 2 : 0;
+       i < o.body_spheres.size(); ++i) {
+    full.self_spheres.push_back(o.body_spheres[i]);
+  }
   kinematics::WorkcellModel body = full;
   body.tool_spheres = o.body_spheres;
-  const auto cell_at = [&](const kinematics::WorkcellModel& base, double d) {
+  const auto cell_at = [&](const kinematics::WorkcellModel& base, double d, bool zone) {
     kinematics::WorkcellModel c = base;
     c.obstacles = cabinet_at(d);
+    if (zone) c.obstacles.insert(c.obstacles.end(), handle_zone.begin(), handle_zone.end());
     c.obstacles.insert(c.obstacles.end(), o.extra_obstacles.begin(), o.extra_obstacles.end());
     return c;
   };
@@ -215,8 +244,8 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
       p.q = q;
       // Collisions at the pose: fingertips count only away from the handle.
       const bool at_handle = p.name != "pre-grasp" && p.name != "retreat";
-      const std::string why =
-          kinematics::collision_reason(model, q, cell_at(at_handle ? body : full, state(p)));
+      const std::string why = kinematics::collision_reason(
+          model, q, cell_at(at_handle ? body : full, state(p), !at_handle));
       if (!why.empty()) return stop(i, why, p.name);
       // Paths: the joint move to the pre-grasp, the approach, the waypoint segments, the retreat.
       const int samples = i == 0 ? 20 : 4;
@@ -226,7 +255,7 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
         const double d =
             i == 0 ? 0.0 : state(seq[i - 1]) + (state(p) - state(seq[i - 1])) * s / samples;
         const std::string w =
-            kinematics::collision_reason(model, mid, cell_at(i == 0 ? full : body, d));
+            kinematics::collision_reason(model, mid, cell_at(i == 0 ? full : body, d, i == 0));
         if (!w.empty()) return stop(i, "on the way: " + w, "path to " + p.name);
       }
     }
@@ -280,9 +309,14 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
 
 std::vector<std::pair<Eigen::Vector3d, double>> thesis_body_spheres(
     const Eigen::Isometry3d& T_T_C) {
+  // The bracket that holds the camera off the flange: between the flange's axis and the
+  // camera, at the camera's height (checked against the forearm like the camera).
+  Eigen::Vector3d holder = T_T_C.translation();
+  holder.head<2>() *= 0.6;
   return {{Eigen::Vector3d(0, 0, 0.03), 0.06},
           {Eigen::Vector3d(0, 0, 0.11), 0.065},
           {Eigen::Vector3d(0, 0, 0.19), 0.055},
+          {holder, 0.03},
           {T_T_C.translation(), 0.045}};
 }
 
@@ -352,7 +386,7 @@ TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& 
   check_sequence(
       model, seq, opening.size(), [](const PlannedPose& p) { return p.opening_m; },
       [&](double d) { return cabinet_boxes(plan.T_B_A, in.width_m, in.height_m, d, o); }, o, q_now,
-      plan);
+      handle_zone(plan.T_B_A, in.width_m, in.height_m, o), plan);
   return plan;
 }
 
@@ -497,7 +531,7 @@ TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanIn
         [&](double angle) {
           return door_boxes(plan.T_B_A, hinge, in.width_m, in.height_m, angle, o);
         },
-        o, q_now, p);
+        o, q_now, handle_zone(plan.T_B_A, in.width_m, in.height_m, o), p);
     return p;
   };
   TrialPlan result = attempt(plan.opening_rad);

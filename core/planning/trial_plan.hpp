@@ -39,14 +39,18 @@ struct TrialPlanOptions {
   double pregrasp_backoff_m = 0.10;  // along the approach axis
   double retreat_m = 0.15;
   double max_joint_step_rad = 0.6;  // between consecutive waypoints: more is a branch flip
-  // The tool in the TCP frame: body spheres (never in contact; the last one is the camera, also
-  // checked against the forearm) and fingertip spheres (which
-  // touch the handle while grasping, so they are checked only on the way to the pre-grasp).
+  // The tool in the TCP frame: body spheres (never in contact; the last two are the camera's holder
+  // and the camera, also checked against the forearm) and fingertip spheres (which touch the handle
+  // while grasping, so they are checked only on the way to the pre-grasp).
   std::vector<std::pair<Eigen::Vector3d, double>> body_spheres;
   std::vector<std::pair<Eigen::Vector3d, double>> fingertip_spheres;
   // The cabinet as far as the model tells: the carcass behind the front plane, extending this
   // far beyond the front on every side, and this deep.
   double carcass_margin_m = 0.30, carcass_depth_m = 0.40;
+  // In front of the carcass beside the part, as far as the margin: other fronts' handles (and
+  // knobs) may stand this far out. Checked on the way to the pre-grasp and at the pre-grasp and
+  // retreat poses (the joint move from the capture pose may sweep past the neighbours).
+  double handle_zone_m = 0.08;
   // Doors: the opening angle (default: the demonstration's largest angle - margin, at most
   // max_door_opening_rad), waypoints at most door_step_rad apart along the arc, and the panel
   // (a box this thick behind the front face, turning about the hinge) for the collision checks.
