@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/common/input_error.hpp"
+#include "core/kinematics/forward_kinematics.hpp"
 #include "core/kinematics/inverse_kinematics.hpp"
 
 namespace drawerbench::sim {
@@ -157,7 +158,13 @@ DatasetSample generate_sample(const std::string& preset, std::uint64_t seed, int
     const Eigen::Isometry3d flange = T_B_C * s.tool.camera_mount.inverse();
     const auto q = kinematics::inverse_kinematics_near(s.robot, flange,
                                                        {-0.675, -2.07, 1.66, 0.41, -0.675, -0.785});
-    if (!q) continue;                // not reachable: draw again
+    if (!q) continue;  // not reachable: draw again
+    {
+      // The robot must be able to stand there: no camera holder inside its forearm.
+      SimCell arm(s);
+      arm.cycle(0.008, *q, kinematics::forward_kinematics(s.robot, *q));
+      if (arm.report().self_collision) continue;
+    }
     if (center.z() < 0.1) continue;  // the front must be above the table
 
     // The cabinet: x_K = -outward (into the cabinet), z_K up; the moving front at `center`.

@@ -151,8 +151,8 @@ TEST(Detector, FollowsADrawerOpenedAndClosedAgain) {
 }
 
 TEST(Detector, RecognisesADoorAndItsHinge) {
-  // A door of the `mixed` dataset preset (seed 7, sample 13: seen from the right, 1 m away).
-  const sim::DatasetSample sample = sim::generate_sample("mixed", 7, 13);
+  // A door of the `mixed` dataset preset (seed 7, sample 30: seen from the front, 0.76 m away).
+  const sim::DatasetSample sample = sim::generate_sample("mixed", 7, 30);
   ASSERT_TRUE(sample.door);
   Recorded rec;
   rec.dir = temp_dir("door");
@@ -217,10 +217,10 @@ TEST(Detector, FindsADoorsHingeFromAllTheStatesItWasSeenIn) {
 }
 
 TEST(Detector, MeasuresTheFullWidthOfAnObliqueFrontWhoseFarSideTheArmPartlyHides) {
-  // Seed 2026, sample 53: a 0.74 m front seen from the right, 37 degrees off its normal; the
-  // demonstrator's arm hides more than half of the far side's length in the open frames. The
-  // side's extent comes from the stretches of it that are in view.
-  const Recorded rec = record_sample("oblique_arm", 2026, 53);
+  // Seed 2026, sample 7: a front seen from the right, 49 degrees off its normal; in the open
+  // frames part of its far side is missing, and the outermost of all its points gave a width
+  // 5.7 cm short. The side's extent comes from the stretches of it that are in view.
+  const Recorded rec = record_sample("oblique_arm", 2026, 7);
   vision::DetectorOptions opt;
   opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
   const vision::DetectionResult m = vision::detect(rec.seq, opt);
