@@ -138,9 +138,9 @@ class TestModelView : public QObject {
 };
 
 void TestModelView::initTestCase() {
-  // Seed 2026, sample 53: a 0.74 m drawer front seen 37 degrees off its normal, the
+  // Seed 2026, sample 7: a drawer front seen from the right, 49 degrees off its normal, the
   // demonstrator's arm in view (tests/unit/vision/test_detector.cpp).
-  drawer_ = record("drawer", 53);
+  drawer_ = record("drawer", 7);
   QCOMPARE(drawer_.model.cls, vision::ArticulationClass::kDrawer);
   QVERIFY(drawer_.model.hypotheses.size() >= 1);
   view_ = std::make_unique<ModelView>();
