@@ -955,6 +955,9 @@ TEST(Drawerctl, CampaignPrintsTheThesisTablesAndTotals) {
     reasons += count.get<int>();
   }
   EXPECT_EQ(reasons, redrawn);
+  const auto negative = run("campaign --first-sample -1");
+  EXPECT_EQ(negative.status, 2);
+  EXPECT_NE(negative.out.find("--first-sample"), std::string::npos) << negative.out;
   const auto bad = run("campaign --preset nowhere");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.out.find("--preset"), std::string::npos) << bad.out;
