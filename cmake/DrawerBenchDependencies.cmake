@@ -28,6 +28,72 @@ if(DRAWERBENCH_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+# ROS 1 (core/camera's bag and live-topic sources): Debian 12 ships ROS 1 Noetic-era roscpp,
+# rosbag_storage and the message headers as plain packages (packaging/install-deps.sh). Their
+# catkin CMake configs are not used: rosbag_storage's pulls in pluginlib's ament machinery,
+# which runs Python modules that a non-Debian python3 (a pyenv) lacks, and pkg-config fails on
+# the same pluginlib. The headers and libraries are found directly instead. The option is on by
+# default when everything is there; without ROS, core/camera builds without those sources.
+set(_drawerbench_ros_missing "")
+set(_drawerbench_ros_includes "")
+foreach(_header IN ITEMS ros/ros.h rosbag/bag.h sensor_msgs/Image.h std_msgs/Float32.h)
+  string(MAKE_C_IDENTIFIER "${_header}" _var)
+  find_path(DRAWERBENCH_ROS_INCLUDE_${_var} ${_header})
+  if(NOT DRAWERBENCH_ROS_INCLUDE_${_var})
+    list(APPEND _drawerbench_ros_missing ${_header})
+  endif()
+  list(APPEND _drawerbench_ros_includes ${DRAWERBENCH_ROS_INCLUDE_${_var}})
+endforeach()
+# rosbag/bag.h includes pluginlib and class_loader, which Debian installs one directory deeper
+# (/usr/include/<package>/<package>/...), as ROS 2 packages are laid out.
+foreach(_marker IN ITEMS pluginlib/class_loader.hpp class_loader/class_loader.hpp
+                        rcpputils/shared_library.hpp rcutils/shared_library.h
+                        ament_index_cpp/get_resource.hpp)
+  get_filename_component(_pkg ${_marker} DIRECTORY)
+  find_path(DRAWERBENCH_ROS_INCLUDE_${_pkg} ${_marker} PATH_SUFFIXES ${_pkg})
+  if(NOT DRAWERBENCH_ROS_INCLUDE_${_pkg})
+    list(APPEND _drawerbench_ros_missing ${_marker})
+  endif()
+  list(APPEND _drawerbench_ros_includes ${DRAWERBENCH_ROS_INCLUDE_${_pkg}})
+endforeach()
+set(_drawerbench_ros_libs "")
+foreach(_lib IN ITEMS roscpp rosbag_storage roscpp_serialization rostime rosconsole xmlrpcpp
+                      cpp_common roslz4 console_bridge boost_filesystem boost_system
+                      boost_thread boost_chrono)
+  find_library(DRAWERBENCH_ROS_LIB_${_lib} ${_lib})
+  if(NOT DRAWERBENCH_ROS_LIB_${_lib})
+    list(APPEND _drawerbench_ros_missing lib${_lib})
+  endif()
+  list(APPEND _drawerbench_ros_libs ${DRAWERBENCH_ROS_LIB_${_lib}})
+endforeach()
+if(_drawerbench_ros_missing)
+  set(_drawerbench_ros_default OFF)
+else()
+  set(_drawerbench_ros_default ON)
+endif()
+option(DRAWERBENCH_WITH_ROS "ROS 1 bag and topic camera sources (Debian's roscpp, rosbag_storage)"
+       ${_drawerbench_ros_default})
+if(DRAWERBENCH_WITH_ROS)
+  if(_drawerbench_ros_missing)
+    message(FATAL_ERROR "DRAWERBENCH_WITH_ROS is ON but ROS 1 is incomplete (missing: "
+                        "${_drawerbench_ros_missing}): run packaging/install-deps.sh, or "
+                        "configure with -DDRAWERBENCH_WITH_ROS=OFF")
+  endif()
+  list(REMOVE_DUPLICATES _drawerbench_ros_includes)
+  # Imported, so its headers are system headers: our warnings never fire inside ROS's.
+  add_library(DrawerBench::ros1 INTERFACE IMPORTED)
+  set_target_properties(DrawerBench::ros1 PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${_drawerbench_ros_includes}"
+    INTERFACE_LINK_LIBRARIES "${_drawerbench_ros_libs};Threads::Threads")
+  message(STATUS "ROS 1 camera sources: on")
+else()
+  if(_drawerbench_ros_missing)
+    message(STATUS "ROS 1 camera sources: off (missing: ${_drawerbench_ros_missing})")
+  else()
+    message(STATUS "ROS 1 camera sources: off (DRAWERBENCH_WITH_ROS=OFF)")
+  endif()
+endif()
+
 # The GUI stack: Qt6 and VTK's non-Qt rendering modules (VTK renders in widgets/VtkView).
 if(DRAWERBENCH_BUILD_GUI)
   find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)

@@ -16,6 +16,9 @@ packages=(
   # networking, data, CLI, logging
   libasio-dev libmodbus-dev nlohmann-json3-dev libspdlog-dev libfmt-dev libcli11-dev
   libsqlite3-dev sqlite3
+  # ROS 1 camera sources (core/camera, DRAWERBENCH_WITH_ROS): Debian's Noetic-era roscpp,
+  # rosbag_storage and message headers; rosmaster for the live-topic test
+  libroscpp-dev librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev python3-rosmaster
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # headless GUI runs

@@ -45,3 +45,4 @@ drawerbench_test(test_calibration
   LIBS DrawerBench::calibration DrawerBench::workflow)
 drawerbench_test(test_workflow SOURCES workflow/test_trial_setup.cpp workflow/test_door_runner.cpp
   LIBS DrawerBench::workflow DrawerBench::sim)
+add_subdirectory(camera)

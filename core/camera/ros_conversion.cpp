@@ -1,0 +1,177 @@
+#include "core/camera/ros_conversion.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include "core/common/input_error.hpp"
+
+namespace drawerbench::camera::ros_detail {
+
+namespace {
+
+std::string size_text(std::uint32_t width, std::uint32_t height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+
+// The bytes of one image are its rows at `step` apart; a message whose data is shorter (a
+// truncated or hand-made message) would be read past its end.
+void check_layout(const sensor_msgs::Image& image, std::size_t bytes_per_pixel,
+                  const std::string& source, const std::string& topic) {
+  if (image.width == 0 || image.height == 0 || image.width > 16384 || image.height > 16384) {
+    throw InputError(source, topic + ".width",
+                     "image size " + size_text(image.width, image.height) + " is not usable",
+                     "record a camera stream with a real image size");
+  }
+  const std::size_t row = static_cast<std::size_t>(image.width) * bytes_per_pixel;
+  if (image.step < row) {
+    throw InputError(source, topic + ".step",
+                     "row stride " + std::to_string(image.step) + " is shorter than a row of " +
+                         std::to_string(row) + " bytes",
+                     "the message is corrupt; re-record it");
+  }
+  if (image.data.size() < static_cast<std::size_t>(image.step) * image.height) {
+    throw InputError(source, topic + ".data",
+                     "holds " + std::to_string(image.data.size()) + " bytes, " +
+                         size_text(image.width, image.height) + " at stride " +
+                         std::to_string(image.step) + " needs " +
+                         std::to_string(static_cast<std::size_t>(image.step) * image.height),
+                     "the message is truncated; re-record it");
+  }
+}
+
+}  // namespace
+
+double stamp_s(const std_msgs::Header& header, double fallback_s) {
+  if (header.stamp.isZero()) return fallback_s;
+  return header.stamp.toSec();
+}
+
+void check_color_encoding(const sensor_msgs::Image& image, const std::string& source,
+                          const std::string& topic) {
+  if (image.encoding != "rgb8" && image.encoding != "bgr8") {
+    throw InputError(source, topic + ".encoding",
+                     "colour images must be rgb8 or bgr8, this stream is '" + image.encoding + "'",
+                     "record the camera's colour image_raw topic (not a mono, Bayer or "
+                     "compressed stream)");
+  }
+}
+
+void check_depth_encoding(const sensor_msgs::Image& image, const std::string& source,
+                          const std::string& topic) {
+  if (image.encoding != "16UC1" && image.encoding != "mono16" && image.encoding != "32FC1") {
+    throw InputError(source, topic + ".encoding",
+                     "depth images must be 16UC1, mono16 (RealSense recordings) or 32FC1, this "
+                     "stream is '" +
+                         image.encoding + "'",
+                     "record the depth image_raw topic (aligned_depth_to_color), not a colourised "
+                     "or compressed depth stream");
+  }
+}
+
+recording::CameraIntrinsics intrinsics_from(const sensor_msgs::CameraInfo& info,
+                                            const std::string& source, const std::string& topic) {
+  recording::CameraIntrinsics k;
+  k.width = static_cast<int>(info.width);
+  k.height = static_cast<int>(info.height);
+  // K is row-major [fx 0 cx; 0 fy cy; 0 0 1].
+  k.fx = info.K[0];
+  k.fy = info.K[4];
+  k.cx = info.K[2];
+  k.cy = info.K[5];
+  if (info.width == 0 || info.height == 0 || info.width > 16384 || info.height > 16384) {
+    throw InputError(
+        source, topic + ".width",
+        "camera_info's image size " + size_text(info.width, info.height) + " is not usable",
+        "publish the camera's calibrated camera_info");
+  }
+  if (!(std::isfinite(k.fx) && std::isfinite(k.fy) && k.fx > 0 && k.fy > 0 && std::isfinite(k.cx) &&
+        std::isfinite(k.cy))) {
+    throw InputError(source, topic + ".K",
+                     "camera_info has no usable focal lengths (K = [" + std::to_string(k.fx) +
+                         ", ..., " + std::to_string(k.fy) + ", ...])",
+                     "the camera is uncalibrated: publish its calibrated camera_info");
+  }
+  return k;
+}
+
+CameraFrame make_frame(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,
+                       const recording::CameraIntrinsics& intrinsics, const DepthUnits& units,
+                       const std::string& source, const std::string& color_topic,
+                       const std::string& depth_topic) {
+  check_color_encoding(color, source, color_topic);
+  check_depth_encoding(depth, source, depth_topic);
+  check_layout(color, 3, source, color_topic);
+  const bool float_depth = depth.encoding == "32FC1";
+  check_layout(depth, float_depth ? 4 : 2, source, depth_topic);
+  if (color.width != depth.width || color.height != depth.height) {
+    throw InputError(source, depth_topic,
+                     "depth is " + size_text(depth.width, depth.height) + " but colour (" +
+                         color_topic + ") is " + size_text(color.width, color.height),
+                     "use depth aligned to colour (realsense2_camera with align_depth:=true, "
+                     "topic aligned_depth_to_color/image_raw)");
+  }
+  if (static_cast<int>(color.width) != intrinsics.width ||
+      static_cast<int>(color.height) != intrinsics.height) {
+    throw InputError(source, color_topic,
+                     "images are " + size_text(color.width, color.height) +
+                         " but camera_info is for " +
+                         size_text(static_cast<std::uint32_t>(intrinsics.width),
+                                   static_cast<std::uint32_t>(intrinsics.height)),
+                     "record the camera_info of the same stream as the images");
+  }
+  CameraFrame f;
+  f.intrinsics = intrinsics;
+  const std::size_t w = color.width, h = color.height;
+  f.image.width = static_cast<int>(w);
+  f.image.height = static_cast<int>(h);
+  f.image.rgb.resize(w * h * 3);
+  const bool bgr = color.encoding == "bgr8";
+  for (std::size_t y = 0; y < h; ++y) {
+    const std::uint8_t* in = color.data.data() + y * color.step;
+    std::uint8_t* out = f.image.rgb.data() + y * w * 3;
+    if (!bgr) {
+      std::memcpy(out, in, w * 3);
+      continue;
+    }
+    for (std::size_t x = 0; x < w; ++x) {
+      out[3 * x + 0] = in[3 * x + 2];
+      out[3 * x + 1] = in[3 * x + 1];
+      out[3 * x + 2] = in[3 * x + 0];
+    }
+  }
+  f.image.depth.resize(w * h);
+  // Messages say their byte order; every machine we build for is little-endian.
+  const bool swap = depth.is_bigendian != 0;
+  if (!float_depth) {
+    f.depth_scale_m = units.depth_scale_m;
+    for (std::size_t y = 0; y < h; ++y) {
+      const std::uint8_t* in = depth.data.data() + y * depth.step;
+      for (std::size_t x = 0; x < w; ++x) {
+        std::uint16_t v;
+        std::memcpy(&v, in + 2 * x, 2);
+        if (swap) v = static_cast<std::uint16_t>((v >> 8) | (v << 8));
+        f.image.depth[y * w + x] = v;
+      }
+    }
+  } else {
+    f.depth_scale_m = units.float_depth_scale_m;
+    const double max_units = 65535.0;
+    for (std::size_t y = 0; y < h; ++y) {
+      const std::uint8_t* in = depth.data.data() + y * depth.step;
+      for (std::size_t x = 0; x < w; ++x) {
+        std::uint32_t bits;
+        std::memcpy(&bits, in + 4 * x, 4);
+        if (swap) bits = __builtin_bswap32(bits);
+        float metres;
+        std::memcpy(&metres, &bits, 4);
+        // NaN (no return) and depths beyond what 16 bits hold at this scale become "none".
+        const double u = std::round(static_cast<double>(metres) / units.float_depth_scale_m);
+        f.image.depth[y * w + x] =
+            (std::isfinite(u) && u > 0 && u <= max_units) ? static_cast<std::uint16_t>(u) : 0;
+      }
+    }
+  }
+  return f;
+}
+
+}  // namespace drawerbench::camera::ros_detail
