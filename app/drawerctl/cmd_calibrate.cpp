@@ -15,7 +15,7 @@
 
 #include "app/drawerctl/cli_args.hpp"
 #include "app/drawerctl/commands.hpp"
-#include "app/drawerctl/sim_session.hpp"
+#include "app/session/sim_cell.hpp"
 #include "core/calibration/board.hpp"
 #include "core/calibration/calibration_file.hpp"
 #include "core/calibration/collection.hpp"
@@ -96,18 +96,6 @@ std::string fixed(double v, int p) {
   return s.str();
 }
 
-CameraIntrinsics from_render(const sim::render::Intrinsics& k) {
-  CameraIntrinsics c;
-  c.width = k.width;
-  c.height = k.height;
-  c.fx = k.fx;
-  c.fy = k.fy;
-  c.cx = k.cx;
-  c.cy = k.cy;
-  c.source = "factory (simulated L515)";
-  return c;
-}
-
 // Saves into a workspace: calibration/<time>.json and a row in workbench.sqlite.
 std::string save_to_workspace(const std::string& folder, const calibration::CalibrationFile& file) {
   workflow::Workspace ws(folder);
@@ -160,166 +148,6 @@ int board_file(const BoardFileOptions& o) {
   return 0;
 }
 
-// ---------------------------------------------------------------- the simulated cell
-
-// A scenario for calibration in the simulator: the chosen cell with a board in front of the
-// camera at the recording pose (0.5 m, facing the camera, tilted by a seeded few degrees).
-sim::Scenario calibration_scenario(const std::string& name, std::uint64_t seed,
-                                   const BoardConfig& b, Eigen::Isometry3d* T_B_C_start) {
-  sim::Scenario s = sim::builtin_scenario(name, seed);
-  if (s.recording_q) s.initial_q = s.recording_q;
-  if (!s.initial_q) s.initial_q = kinematics::Joints{0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0};
-  const Eigen::Isometry3d T_B_C =
-      kinematics::forward_kinematics(s.robot, *s.initial_q) * s.tool.camera_mount;
-  std::mt19937_64 rng(seed * 7919 + 17);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  sim::BoardSpec spec;
-  spec.name = "calibration board";
-  spec.type = b.type == BoardConfig::Type::kCharuco ? sim::BoardSpec::Type::kCharuco
-                                                    : sim::BoardSpec::Type::kChessboard;
-  spec.squares_x = b.squares_x;
-  spec.squares_y = b.squares_y;
-  spec.square_m = b.square_m;
-  spec.marker_m = b.marker_m;
-  spec.dictionary = b.dictionary;
-  // Facing the camera: the board's +z towards it, its x along the image's x.
-  const double distance = 0.5 + 0.05 * u(rng);
-  spec.pose = T_B_C * Eigen::Translation3d(0.02 * u(rng), 0.02 * u(rng), distance) *
-              Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-              Eigen::AngleAxisd(0.15 * u(rng), Eigen::Vector3d::UnitX()) *
-              Eigen::AngleAxisd(0.15 * u(rng), Eigen::Vector3d::UnitY()) *
-              Eigen::AngleAxisd(0.2 * u(rng), Eigen::Vector3d::UnitZ());
-  s.boards.push_back(spec);
-  if (T_B_C_start != nullptr) *T_B_C_start = T_B_C;
-  return s;
-}
-
-// A UR robot through RTDE (state) and the primary interface (motions): the same for the
-// simulator and a real controller.
-class UrCalibrationRobot : public calibration::CalibrationRobot {
- public:
-  UrCalibrationRobot(const std::string& host, std::uint16_t rtde_port, std::uint16_t primary_port,
-                     double speed, double acceleration)
-      : speed_(speed), acceleration_(acceleration) {
-    robot::RtdeClientOptions ro;
-    ro.host = host;
-    ro.port = rtde_port;
-    rtde_ = std::make_unique<robot::RtdeClient>(ro);
-    rtde_->connect();
-    recipe_ = rtde_->setup_outputs(
-        {"timestamp", "actual_q", "actual_qd", "actual_TCP_pose", "safety_mode"});
-    rtde_->start();
-    robot::PrimaryClientOptions po;
-    po.host = host;
-    po.port = primary_port;
-    primary_ = std::make_unique<robot::PrimaryClient>(po);
-    primary_->connect();
-  }
-
-  calibration::RobotReading read() override {
-    std::optional<robot::DataPackage> p = rtde_->latest();
-    for (int i = 0; !p && i < 200; ++i) {
-      std::this_thread::sleep_for(10ms);
-      p = rtde_->latest();
-    }
-    if (!p) throw std::runtime_error("no RTDE data from the robot within 2 s");
-    calibration::RobotReading r;
-    const auto& q = p->get<std::array<double, 6>>(recipe_, "actual_q");
-    const auto& qd = p->get<std::array<double, 6>>(recipe_, "actual_qd");
-    for (std::size_t i = 0; i < 6; ++i) {
-      r.q[i] = q[i];
-      r.max_joint_speed = std::max(r.max_joint_speed, std::abs(qd[i]));
-    }
-    r.T_B_T = geometry::to_isometry(
-        geometry::UrPose::from_array(p->get<std::array<double, 6>>(recipe_, "actual_TCP_pose")));
-    r.timestamp_s = p->get<double>(recipe_, "timestamp");
-    if (p->get<std::int32_t>(recipe_, "safety_mode") != 1) {
-      throw std::runtime_error("the robot is not in normal safety mode (safety_mode " +
-                               std::to_string(p->get<std::int32_t>(recipe_, "safety_mode")) +
-                               "): check the pendant, clear the stop, then start again");
-    }
-    return r;
-  }
-
-  void move_to(const kinematics::Joints& q) override {
-    std::ostringstream script;
-    script << std::setprecision(10) << "def drawerbench_calibration_move():\n  movej([" << q[0];
-    for (std::size_t i = 1; i < 6; ++i) script << ", " << q[i];
-    script << "], a=" << acceleration_ << ", v=" << speed_ << ")\nend\n";
-    const robot::ProgramRun run = primary_->run_program(script.str(), 5000ms, 120000ms);
-    if (!run.ok()) throw std::runtime_error("the calibration move failed: " + run.summary());
-  }
-
-  void wait(double seconds) override {
-    const double t0 = read().timestamp_s;
-    const auto deadline = std::chrono::steady_clock::now() +
-                          std::chrono::milliseconds(static_cast<int>(seconds * 1000.0) + 5000);
-    while (read().timestamp_s < t0 + seconds) {
-      if (std::chrono::steady_clock::now() > deadline) {
-        throw std::runtime_error("the robot's clock stopped (no RTDE data)");
-      }
-      std::this_thread::sleep_for(1ms);
-    }
-  }
-
- private:
-  double speed_, acceleration_;
-  std::unique_ptr<robot::RtdeClient> rtde_;
-  robot::OutputRecipe recipe_;
-  std::unique_ptr<robot::PrimaryClient> primary_;
-};
-
-// The simulated wrist camera: renders the cell from where the simulated robot's camera really
-// is (its joint angles through the true mount), with the L515's colour noise.
-class SimWristCamera : public calibration::CalibrationCamera {
- public:
-  SimWristCamera(const sim::Scenario& scenario, const sim::SimController& controller,
-                 std::uint64_t seed)
-      : scenario_(scenario), controller_(controller), cell_(scenario), rng_(seed) {
-    sim::CameraOptions o;
-    o.depth.enabled = false;  // the board is found in colour
-    camera_ = std::make_unique<sim::SimCamera>(o);
-    camera_->set_scene(cell_);
-  }
-  std::optional<calibration::GreyImage> grab() override {
-    const sim::ControllerState st = controller_.state();
-    last_T_B_C_ =
-        kinematics::forward_kinematics(scenario_.robot, st.actual_q) * scenario_.tool.camera_mount;
-    last_T_B_T_ = geometry::to_isometry(st.actual_tcp_pose);
-    const auto frame = camera_->capture(last_T_B_C_, rng_);
-    if (!frame) return std::nullopt;
-    return calibration::grey_from_rgb(frame->rgb.data(), frame->width, frame->height);
-  }
-  // The true hand-eye transform for the active TCP, from the last image's exact state.
-  Eigen::Isometry3d true_T_T_C() const { return last_T_B_T_.inverse() * last_T_B_C_; }
-  const sim::CameraOptions& options() const { return camera_->options(); }
-
- private:
-  const sim::Scenario& scenario_;
-  const sim::SimController& controller_;
-  sim::SimCell cell_;
-  std::unique_ptr<sim::SimCamera> camera_;
-  std::mt19937_64 rng_;
-  Eigen::Isometry3d last_T_B_C_ = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d last_T_B_T_ = Eigen::Isometry3d::Identity();
-};
-
-calibration::WorkcellModel workcell_from(const sim::Scenario& scenario) {
-  calibration::WorkcellModel cell;
-  const sim::SimCell sc(scenario);
-  for (const sim::CellBox& b : sc.boxes()) {
-    cell.obstacles.push_back({b.name, b.pose, b.size});
-  }
-  // The tool as spheres in the TCP frame: flange and sensor, gripper body, fingertips, camera.
-  cell.tool_spheres = {{Eigen::Vector3d(0, 0, 0.02), 0.055},
-                       {Eigen::Vector3d(0, 0, 0.12), 0.07},
-                       {Eigen::Vector3d(0, 0, 0.24), 0.06},
-                       {scenario.tool.camera_mount.translation(), 0.05}};
-  cell.self_spheres = {{scenario.tool.camera_mount.translation(), 0.05}};
-  cell.floor_z_m = -0.05;
-  return cell;
-}
-
 // ---------------------------------------------------------------- calibrate handeye
 
 struct HandEyeCliOptions {
@@ -351,29 +179,19 @@ struct HandEyeRun {
 HandEyeRun run_sim_handeye(const HandEyeCliOptions& o, const BoardConfig& board) {
   HandEyeRun run;
   run.board = board;
-  const auto seed = static_cast<std::uint64_t>(o.seed);
-  Eigen::Isometry3d T_B_C0;
-  const sim::Scenario scenario = calibration_scenario(o.scenario, seed, board, &T_B_C0);
-  SimCellServers cell(scenario, o.speedup);
-  UrCalibrationRobot robot("127.0.0.1", cell.rtde->port(), cell.primary->primary_port(), 1.0, 1.4);
-  SimWristCamera camera(scenario, *cell.controller, seed * 104729 + 3);
-  run.intrinsics = from_render(camera.options().intrinsics);
-  calibration::AutoCalibrationOptions ao;
-  ao.samples = o.samples;
-  ao.viewpoints.seed = seed;
-  ao.cell = workcell_from(scenario);
-  ao.collect.settle_s = 0.2;
+  std::function<void(const std::string&)> progress;
   if (!o.quiet && !o.json) {
-    ao.progress = [](const std::string& s) { std::cerr << "calibrate: " << s << "\n"; };
+    progress = [](const std::string& s) { std::cerr << "calibrate: " << s << "\n"; };
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  calibration::AutoCalibrationResult r =
-      calibration::auto_calibrate(robot, camera, scenario.robot, board, run.intrinsics, ao);
-  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  session::SimHandEye he = session::simulated_hand_eye(
+      o.scenario, static_cast<std::uint64_t>(o.seed), o.samples, o.speedup, board, progress);
+  const calibration::AutoCalibrationResult& r = he.run;
+  run.intrinsics = he.intrinsics;
+  run.seconds = he.seconds;
   run.result = r.result;
   run.rejected = r.rejected;
   run.collected = r.samples.size();
-  run.truth = camera.true_T_T_C();
+  run.truth = he.truth;
   if (!o.save_samples.empty()) {
     // The images are not kept by the collector; the poses and detections are what re-solving
     // needs, so they are saved as a detections file.
@@ -753,7 +571,7 @@ int calibrate_intrinsics_cmd(const IntrinsicsCliOptions& o) {
       std::uniform_real_distribution<double> u(-1.0, 1.0);
       sim::CameraOptions co;
       co.depth.enabled = false;
-      truth = from_render(co.intrinsics);
+      truth = session::intrinsics_from_render(co.intrinsics);
       width = co.intrinsics.width;
       height = co.intrinsics.height;
       for (std::size_t v = 0; v < o.views; ++v) {
@@ -978,29 +796,6 @@ int calibrate_check(const std::string& path, bool json_out) {
 }
 
 }  // namespace
-
-calibration::CalibrationFile simulated_calibration(const std::string& scenario, std::uint64_t seed,
-                                                   double speedup, double* error_translation_m,
-                                                   double* error_rotation_deg) {
-  HandEyeCliOptions h;
-  h.sim = true;
-  h.scenario = scenario;
-  h.seed = static_cast<std::int64_t>(seed);
-  h.speedup = speedup;
-  h.quiet = true;
-  const HandEyeRun run = run_sim_handeye(h, board_config(h.board));
-  calibration::CalibrationFile f;
-  f.camera = run.intrinsics;
-  f.board = run.board;
-  f.hand_eye = calibration::hand_eye_entry(run.result);
-  if (run.truth) {
-    if (error_translation_m)
-      *error_translation_m = calibration::translation_difference_m(run.result.T_T_C, *run.truth);
-    if (error_rotation_deg)
-      *error_rotation_deg = calibration::rotation_difference_deg(run.result.T_T_C, *run.truth);
-  }
-  return f;
-}
 
 void add_calibrate_commands(CLI::App& app, int& exit_code) {
   auto* cal =

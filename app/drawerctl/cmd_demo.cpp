@@ -18,7 +18,9 @@
 
 #include "app/drawerctl/cli_args.hpp"
 #include "app/drawerctl/commands.hpp"
-#include "app/drawerctl/sim_session.hpp"
+#include "app/session/sim_cell.hpp"
+#include "app/session/simulated_trial.hpp"
+#include "app/session/ur_ports.hpp"
 #include "core/calibration/calibration_file.hpp"
 #include "core/common/file_io.hpp"
 #include "core/common/input_error.hpp"
@@ -43,164 +45,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-// ---------------------------------------------------------------- adapters
-
-class UrTrialRobot : public workflow::TrialRobot {
- public:
-  UrTrialRobot(const std::string& host, std::uint16_t rtde_port, std::uint16_t primary_port) {
-    robot::RtdeClientOptions ro;
-    ro.host = host;
-    ro.port = rtde_port;
-    ro.buffer_capacity = 20000;
-    rtde_ = std::make_unique<robot::RtdeClient>(ro);
-    rtde_->connect();
-    out_ = rtde_->setup_outputs({"timestamp", "actual_q", "actual_TCP_pose", "actual_TCP_force",
-                                 "safety_mode", "output_int_register_24"});
-    in_ = rtde_->setup_inputs({"input_int_register_24"});
-    rtde_->send(in_, {std::int32_t{0}});
-    rtde_->start();
-    robot::PrimaryClientOptions po;
-    po.host = host;
-    po.port = primary_port;
-    primary_ = std::make_unique<robot::PrimaryClient>(po);
-    primary_->connect();
-  }
-  std::vector<workflow::RobotSample> take_samples() override {
-    std::vector<workflow::RobotSample> out;
-    for (const auto& p : rtde_->take_all()) {
-      workflow::RobotSample s;
-      s.timestamp_s = p.get<double>(out_, "timestamp");
-      s.host_time_s = p.host_time_s;
-      const auto& q = p.get<std::array<double, 6>>(out_, "actual_q");
-      for (std::size_t i = 0; i < 6; ++i) s.q[i] = q[i];
-      s.T_B_T = geometry::to_isometry(
-          geometry::UrPose::from_array(p.get<std::array<double, 6>>(out_, "actual_TCP_pose")));
-      s.tcp_force = p.get<std::array<double, 6>>(out_, "actual_TCP_force");
-      s.safety_mode = p.get<std::int32_t>(out_, "safety_mode");
-      s.output_register = p.get<std::int32_t>(out_, "output_int_register_24");
-      out.push_back(s);
-    }
-    if (!rtde_->connected()) lost_ = true;
-    return out;
-  }
-  void send_program(const std::string& script) override { primary_->send_script(script); }
-  std::vector<std::string> take_errors() override {
-    std::vector<std::string> errors;
-    for (const auto& e : primary_->take_events()) {
-      if (e.kind == robot::PrimaryEvent::Kind::kRuntimeException)
-        errors.push_back("program error: " + e.text);
-    }
-    if (lost_ || !primary_->connected()) {
-      errors.push_back("lost the connection to the robot; every sample so far is in the force log");
-    }
-    return errors;
-  }
-  void set_input_register(int value) override { rtde_->send(in_, {std::int32_t{value}}); }
-  void stop() override {
-    try {
-      primary_->send_script("def drawerbench_stop():\n  end_force_mode()\n  stopj(4)\nend\n");
-    } catch (const std::exception&) {
-      // The connection is gone; the controller stops a program whose client vanished anyway.
-    }
-  }
-
- private:
-  std::unique_ptr<robot::RtdeClient> rtde_;
-  robot::OutputRecipe out_;
-  robot::InputRecipe in_;
-  std::unique_ptr<robot::PrimaryClient> primary_;
-  bool lost_ = false;
-};
-
-class ModbusTrialGripper : public workflow::TrialGripper {
- public:
-  ModbusTrialGripper(const std::string& host, std::uint16_t port) {
-    robot::RobotiqGripperClientOptions o;
-    o.host = host;
-    o.port = port;
-    client_ = std::make_unique<robot::RobotiqGripperClient>(o);
-    client_->connect();
-  }
-  void activate() override {
-    client_->activate();
-    client_->set_mode(robot::GraspMode::kPinch);
-  }
-  void open() override {
-    client_->open(255, 150);
-    last_ = client_->wait_until_stopped();
-  }
-  void close() override {
-    client_->close(128, 200);  // as the thesis: moderate speed, firm force
-    last_ = client_->wait_until_stopped();
-  }
-  workflow::GripStatus status() override {
-    workflow::GripStatus s;
-    for (bool f : last_.stopped_on_object) s.fingers_on_object += f ? 1 : 0;
-    const robot::GripperStatus now = client_->status();
-    s.moving = now.motion_status == 0;
-    if (now.fault != 0 && now.fault != 0x05 && now.fault != 0x06) s.fault = now.describe();
-    return s;
-  }
-
- private:
-  std::unique_ptr<robot::RobotiqGripperClient> client_;
-  robot::GripResult last_;
-};
-
-// The simulated wrist camera: renders the cell as it is now (drawer positions from the
-// controller) from where the robot's camera really is.
-class SimTrialCamera : public workflow::TrialCamera {
- public:
-  SimTrialCamera(const sim::Scenario& scenario, const sim::SimController& controller,
-                 std::uint64_t seed, bool lose_frames)
-      : scenario_(scenario),
-        controller_(controller),
-        cell_(scenario),
-        rng_(seed),
-        lose_frames_(lose_frames) {}
-  std::optional<vision::DepthSequence> frame() override {
-    if (lose_frames_) return std::nullopt;
-    const sim::ControllerState st = controller_.state();
-    for (const auto& a : controller_.cell_state().articulations)
-      cell_.set_articulation_position(a.name, a.position);
-    sim::SimCamera camera;
-    camera.set_scene(cell_);
-    const Eigen::Isometry3d T_B_C =
-        kinematics::forward_kinematics(scenario_.robot, st.actual_q) * scenario_.tool.camera_mount;
-    const auto f = camera.capture(T_B_C, rng_);
-    if (!f) return std::nullopt;
-    vision::DepthSequence seq;
-    const auto& k = camera.options().intrinsics;
-    seq.intrinsics = {k.width, k.height, k.fx, k.fy, k.cx, k.cy};
-    std::vector<float> depth(f->depth.size());
-    for (std::size_t i = 0; i < depth.size(); ++i) {
-      depth[i] =
-          f->depth[i] == 0 ? std::nanf("") : static_cast<float>(f->depth[i] * f->depth_scale_m);
-    }
-    seq.depth_m.push_back(std::move(depth));
-    seq.tcp_poses.push_back(st.actual_tcp_pose.to_array());
-    seq.timestamps_s.push_back(st.timestamp);
-    return seq;
-  }
-
- private:
-  const sim::Scenario& scenario_;
-  const sim::SimController& controller_;
-  sim::SimCell cell_;
-  std::mt19937_64 rng_;
-  bool lose_frames_ = false;
-};
-
 // ---------------------------------------------------------------- the demo
-
-std::string runner_detection_note(const vision::DetectionResult& model, double centre_error_m) {
-  std::ostringstream s;
-  s << vision::to_string(model.cls) << " with confidence " << std::setprecision(2)
-    << model.confidence << ", front centre " << std::setprecision(3) << centre_error_m * 1000.0
-    << " mm from the truth";
-  if (model.cls == vision::ArticulationClass::kUnknown) s << " (" << model.reason << ")";
-  return s.str();
-}
 
 struct DemoOptions {
   std::int64_t seed = 1;
@@ -217,54 +62,19 @@ struct DemoOptions {
   std::string fault = "none";
 };
 
-// One simulated trial after calibration: the cell, the demonstration, detection, planning and
-// execution; the result as drawerctl demo's JSON, and a row in the workspace.
-struct SimTrialConfig {
-  sim::Scenario scenario;
-  sim::DemoOptions demo;
-  std::string fault = "none";
-  double speedup = 5.0;
+// One simulated trial after calibration, in one go: the cell, the demonstration, detection,
+// planning and execution; the result as drawerctl demo's JSON, and a row in the workspace.
+struct SimTrialConfig : session::SimulatedTrialConfig {
   bool step = false, quiet = false;
-  std::string scenario_name;
-  std::int64_t seed = 1;
-  double calibration_s = 0.0;  // added to the trial's duration
 };
 
 nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::CalibrationFile cal,
                                    double cal_et, double cal_er, const fs::path& folder,
                                    const std::string& folder_name, workflow::Workspace& ws) {
-  const auto t0 = std::chrono::steady_clock::now();
-  sim::Scenario scenario = c.scenario;
-  if (c.demo.q)
-    scenario.initial_q = c.demo.q;
-  else if (scenario.recording_q)
-    scenario.initial_q = scenario.recording_q;
-  if (c.fault == "stuck") {
-    for (auto& cab : scenario.cabinets) {
-      for (auto& dr : cab.drawers) {
-        if (c.demo.part.empty() || cab.name + "/" + dr.name == c.demo.part)
-          dr.coulomb_friction_n = 400.0;
-      }
-      for (auto& door : cab.doors) {
-        if (cab.name + "/" + door.name == c.demo.part) door.coulomb_friction_nm = 150.0;
-      }
-    }
-  }
-  cal.tcp_to_gripper =
-      calibration::CalibrationFile::TcpToGripper{scenario.tool.gripper_mount, "measured"};
-  calibration::write_calibration(cal, folder / "calibration.json");
-
-  // 2. The cell, and the robot at its capture pose.
-  SimCellServers cell(scenario, c.speedup, true);
-  UrTrialRobot robot("127.0.0.1", cell.rtde->port(), cell.primary->primary_port());
-  ModbusTrialGripper gripper("127.0.0.1", cell.gripper->port());
-  SimTrialCamera camera(scenario, *cell.controller, static_cast<std::uint64_t>(c.seed) * 31 + 7,
-                        c.fault == "frame-loss");
-  workflow::TrialOptions to;
-  to.folder = folder;
-  to.step_through = c.step;
+  session::TrialHooks hooks;
+  hooks.step_through = c.step;
   if (c.step) {
-    to.go = [](workflow::TrialStep s) {
+    hooks.go = [](workflow::TrialStep s) {
       std::cerr << "next: " << workflow::to_string(s)
                 << " - press Enter to go, q to abort: " << std::flush;
       std::string line;
@@ -272,152 +82,21 @@ nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::Calibra
       return line != "q";
     };
   }
-  std::thread dropper;
-  to.progress = [&c, &cell, &dropper](const std::string& s) {
-    if (!c.quiet) std::cerr << "demo: " << s << "\n";
-    if (c.fault == "connection-drop" && s == "open: started" && !dropper.joinable()) {
-      dropper = std::thread([&cell] {
-        std::this_thread::sleep_for(500ms);
-        cell.rtde->stop();
-        cell.primary->stop();
-      });
-    }
-  };
-  workflow::TrialRunner runner(robot, gripper, camera, scenario.robot, to);
-  runner.log_event(
-      "calibration", "done",
-      "T_T_C error " + std::to_string(cal_et * 1000.0) + " mm, " + std::to_string(cal_er) + " deg");
-  runner.log_event("capture pose", "done", "robot at the recording pose");
-
-  // 3. The demonstration: a simulated person opens and closes the drawer in front of the camera.
-  const sim::DemoOptions& d = c.demo;
-  runner.log_event("record demonstration", "started", c.demo.part);
-  const std::string truth_text = sim::write_demonstration(scenario, d, folder / "demo");
-  runner.log_event("record demonstration", "done", std::to_string(d.frames) + " frames");
-
-  // 4. Detect.
-  const vision::DepthSequence seq = vision::load_depth_sequence(folder / "demo");
-  vision::DetectorOptions dopt;
-  const Eigen::Isometry3d capture =
-      geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
-  dopt.up_in_camera =
-      (capture * cal.hand_eye->T_T_C).linear().transpose() * Eigen::Vector3d::UnitZ();
-  vision::DetectionResult model = vision::detect(seq, dopt);
-  if (c.fault == "grasp-miss" && model.handle_C) {
-    // The detected handle 3 cm lower than it is (along the front's z_A, "up").
-    *model.handle_C -= Eigen::Isometry3d(model.T_C_A).linear().col(2) * 0.03;
-  }
-  write_file_atomically(folder / "model.json", vision::model_to_json(model).dump(2) + "\n");
-  const auto truth = nlohmann::json::parse(truth_text);
-  Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();
-  for (int r = 0; r < 4; ++r) {
-    for (int col = 0; col < 4; ++col) T_true(r, col) = truth["T_C_A"][r][col].get<double>();
-  }
-  const double centre_error = (model.T_C_A.block<3, 1>(0, 3) - T_true.block<3, 1>(0, 3)).norm();
-  // Detection is right when the class is the true one and the front is where it is.
-  const bool detection_ok = vision::to_string(model.cls) == truth["class"].get<std::string>() &&
-                            model.confidence >= 0.5 && centre_error <= 0.01;
-  runner.log_event("detect", detection_ok ? "done" : "failed",
-                   vision::to_string(model.cls) + ", confidence " +
-                       std::to_string(model.confidence) + ", front centre " +
-                       std::to_string(centre_error * 1000.0) + " mm from the truth");
-
-  // 5. Plan, then execute.
-  workflow::TrialResult result;
-  planning::TrialPlan plan;
-  std::string plan_refusal;
-  if (model.cls == vision::ArticulationClass::kDrawer ||
-      model.cls == vision::ArticulationClass::kDoor) {
-    workflow::TrialPlanRequest req;
-    req.model = &model;
-    req.calibration = &cal;
-    req.capture_T_B_T = capture;
-    req.q_now = cell.controller->state().actual_q;
-    try {
-      plan = workflow::plan_from_model(scenario.robot, req, (folder / "model.json").string(),
-                                       (folder / "calibration.json").string());
-    } catch (const InputError& e) {
-      plan_refusal = e.problem();
-    }
-    if (!plan.feasible && plan_refusal.empty())
-      plan_refusal = plan.failure + " at " + plan.failed_pose;
-    runner.log_event("plan", plan.feasible ? "done" : "refused", plan_refusal);
-    if (plan.feasible) result = runner.run(plan, model, cal.hand_eye->T_T_C, capture);
-    if (result.protective_stop) {
-      // What the simulated controller saw (a real controller says it on the pendant).
-      runner.log_event("simulator", "note",
-                       "protective stop: " + cell.controller->cell_state().last_protective_stop);
-    }
-  } else {
-    plan_refusal = "no drawer or door to plan for: " + model.reason;
-    runner.log_event("plan", "refused", plan_refusal);
-  }
-  if (dropper.joinable()) dropper.join();
-  const bool protection_ok = plan.feasible && !result.protective_stop;
-  const bool open_close_ok = result.completed && result.opened && result.closed;
-  const bool success = detection_ok && protection_ok && open_close_ok;
-  std::string comment = !plan.feasible ? "robot protection: " + plan_refusal : result.comment;
-  if (!detection_ok)
-    comment = "detection: " + runner_detection_note(model, centre_error) + "; " + comment;
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() +
-      c.calibration_s;
-
-  workflow::Workspace::TrialRow row;
-  row.created_utc = calibration::utc_now_iso8601();
-  row.folder = folder_name;
-  row.scenario = c.scenario_name;
-  row.seed = c.seed;
-  row.detection = detection_ok;
-  row.robot_protection = protection_ok;
-  row.open_close = open_close_ok;
-  row.opening_m = result.opening_achieved_m;
-  row.peak_lateral_n = result.peak_lateral_n;
-  row.rms_lateral_n = result.rms_lateral_n;
-  row.duration_s = seconds;
-  row.comment = comment;
-  ws.add_trial(row);
-
-  const nlohmann::json j = {
-      {"fault", c.fault},
-      {"phases",
-       {{"detection", detection_ok},
-        {"robot_protection", protection_ok},
-        {"open_close", open_close_ok}}},
-      {"success", success},
-      {"comment", comment},
-      {"peak_lateral_n", result.peak_lateral_n},
-      {"rms_lateral_n", result.rms_lateral_n},
-      {"peak_axial_n", result.peak_axial_n},
-      {"opening_planned_m", plan.opening_m},
-      {"opening_achieved_m", result.opening_achieved_m},
-      {"opening_seen_m", result.opening_seen_m},
-      {"closed_seen_m", result.closed_seen_m},
-      {"door", plan.door.has_value()},
-      {"opening_planned_rad", plan.opening_rad},
-      {"opening_achieved_rad", result.opening_achieved_rad},
-      {"opening_seen_rad", result.opening_seen_rad},
-      {"closed_seen_rad", result.closed_seen_rad},
-      {"failed_step", result.failed_step},
-      {"calibration", {{"error_translation_m", cal_et}, {"error_rotation_deg", cal_er}}},
-      {"detection",
-       {{"class", vision::to_string(model.cls)},
-        {"confidence", model.confidence},
-        {"centre_error_m", centre_error}}},
-      {"force_log", (folder / "force.csv").string()},
-      {"events", (folder / "events.jsonl").string()},
-      {"scripts", (folder / "script.urscript").string()},
-      {"trial_folder", folder.string()},
-      {"seconds", seconds}};
-  return j;
+  if (!c.quiet) hooks.progress = [](const std::string& s) { std::cerr << "demo: " << s << "\n"; };
+  session::SimulatedTrial trial(c, std::move(cal), cal_et, cal_er, folder, folder_name, hooks);
+  trial.start_cell();
+  trial.record();
+  trial.detect();
+  trial.plan();
+  trial.execute();
+  return trial.finish(ws);
 }
 
 int run_demo_main(const DemoOptions& o) {
   if (!(o.speedup >= 1.0 && o.speedup <= 20.0)) {
     throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
   }
-  const std::vector<std::string> faults = {"none", "grasp-miss", "stuck", "connection-drop",
-                                           "frame-loss"};
+  const std::vector<std::string>& faults = session::simulated_faults();
   if (std::find(faults.begin(), faults.end(), o.fault) == faults.end()) {
     throw InputError("--fault", "", "\"" + o.fault + "\"",
                      "use none, grasp-miss, stuck, connection-drop or frame-loss");
@@ -437,7 +116,7 @@ int run_demo_main(const DemoOptions& o) {
   double cal_et = 0.0, cal_er = 0.0;
   say("calibrating the camera (automatic viewpoints around a board)");
   calibration::CalibrationFile cal =
-      simulated_calibration(o.scenario, seed, 10.0, &cal_et, &cal_er);
+      session::simulated_calibration(o.scenario, seed, 10.0, &cal_et, &cal_er);
   SimTrialConfig cfg;
   cfg.scenario = sim::builtin_scenario(o.scenario, seed);
   cfg.demo.part = o.part;
@@ -505,13 +184,6 @@ int run_demo_main(const DemoOptions& o) {
 
 // ---------------------------------------------------------------- run (a real robot)
 
-// No camera source for a real robot yet (camera sources come with core/camera): verification
-// falls back on the robot's own travel along the axis, and the events say so.
-class NoTrialCamera : public workflow::TrialCamera {
- public:
-  std::optional<vision::DepthSequence> frame() override { return std::nullopt; }
-};
-
 struct RunOptions {
   std::string host;
   std::uint16_t rtde_port = 30004, primary_port = 30001, gripper_port = 502;
@@ -532,9 +204,12 @@ int run_on_robot(const RunOptions& o) {
   const std::string name = ws.new_entry("trials", "-" + o.host);
   const fs::path folder = fs::path(o.workspace) / name;
   fs::create_directories(folder);
-  UrTrialRobot robot(o.host, o.rtde_port, o.primary_port);
-  ModbusTrialGripper gripper(o.gripper_host.empty() ? o.host : o.gripper_host, o.gripper_port);
-  NoTrialCamera camera;
+  session::UrTrialRobot robot(o.host, o.rtde_port, o.primary_port);
+  session::ModbusTrialGripper gripper(o.gripper_host.empty() ? o.host : o.gripper_host,
+                                      o.gripper_port);
+  // No camera source for a real robot yet (camera sources come with core/camera): verification
+  // falls back on the robot's own travel along the axis, and the events say so.
+  session::NoTrialCamera camera;
   // Where the robot is now: the first RTDE sample.
   std::optional<workflow::RobotSample> now;
   for (int i = 0; i < 200 && !now; ++i) {
@@ -706,7 +381,7 @@ int run_campaign(const CampaignOptions& o) {
   const std::string base = ws.new_entry("campaigns", "-seed" + std::to_string(o.seed));
   // One calibration for the campaign, as in a lab: the tool does not change between trials.
   double cal_et = 0.0, cal_er = 0.0;
-  const calibration::CalibrationFile cal = simulated_calibration(
+  const calibration::CalibrationFile cal = session::simulated_calibration(
       "thesis_two_drawers", static_cast<std::uint64_t>(o.seed), 10.0, &cal_et, &cal_er);
   nlohmann::json trials = nlohmann::json::array();
   int det = 0, prot = 0, oc = 0, full = 0;

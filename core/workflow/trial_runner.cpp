@@ -146,7 +146,7 @@ struct TrialRunner::Impl {
       const Eigen::Vector3d f_A = R_B_K.transpose() * f_B;
       const double lateral = std::hypot(f_A.y(), f_A.z());
       const double axial = std::abs(f_A.x());
-      if (log) {
+      if (log || o.on_sample) {
         robot::ForceLogSample row;
         row.host_time_s = s.host_time_s;
         row.source_time_s = s.timestamp_s;
@@ -160,7 +160,8 @@ struct TrialRunner::Impl {
             R_B_K.transpose() * Eigen::Vector3d(s.tcp_force[3], s.tcp_force[4], s.tcp_force[5]);
         row.wrench_task = robot::Wrench{f_A.x(), f_A.y(), f_A.z(), mA.x(), mA.y(), mA.z()};
         row.tcp_pose = geometry::to_ur_pose(s.T_B_T);
-        log->write(row);
+        if (log) log->write(row);
+        if (o.on_sample) o.on_sample(s, row);
       }
       if (measure_forces) {
         result->peak_lateral_n = std::max(result->peak_lateral_n, lateral);
@@ -312,7 +313,22 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
     m.event(to_string(step), "failed", f.why);
   };
   const auto timed = [&](TrialStep step, const std::function<std::optional<Failure>()>& body) {
-    if (m.o.step_through && m.o.go && !m.o.go(step)) {
+    if (m.o.step_through && m.o.go_ready) {
+      for (;;) {
+        // Waiting for the operator: the robot is still watched, and its samples still logged.
+        if (const std::optional<Failure> f = m.poll()) {
+          stop_robot(*f, step);
+          return false;
+        }
+        const std::optional<bool> decision = m.o.go_ready(step);
+        if (decision && !*decision) {
+          stop_robot(Failure{"aborted by the operator before the step", false, false, true}, step);
+          return false;
+        }
+        if (decision) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    } else if (m.o.step_through && m.o.go && !m.o.go(step)) {
       stop_robot(Failure{"aborted by the operator before the step", false, false, true}, step);
       return false;
     }

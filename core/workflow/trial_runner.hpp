@@ -13,6 +13,7 @@
 
 #include "core/kinematics/robot_model.hpp"
 #include "core/planning/trial_plan.hpp"
+#include "core/robot/force_log.hpp"
 #include "core/robot/urscript.hpp"
 #include "core/vision/detector.hpp"
 
@@ -83,6 +84,11 @@ struct TrialOptions {
   bool step_through = false;  // each motion waits for `go`
   // Called before each step in step-through mode; return false to abort the trial.
   std::function<bool(TrialStep)> go;
+  // Instead of go (takes precedence): asked every few milliseconds while the runner keeps
+  // polling the robot (force log, watchdog, protective stops, the stop flag) until the operator
+  // decides: nullopt while undecided, true to go, false to abort. For a GUI, where the operator
+  // may take minutes while the gripper holds the handle.
+  std::function<std::optional<bool>(TrialStep)> go_ready;
   robot::urscript::ForceModeSettings force;  // thesis settings by default (drawers)
   // Doors: force mode in the door's frame D (x_D along the arc, y_D radial, z_D along the
   // hinge), re-issued at every waypoint with D turned to the segment's middle angle: zero force
@@ -102,6 +108,10 @@ struct TrialOptions {
   std::filesystem::path folder;  // trial folder: force.csv, events.jsonl, script.urscript
   const std::atomic<bool>* stop = nullptr;  // set from any thread: stop at once
   std::function<void(const std::string&)> progress;
+  // Every robot sample as it is polled, with its force-log row (sensor and task frame): the
+  // live plot and the robot view. Called on the runner's thread; keep it short (push into a
+  // queue).
+  std::function<void(const RobotSample&, const robot::ForceLogSample&)> on_sample;
 };
 
 struct TrialResult {

@@ -1,0 +1,342 @@
+#include "app/session/simulated_trial.hpp"
+
+#include <chrono>
+#include <iomanip>
+#include <sstream>
+#include <thread>
+
+#include "app/session/sim_cell.hpp"
+#include "app/session/ur_ports.hpp"
+#include "core/common/file_io.hpp"
+#include "core/common/input_error.hpp"
+#include "core/geometry/ur_pose.hpp"
+#include "core/vision/model_json.hpp"
+#include "core/workflow/trial_setup.hpp"
+
+namespace drawerbench::session {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+const std::vector<std::string>& simulated_faults() {
+  static const std::vector<std::string> faults = {"none", "grasp-miss", "stuck", "connection-drop",
+                                                  "frame-loss"};
+  return faults;
+}
+
+namespace {
+
+std::string detection_note(const vision::DetectionResult& model, double centre_error_m) {
+  std::ostringstream s;
+  s << vision::to_string(model.cls) << " with confidence " << std::setprecision(2)
+    << model.confidence << ", front centre " << std::setprecision(3) << centre_error_m * 1000.0
+    << " mm from the truth";
+  if (model.cls == vision::ArticulationClass::kUnknown) s << " (" << model.reason << ")";
+  return s.str();
+}
+
+}  // namespace
+
+struct SimulatedTrial::Impl {
+  SimulatedTrialConfig c;
+  sim::Scenario scenario;  // the cell as run (faults applied, the robot at its capture pose)
+  calibration::CalibrationFile cal;
+  double cal_et = 0.0, cal_er = 0.0;
+  fs::path folder;
+  std::string folder_name;
+  TrialHooks hooks;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+
+  std::unique_ptr<SimCellServers> cell;
+  std::unique_ptr<UrTrialRobot> robot;
+  std::unique_ptr<ModbusTrialGripper> gripper;
+  std::unique_ptr<SimTrialCamera> camera;
+  std::unique_ptr<workflow::TrialRunner> runner;
+  std::thread dropper;
+
+  std::string truth_text;
+  std::optional<vision::DetectionResult> model;
+  Eigen::Isometry3d capture = Eigen::Isometry3d::Identity();
+  bool detection_ok = false;
+  double centre_error = 0.0;
+  std::optional<planning::TrialPlan> plan;
+  std::string plan_refusal;
+  std::optional<workflow::TrialResult> result;
+
+  void need(bool ok, const char* step) const {
+    if (!ok) throw std::logic_error(std::string("SimulatedTrial: ") + step + " out of order");
+  }
+};
+
+SimulatedTrial::SimulatedTrial(SimulatedTrialConfig config, calibration::CalibrationFile cal,
+                               double cal_et, double cal_er, fs::path folder,
+                               std::string folder_name, TrialHooks hooks)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.c = std::move(config);
+  m.cal = std::move(cal);
+  m.cal_et = cal_et;
+  m.cal_er = cal_er;
+  m.folder = std::move(folder);
+  m.folder_name = std::move(folder_name);
+  m.hooks = std::move(hooks);
+  const auto& faults = simulated_faults();
+  if (std::find(faults.begin(), faults.end(), m.c.fault) == faults.end()) {
+    throw InputError("fault", "", "\"" + m.c.fault + "\"",
+                     "use none, grasp-miss, stuck, connection-drop or frame-loss");
+  }
+  m.scenario = m.c.scenario;
+  if (m.c.demo.q)
+    m.scenario.initial_q = m.c.demo.q;
+  else if (m.scenario.recording_q)
+    m.scenario.initial_q = m.scenario.recording_q;
+  if (m.c.fault == "stuck") {
+    for (auto& cab : m.scenario.cabinets) {
+      for (auto& dr : cab.drawers) {
+        if (m.c.demo.part.empty() || cab.name + "/" + dr.name == m.c.demo.part)
+          dr.coulomb_friction_n = 400.0;
+      }
+      for (auto& door : cab.doors) {
+        if (cab.name + "/" + door.name == m.c.demo.part) door.coulomb_friction_nm = 150.0;
+      }
+    }
+  }
+  m.cal.tcp_to_gripper =
+      m.c.tcp_to_gripper
+          ? calibration::CalibrationFile::TcpToGripper{*m.c.tcp_to_gripper, "entered"}
+          : calibration::CalibrationFile::TcpToGripper{m.scenario.tool.gripper_mount, "measured"};
+  fs::create_directories(m.folder);
+  calibration::write_calibration(m.cal, m.folder / "calibration.json");
+}
+
+SimulatedTrial::~SimulatedTrial() {
+  if (impl_->dropper.joinable()) impl_->dropper.join();
+  // The ports before the servers they talk to.
+  impl_->runner.reset();
+  impl_->camera.reset();
+  impl_->gripper.reset();
+  impl_->robot.reset();
+  impl_->cell.reset();
+}
+
+void SimulatedTrial::start_cell() {
+  Impl& m = *impl_;
+  m.need(!m.cell, "start_cell");
+  m.cell = std::make_unique<SimCellServers>(m.scenario, m.c.speedup, true);
+  m.robot = std::make_unique<UrTrialRobot>("127.0.0.1", m.cell->rtde->port(),
+                                           m.cell->primary->primary_port());
+  m.gripper = std::make_unique<ModbusTrialGripper>("127.0.0.1", m.cell->gripper->port());
+  m.camera = std::make_unique<SimTrialCamera>(m.scenario, *m.cell->controller,
+                                              static_cast<std::uint64_t>(m.c.seed) * 31 + 7,
+                                              m.c.fault == "frame-loss");
+  workflow::TrialOptions to;
+  to.folder = m.folder;
+  to.step_through = m.hooks.step_through;
+  to.stop = m.hooks.stop;
+  to.on_sample = m.hooks.on_sample;
+  to.lateral_limit_n = m.c.lateral_limit_n;
+  to.axial_limit_n = m.c.axial_limit_n;
+  auto go = m.hooks.go;
+  auto go_ready = m.hooks.go_ready;
+  auto started = m.hooks.step_started;
+  if (go_ready) {
+    to.go_ready = [go_ready, started](workflow::TrialStep s) {
+      const std::optional<bool> d = go_ready(s);
+      if (d && *d && started) started(s);
+      return d;
+    };
+  }
+  to.go = [go, started](workflow::TrialStep s) {
+    const bool ok = go ? go(s) : true;
+    if (ok && started) started(s);
+    return ok;
+  };
+  // In auto mode the runner asks nobody; go through the gate anyway so that step_started
+  // reports every step.
+  if (!to.step_through && started) {
+    to.step_through = true;
+    to.go_ready = nullptr;
+    to.go = [started](workflow::TrialStep s) {
+      started(s);
+      return true;
+    };
+  }
+  to.progress = [this](const std::string& s) {
+    Impl& mm = *impl_;
+    if (mm.hooks.progress) mm.hooks.progress(s);
+    if (mm.c.fault == "connection-drop" && s == "open: started" && !mm.dropper.joinable()) {
+      mm.dropper = std::thread([&mm] {
+        std::this_thread::sleep_for(500ms);
+        mm.cell->rtde->stop();
+        mm.cell->primary->stop();
+      });
+    }
+  };
+  m.runner = std::make_unique<workflow::TrialRunner>(*m.robot, *m.gripper, *m.camera,
+                                                     m.scenario.robot, to);
+  m.runner->log_event("calibration", "done",
+                      "T_T_C error " + std::to_string(m.cal_et * 1000.0) + " mm, " +
+                          std::to_string(m.cal_er) + " deg");
+  m.runner->log_event("capture pose", "done", "robot at the recording pose");
+}
+
+void SimulatedTrial::record() {
+  Impl& m = *impl_;
+  m.need(m.runner && m.truth_text.empty(), "record");
+  m.runner->log_event("record demonstration", "started", m.c.demo.part);
+  m.truth_text = sim::write_demonstration(m.scenario, m.c.demo, m.folder / "demo");
+  m.runner->log_event("record demonstration", "done", std::to_string(m.c.demo.frames) + " frames");
+}
+
+void SimulatedTrial::detect() {
+  Impl& m = *impl_;
+  m.need(!m.truth_text.empty() && !m.model, "detect");
+  const vision::DepthSequence seq = vision::load_depth_sequence(m.folder / "demo");
+  vision::DetectorOptions dopt;
+  m.capture = geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
+  dopt.up_in_camera =
+      (m.capture * m.cal.hand_eye->T_T_C).linear().transpose() * Eigen::Vector3d::UnitZ();
+  vision::DetectionResult model = vision::detect(seq, dopt);
+  if (m.c.fault == "grasp-miss" && model.handle_C) {
+    // The detected handle 3 cm lower than it is (along the front's z_A, "up").
+    *model.handle_C -= Eigen::Isometry3d(model.T_C_A).linear().col(2) * 0.03;
+  }
+  write_file_atomically(m.folder / "model.json", vision::model_to_json(model).dump(2) + "\n");
+  const auto truth = nlohmann::json::parse(m.truth_text);
+  Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 4; ++r) {
+    for (int col = 0; col < 4; ++col) T_true(r, col) = truth["T_C_A"][r][col].get<double>();
+  }
+  m.centre_error = (model.T_C_A.block<3, 1>(0, 3) - T_true.block<3, 1>(0, 3)).norm();
+  // Detection is right when the class is the true one and the front is where it is.
+  m.detection_ok = vision::to_string(model.cls) == truth["class"].get<std::string>() &&
+                   model.confidence >= 0.5 && m.centre_error <= 0.01;
+  m.runner->log_event("detect", m.detection_ok ? "done" : "failed",
+                      vision::to_string(model.cls) + ", confidence " +
+                          std::to_string(model.confidence) + ", front centre " +
+                          std::to_string(m.centre_error * 1000.0) + " mm from the truth");
+  m.model = std::move(model);
+}
+
+void SimulatedTrial::plan() {
+  Impl& m = *impl_;
+  m.need(m.model && !m.plan, "plan");
+  planning::TrialPlan plan;
+  if (m.model->cls == vision::ArticulationClass::kDrawer ||
+      m.model->cls == vision::ArticulationClass::kDoor) {
+    workflow::TrialPlanRequest req;
+    req.model = &*m.model;
+    req.calibration = &m.cal;
+    req.capture_T_B_T = m.capture;
+    req.q_now = m.cell->controller->state().actual_q;
+    try {
+      plan = workflow::plan_from_model(m.scenario.robot, req, (m.folder / "model.json").string(),
+                                       (m.folder / "calibration.json").string());
+    } catch (const InputError& e) {
+      m.plan_refusal = e.problem();
+    }
+    if (!plan.feasible && m.plan_refusal.empty())
+      m.plan_refusal = plan.failure + " at " + plan.failed_pose;
+  } else {
+    m.plan_refusal = "no drawer or door to plan for: " + m.model->reason;
+  }
+  m.runner->log_event("plan", plan.feasible ? "done" : "refused", m.plan_refusal);
+  m.plan = std::move(plan);
+}
+
+void SimulatedTrial::execute() {
+  Impl& m = *impl_;
+  m.need(m.plan && !m.result, "execute");
+  workflow::TrialResult result;
+  if (m.plan->feasible) {
+    result = m.runner->run(*m.plan, *m.model, m.cal.hand_eye->T_T_C, m.capture);
+    if (result.protective_stop) {
+      // What the simulated controller saw (a real controller says it on the pendant).
+      m.runner->log_event(
+          "simulator", "note",
+          "protective stop: " + m.cell->controller->cell_state().last_protective_stop);
+    }
+  }
+  if (m.dropper.joinable()) m.dropper.join();
+  m.result = result;
+}
+
+nlohmann::json SimulatedTrial::finish(workflow::Workspace& ws) {
+  Impl& m = *impl_;
+  m.need(m.result.has_value(), "finish");
+  const planning::TrialPlan& plan = *m.plan;
+  const workflow::TrialResult& result = *m.result;
+  const bool protection_ok = plan.feasible && !result.protective_stop;
+  const bool open_close_ok = result.completed && result.opened && result.closed;
+  const bool success = m.detection_ok && protection_ok && open_close_ok;
+  std::string comment = !plan.feasible ? "robot protection: " + m.plan_refusal : result.comment;
+  if (!m.detection_ok)
+    comment = "detection: " + detection_note(*m.model, m.centre_error) + "; " + comment;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - m.t0).count() +
+      m.c.calibration_s;
+
+  workflow::Workspace::TrialRow row;
+  row.created_utc = calibration::utc_now_iso8601();
+  row.folder = m.folder_name;
+  row.scenario = m.c.scenario_name;
+  row.seed = m.c.seed;
+  row.detection = m.detection_ok;
+  row.robot_protection = protection_ok;
+  row.open_close = open_close_ok;
+  row.opening_m = result.opening_achieved_m;
+  row.peak_lateral_n = result.peak_lateral_n;
+  row.rms_lateral_n = result.rms_lateral_n;
+  row.duration_s = seconds;
+  row.comment = comment;
+  ws.add_trial(row);
+
+  return {{"fault", m.c.fault},
+          {"phases",
+           {{"detection", m.detection_ok},
+            {"robot_protection", protection_ok},
+            {"open_close", open_close_ok}}},
+          {"success", success},
+          {"comment", comment},
+          {"peak_lateral_n", result.peak_lateral_n},
+          {"rms_lateral_n", result.rms_lateral_n},
+          {"peak_axial_n", result.peak_axial_n},
+          {"opening_planned_m", plan.opening_m},
+          {"opening_achieved_m", result.opening_achieved_m},
+          {"opening_seen_m", result.opening_seen_m},
+          {"closed_seen_m", result.closed_seen_m},
+          {"door", plan.door.has_value()},
+          {"opening_planned_rad", plan.opening_rad},
+          {"opening_achieved_rad", result.opening_achieved_rad},
+          {"opening_seen_rad", result.opening_seen_rad},
+          {"closed_seen_rad", result.closed_seen_rad},
+          {"failed_step", result.failed_step},
+          {"calibration", {{"error_translation_m", m.cal_et}, {"error_rotation_deg", m.cal_er}}},
+          {"detection",
+           {{"class", vision::to_string(m.model->cls)},
+            {"confidence", m.model->confidence},
+            {"centre_error_m", m.centre_error}}},
+          {"force_log", (m.folder / "force.csv").string()},
+          {"events", (m.folder / "events.jsonl").string()},
+          {"scripts", (m.folder / "script.urscript").string()},
+          {"trial_folder", m.folder.string()},
+          {"seconds", seconds}};
+}
+
+const sim::Scenario& SimulatedTrial::scenario() const { return impl_->scenario; }
+const calibration::CalibrationFile& SimulatedTrial::calibration() const { return impl_->cal; }
+const sim::SimController* SimulatedTrial::controller() const {
+  return impl_->cell ? impl_->cell->controller.get() : nullptr;
+}
+fs::path SimulatedTrial::folder() const { return impl_->folder; }
+fs::path SimulatedTrial::demo_dir() const { return impl_->folder / "demo"; }
+bool SimulatedTrial::recorded() const { return !impl_->truth_text.empty(); }
+const std::optional<vision::DetectionResult>& SimulatedTrial::model() const { return impl_->model; }
+bool SimulatedTrial::detection_ok() const { return impl_->detection_ok; }
+double SimulatedTrial::centre_error_m() const { return impl_->centre_error; }
+const std::optional<planning::TrialPlan>& SimulatedTrial::trial_plan() const { return impl_->plan; }
+const std::string& SimulatedTrial::plan_refusal() const { return impl_->plan_refusal; }
+const std::optional<workflow::TrialResult>& SimulatedTrial::result() const { return impl_->result; }
+Eigen::Isometry3d SimulatedTrial::capture_T_B_T() const { return impl_->capture; }
+
+}  // namespace drawerbench::session

@@ -1,0 +1,104 @@
+#pragma once
+// One simulated trial, step by step: the embedded cell with the robot at its capture pose, a
+// simulated person's demonstration recorded through the robot's camera, detection, planning,
+// execution through the same clients a real UR uses, and the thesis's three-phase judgement.
+// `drawerctl demo` and `campaign` run the steps in one go; the drawerbench GUI runs them on its
+// worker thread, one per operator click in step mode.
+
+#include <Eigen/Geometry>
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "core/calibration/calibration_file.hpp"
+#include "core/planning/trial_plan.hpp"
+#include "core/sim/scenario.hpp"
+#include "core/sim/sim_camera.hpp"
+#include "core/vision/detector.hpp"
+#include "core/workflow/trial_runner.hpp"
+#include "core/workflow/workspace.hpp"
+
+namespace drawerbench::sim {
+class SimController;
+}
+
+namespace drawerbench::session {
+
+// The faults a simulated trial can inject (safety tests and training): none, grasp-miss (the
+// detected handle 3 cm too low), stuck (the drawer's friction 400 N, a door's 150 N m),
+// connection-drop (the controller's RTDE and primary servers vanish 0.5 s into the opening),
+// frame-loss (the verification camera delivers no frame).
+const std::vector<std::string>& simulated_faults();
+
+struct SimulatedTrialConfig {
+  sim::Scenario scenario;
+  sim::DemoOptions demo;
+  std::string fault = "none";
+  double speedup = 5.0;
+  std::string scenario_name;
+  std::int64_t seed = 1;
+  double calibration_s = 0.0;  // added to the trial's duration
+  // The TCP-to-gripper transform the operator entered; default: measured in the cell (the
+  // scenario's gripper mount, as thesis 5.3.2 measures it).
+  std::optional<Eigen::Isometry3d> tcp_to_gripper;
+  double lateral_limit_n = 40.0, axial_limit_n = 80.0;  // the force watchdog (TrialOptions)
+};
+
+// How the caller follows and steers the execution (all optional).
+struct TrialHooks {
+  std::function<void(const std::string&)> progress;  // every event, as a line
+  bool step_through = false;                         // each motion waits for go
+  std::function<bool(workflow::TrialStep)> go;       // false: abort
+  // Or (see TrialOptions::go_ready): asked while the robot stays watched; nullopt: not yet.
+  std::function<std::optional<bool>(workflow::TrialStep)> go_ready;
+  const std::atomic<bool>* stop = nullptr;  // set from any thread: stop at once
+  std::function<void(const workflow::RobotSample&, const robot::ForceLogSample&)> on_sample;
+  std::function<void(workflow::TrialStep)> step_started;  // just before each execution step
+};
+
+class SimulatedTrial {
+ public:
+  // folder: the trial's folder (calibration.json, demo/, model.json, force.csv, events.jsonl,
+  // script.urscript); folder_name: its name in the workspace.
+  SimulatedTrial(SimulatedTrialConfig config, calibration::CalibrationFile calibration,
+                 double calibration_error_m, double calibration_error_deg,
+                 std::filesystem::path folder, std::string folder_name, TrialHooks hooks = {});
+  ~SimulatedTrial();
+  SimulatedTrial(const SimulatedTrial&) = delete;
+  SimulatedTrial& operator=(const SimulatedTrial&) = delete;
+
+  // The steps, in this order. Each logs its events to the trial's events.jsonl.
+  void start_cell();  // "go to capture pose": the cell up, the robot at its recording pose
+  void record();      // the simulated person opens (and closes) the part
+  void detect();      // the detector on the recording; judged against the ground truth
+  void plan();        // plan_from_model; a refusal is kept, not thrown
+  void execute();     // TrialRunner::run when the plan is feasible
+  // Judges the three phases, adds the trial to the workspace and returns drawerctl demo's JSON.
+  nlohmann::json finish(workflow::Workspace& workspace);
+
+  // What the steps produced so far.
+  const sim::Scenario& scenario() const;
+  const calibration::CalibrationFile& calibration() const;
+  const sim::SimController* controller() const;  // after start_cell
+  std::filesystem::path folder() const;
+  std::filesystem::path demo_dir() const;
+  bool recorded() const;
+  const std::optional<vision::DetectionResult>& model() const;
+  bool detection_ok() const;
+  double centre_error_m() const;
+  const std::optional<planning::TrialPlan>& trial_plan() const;
+  const std::string& plan_refusal() const;  // empty when feasible
+  const std::optional<workflow::TrialResult>& result() const;
+  Eigen::Isometry3d capture_T_B_T() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace drawerbench::session
