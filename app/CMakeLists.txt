@@ -1,1 +1,5 @@
+add_subdirectory(session)
 add_subdirectory(drawerctl)
+if(DRAWERBENCH_BUILD_GUI)
+  add_subdirectory(drawerbench)
+endif()

@@ -785,7 +785,7 @@ void ForcePlot::setFrame(Frame frame) {
   impl_->apply_frame();
   impl_->autoscale_values(false);
   impl_->dirty = true;
-  emit frameChanged(frame);
+  Q_EMIT frameChanged(frame);
 }
 
 ForcePlot::Frame ForcePlot::frame() const { return impl_->frame; }
@@ -803,7 +803,7 @@ void ForcePlot::setPaused(bool paused) {
   }
   impl_->apply_interactions();
   impl_->dirty = true;
-  emit pausedChanged(paused);
+  Q_EMIT pausedChanged(paused);
 }
 
 bool ForcePlot::isPaused() const { return impl_->paused; }

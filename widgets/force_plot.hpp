@@ -114,7 +114,7 @@ class ForcePlot : public QWidget {
   QCPAxisRect* momentRect() const;
   QCPGraph* graph(Channel channel) const;
 
- signals:
+ Q_SIGNALS:
   void pausedChanged(bool paused);
   void frameChanged(drawerbench::widgets::ForcePlot::Frame frame);
 

@@ -288,6 +288,8 @@ struct ModelView::Impl {
   std::array<Eigen::Matrix4d, 3> axes_local{};
 
   Ptr<vtkActor> frustum, triads, path_lines, path_points;
+  Ptr<vtkActor> robot_links, robot_joints, markers;  // the arm; failed poses (red)
+  std::size_t robot_points = 0, marker_points = 0;
   Ptr<vtkCellPicker> picker = Ptr<vtkCellPicker>::New();
 
   // Copies `cloud` into the VTK arrays.
@@ -376,7 +378,15 @@ ModelView::ModelView(QWidget* parent) : VtkView(parent), d_(std::make_unique<Imp
   d.path_points = make_actor(to_polydata(Lines{}), kPathColour);
   d.path_points->GetProperty()->SetPointSize(7.0f);
   d.path_points->GetProperty()->SetRepresentationToPoints();
-  for (vtkActor* a : {d.frustum.Get(), d.triads.Get(), d.path_lines.Get(), d.path_points.Get()}) {
+  d.robot_links = make_actor(to_polydata(Lines{}), {170, 178, 190}, 7.0);
+  d.robot_joints = make_actor(to_polydata(Lines{}), {90, 150, 230});
+  d.robot_joints->GetProperty()->SetPointSize(11.0f);
+  d.robot_joints->GetProperty()->SetRepresentationToPoints();
+  d.markers = make_actor(to_polydata(Lines{}), {235, 40, 40});
+  d.markers->GetProperty()->SetPointSize(14.0f);
+  d.markers->GetProperty()->SetRepresentationToPoints();
+  for (vtkActor* a : {d.frustum.Get(), d.triads.Get(), d.path_lines.Get(), d.path_points.Get(),
+                      d.robot_links.Get(), d.robot_joints.Get(), d.markers.Get()}) {
     ren->AddActor(a);
   }
 
@@ -412,7 +422,7 @@ QString ModelView::setDemonstration(const QString& dir) {
   updateFrustum();
   updateChosen();
   resetCamera();
-  emit frameChanged(0);
+  Q_EMIT frameChanged(0);
   return {};
 }
 
@@ -472,7 +482,7 @@ void ModelView::setFrame(int index) {
   if (!d.meta) return;
   if (index < 0 || index >= frameCount()) {
     d.error = QString("frame %1 is out of range (0..%2)").arg(index).arg(frameCount() - 1);
-    emit errorOccurred(d.error);
+    Q_EMIT errorOccurred(d.error);
     return;
   }
   if (index == d.frame) return;
@@ -481,14 +491,14 @@ void ModelView::setFrame(int index) {
     setCloud(frame, d.meta->intrinsics, d.meta->depth_scale_m);
   } catch (const std::exception& e) {
     d.error = QString::fromStdString(e.what());
-    emit errorOccurred(d.error);
+    Q_EMIT errorOccurred(d.error);
     return;
   }
   d.frame = index;
   d.error.clear();
   updateChosen();
   request_render();
-  emit frameChanged(index);
+  Q_EMIT frameChanged(index);
 }
 
 // --- the detection
@@ -690,9 +700,50 @@ void ModelView::setPath(const std::vector<Eigen::Vector3d>& points_C) {
   request_render();
 }
 
+namespace {
+Ptr<vtkPolyData> vertex_polydata(const std::vector<Eigen::Vector3d>& points_C) {
+  auto points = Ptr<vtkPoints>::New();
+  auto verts = Ptr<vtkCellArray>::New();
+  for (const auto& p : points_C) {
+    const vtkIdType id = points->InsertNextPoint(p.data());
+    verts->InsertNextCell(1, &id);
+  }
+  auto poly = Ptr<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetVerts(verts);
+  return poly;
+}
+}  // namespace
+
+void ModelView::setRobot(const std::vector<Eigen::Vector3d>& chain_C) {
+  Lines lines;
+  for (std::size_t i = 0; i + 1 < chain_C.size(); ++i) lines.add(chain_C[i], chain_C[i + 1]);
+  vtkPolyDataMapper::SafeDownCast(d_->robot_links->GetMapper())->SetInputData(to_polydata(lines));
+  vtkPolyDataMapper::SafeDownCast(d_->robot_joints->GetMapper())
+      ->SetInputData(vertex_polydata(chain_C));
+  d_->robot_points = chain_C.size();
+  // A moving robot redraws the scene often: on a slow renderer, the cloud's subset as while
+  // dragging, the whole cloud again once the robot has stood still for a moment.
+  beginInteraction();
+  if (d_->coarse_actor->GetVisibility()) d_->wheel_timer.start();
+  request_render();
+}
+
+std::size_t ModelView::robotPointCount() const { return d_->robot_points; }
+
+void ModelView::setMarkers(const std::vector<Eigen::Vector3d>& points_C) {
+  vtkPolyDataMapper::SafeDownCast(d_->markers->GetMapper())
+      ->SetInputData(vertex_polydata(points_C));
+  d_->marker_points = points_C.size();
+  request_render();
+}
+
+std::size_t ModelView::markerCount() const { return d_->marker_points; }
+
 void ModelView::clearOverlays() {
   setPoses({});
   setPath({});
+  setMarkers({});
 }
 
 // --- camera
@@ -959,7 +1010,7 @@ void ModelView::mouseReleaseEvent(QMouseEvent* event) {
   if ((release - press).manhattanLength() > kClickSlopPx) return;
   const int index = hypothesisAt(release);
   setSelectedHypothesis(index);
-  if (index >= 0) emit hypothesisPicked(index);
+  if (index >= 0) Q_EMIT hypothesisPicked(index);
 }
 
 }  // namespace drawerbench::widgets

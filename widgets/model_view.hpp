@@ -28,7 +28,8 @@ namespace drawerbench::widgets {
 //   handle when one was found) and, for doors, the hinge axis (magenta line).
 // - The camera frustum (0.3 m deep, from the intrinsics) with a triangle on its top edge.
 // - Overlays as plain data: poses (4x4, camera frame) as small triads (grasp pose, waypoints)
-//   and a polyline (the TCP path, yellow).
+//   and a polyline (the TCP path, yellow); the robot as a chain of links at its live joint
+//   angles (setRobot); red markers where a plan failed (setMarkers).
 // - Preset views (ViewPreset): camera, front, top, side; resetCamera() goes back to the camera
 //   view. The mouse works as in VtkView (left rotates, middle or shift+left pans, right and the
 //   wheel zoom).
@@ -92,6 +93,13 @@ class ModelView : public VtkView {
   // --- overlays (camera frame)
   void setPoses(const std::vector<Eigen::Matrix4d>& poses_C, double size_m = kTriadSizeM);
   void setPath(const std::vector<Eigen::Vector3d>& points_C);
+  // The robot as a chain of points in the camera frame (base, joints, flange, tool tip): thick
+  // grey links and blue joints. Empty hides it.
+  void setRobot(const std::vector<Eigen::Vector3d>& chain_C);
+  std::size_t robotPointCount() const;
+  // Feasibility markers: points (camera frame) where a plan failed, drawn large and red.
+  void setMarkers(const std::vector<Eigen::Vector3d>& points_C);
+  std::size_t markerCount() const;
   void clearOverlays();
 
   // --- camera
@@ -105,11 +113,11 @@ class ModelView : public VtkView {
   void setHudVisible(bool visible);
   bool hudVisible() const;
 
- public slots:
+ public Q_SLOTS:
   void setFrame(int index);
   void resetCamera();  // the camera preset
 
- signals:
+ Q_SIGNALS:
   void hypothesisPicked(int index);
   void frameChanged(int index);
   void errorOccurred(const QString& message);

@@ -41,3 +41,10 @@ add_test(NAME gui.test_model_view_geometry
          COMMAND test_model_view_geometry -o ${CMAKE_CURRENT_BINARY_DIR}/test_model_view_geometry.txt,txt
                  -o -,txt)
 set_tests_properties(gui.test_model_view_geometry PROPERTIES TIMEOUT 60)
+
+# The drawerbench main window on the built-in simulated cell: panels, a whole trial by clicking
+# Next, STOP, the views and every export. Two simulated trials with calibration: a longer limit.
+drawerbench_gui_test(test_main_window SOURCES test_main_window.cpp
+  LIBS DrawerBench::gui DrawerBench::robot ${VTK_LIBRARIES})
+vtk_module_autoinit(TARGETS test_main_window MODULES ${VTK_LIBRARIES})
+set_tests_properties(gui.test_main_window PROPERTIES TIMEOUT 400)

@@ -1,0 +1,736 @@
+#include "app/drawerbench/main_window.hpp"
+
+#include <QAction>
+#include <QApplication>
+#include <QCheckBox>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDateTime>
+#include <QDialog>
+#include <QDialogButtonBox>
+#include <QDir>
+#include <QDockWidget>
+#include <QFile>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QKeySequence>
+#include <QLabel>
+#include <QLineEdit>
+#include <QListWidget>
+#include <QMenuBar>
+#include <QMessageBox>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QSettings>
+#include <QSlider>
+#include <QSpinBox>
+#include <QStatusBar>
+#include <QTabWidget>
+#include <QTextStream>
+#include <QToolBar>
+#include <QVBoxLayout>
+#include <filesystem>
+
+#include "app/drawerbench/image_view.hpp"
+#include "app/drawerbench/panels.hpp"
+#include "app/drawerbench/report.hpp"
+#include "core/kinematics/forward_kinematics.hpp"
+#include "core/vision/ply_export.hpp"
+#include "core/workflow/workspace.hpp"
+#include "widgets/force_plot.hpp"
+#include "widgets/model_view.hpp"
+
+namespace drawerbench::app {
+
+namespace {
+
+QString q(const std::string& s) { return QString::fromStdString(s); }
+
+const char* kStatePending = "pending";
+
+QColor state_colour(const QString& state) {
+  if (state == "done") return QColor(46, 125, 50);
+  if (state == "failed") return QColor(198, 40, 40);
+  if (state == "running") return QColor(230, 140, 0);
+  if (state == "waiting") return QColor(25, 118, 210);
+  return QApplication::palette().color(QPalette::Disabled, QPalette::Text);
+}
+
+QString state_mark(const QString& state) {
+  if (state == "done") return QString::fromUtf8("\u2714");
+  if (state == "failed") return QString::fromUtf8("\u2718");
+  if (state == "running") return QString::fromUtf8("\u25B6");
+  if (state == "waiting") return QString::fromUtf8("\u23F8");
+  return QString::fromUtf8("\u25CB");
+}
+
+Eigen::Isometry3d from_columns(const QVector<double>& m) {
+  Eigen::Isometry3d T;
+  T.matrix() = Eigen::Map<const Eigen::Matrix4d>(m.data());
+  return T;
+}
+
+}  // namespace
+
+MainWindow::MainWindow(const QString& workspace, QWidget* parent) : QMainWindow(parent) {
+  setObjectName("drawerbenchMainWindow");
+  setWindowTitle(tr("DrawerBench"));
+  qRegisterMetaType<TrialSettings>();
+  qRegisterMetaType<PlanView>();
+  qRegisterMetaType<vision::DetectionResult>();
+  step_names_ = TrialWorker::stepNames();
+  step_timers_.resize(step_names_.size());
+
+  // Centre: the 3D view with its frame slider, and the image view.
+  centre_ = new QTabWidget;
+  auto* view_page = new QWidget;
+  auto* vl = new QVBoxLayout(view_page);
+  vl->setContentsMargins(0, 0, 0, 0);
+  view_ = new widgets::ModelView;
+  view_->setObjectName("modelView");
+  vl->addWidget(view_, 1);
+  auto* sl = new QHBoxLayout;
+  sl->addWidget(new QLabel(tr("Frame")));
+  frame_slider_ = new QSlider(Qt::Horizontal);
+  frame_slider_->setObjectName("frameSlider");
+  frame_slider_->setEnabled(false);
+  sl->addWidget(frame_slider_, 1);
+  for (const auto& [name, preset] : {std::pair{tr("Camera"), widgets::ViewPreset::kCamera},
+                                     std::pair{tr("Front"), widgets::ViewPreset::kFront},
+                                     std::pair{tr("Top"), widgets::ViewPreset::kTop},
+                                     std::pair{tr("Side"), widgets::ViewPreset::kSide}}) {
+    auto* b = new QPushButton(name);
+    const widgets::ViewPreset p = preset;
+    connect(b, &QPushButton::clicked, this, [this, p] { view_->setViewPreset(p); });
+    sl->addWidget(b);
+  }
+  vl->addLayout(sl);
+  centre_->addTab(view_page, tr("3D view"));
+  image_ = new ImageView;
+  centre_->addTab(image_, tr("Image"));
+  setCentralWidget(centre_);
+  connect(frame_slider_, &QSlider::valueChanged, this, [this](int i) {
+    view_->setFrame(i);
+    image_->setFrame(i);
+  });
+  connect(view_, &widgets::ModelView::hypothesisPicked, this,
+          [this](int i) { model_panel_->selectRow(i); });
+
+  buildDocks();
+  buildActions();
+  robot_timer_ = new QTimer(this);
+  robot_timer_->setInterval(100);  // 10 Hz
+  connect(robot_timer_, &QTimer::timeout, this, &MainWindow::drawRobot);
+  robot_timer_->start();
+
+  // Status bar: connections, modes, the live RTDE rate.
+  auto* sb = statusBar();
+  for (QLabel** l : {&robot_label_, &gripper_label_, &sensor_label_, &camera_label_, &mode_label_,
+                     &rate_label_}) {
+    *l = new QLabel;
+    (*l)->setFrameShape(QFrame::StyledPanel);
+    sb->addPermanentWidget(*l);
+  }
+
+  feed_ = plot_->feed();  // the worker pushes 500 Hz samples; the plot drains at 30 fps
+  worker_ = new TrialWorker(feed_);
+  worker_->moveToThread(&thread_);
+  connect(&thread_, &QThread::finished, worker_, &QObject::deleteLater);
+  thread_.start();
+  connectWorker();
+
+  restoreSettings();
+  if (!workspace.isEmpty()) workspace_ = workspace;
+  if (workspace_.isEmpty()) workspace_ = QDir::current().absoluteFilePath("drawerbench-workspace");
+  capture_->setWorkspace(workspace_);
+  for (int i = 0; i < step_names_.size(); ++i) setStepState(i, kStatePending);
+  setConnection(connection_);
+  updateRobot({}, 0, 0.0);
+  appendLog(tr("DrawerBench ready; workspace %1. New trial (Ctrl+N) runs on the %2.")
+                .arg(workspace_, connection_.simulated ? tr("built-in simulated cell")
+                                                       : tr("robot at ") + connection_.host));
+}
+
+MainWindow::~MainWindow() {
+  worker_->stop();
+  thread_.quit();
+  thread_.wait();
+}
+
+void MainWindow::buildDocks() {
+  setDockNestingEnabled(true);
+  const auto dock = [this](QWidget* w, const QString& title, const char* name,
+                           Qt::DockWidgetArea area) {
+    auto* d = new QDockWidget(title, this);
+    d->setObjectName(name);
+    d->setWidget(w);
+    addDockWidget(area, d);
+    return d;
+  };
+  sidebar_ = new QListWidget;
+  sidebar_->setObjectName("workflowSidebar");
+  dock(sidebar_, tr("Workflow"), "workflowDock", Qt::LeftDockWidgetArea);
+
+  execution_ = new ExecutionPanel;
+  capture_ = new CapturePanel;
+  calibration_ = new CalibrationPanel;
+  tcp_gripper_ = new TcpGripperPanel;
+  model_panel_ = new ModelPanel;
+  trajectory_ = new TrajectoryPanel;
+  auto* de = dock(execution_, tr("Execution"), "executionDock", Qt::RightDockWidgetArea);
+  auto* dc = dock(capture_, tr("Capture"), "captureDock", Qt::RightDockWidgetArea);
+  auto* dk = dock(calibration_, tr("Calibration"), "calibrationDock", Qt::RightDockWidgetArea);
+  auto* dg = dock(tcp_gripper_, tr("TCP to gripper"), "tcpGripperDock", Qt::RightDockWidgetArea);
+  auto* dm = dock(model_panel_, tr("Model"), "modelDock", Qt::RightDockWidgetArea);
+  auto* dt = dock(trajectory_, tr("Trajectory"), "trajectoryDock", Qt::RightDockWidgetArea);
+  tabifyDockWidget(dc, dk);
+  tabifyDockWidget(dk, dg);
+  tabifyDockWidget(dg, dm);
+  tabifyDockWidget(dm, dt);
+  dc->raise();
+  (void)de;
+
+  plot_ = new widgets::ForcePlot;
+  plot_->setObjectName("forcePlot");
+  log_ = new QPlainTextEdit;
+  log_->setObjectName("logConsole");
+  log_->setReadOnly(true);
+  log_->setMaximumBlockCount(5000);
+  auto* dp = dock(plot_, tr("Force"), "forceDock", Qt::BottomDockWidgetArea);
+  auto* dl = dock(log_, tr("Log"), "logDock", Qt::BottomDockWidgetArea);
+  tabifyDockWidget(dp, dl);
+  dp->raise();
+
+  connect(execution_->newTrialButton(), &QPushButton::clicked, this, &MainWindow::newTrial);
+  connect(execution_->nextButton(), &QPushButton::clicked, this, &MainWindow::nextStep);
+  connect(execution_->runButton(), &QPushButton::clicked, this, &MainWindow::runToEnd);
+  connect(execution_->pauseButton(), &QPushButton::clicked, this, &MainWindow::pauseTrial);
+  connect(execution_->abortButton(), &QPushButton::clicked, this, &MainWindow::abortTrial);
+  connect(execution_->stopButton(), &QPushButton::clicked, this, &MainWindow::stopNow);
+  connect(capture_, &CapturePanel::openDemonstration, this, [this](const QString& d) {
+    const QString err = openDemonstration(d);
+    if (!err.isEmpty()) appendLog(err);
+  });
+  connect(model_panel_, &ModelPanel::hypothesisSelected, this,
+          [this](int i) { view_->setSelectedHypothesis(i); });
+  connect(model_panel_, &ModelPanel::exportPlyRequested, this, [this] {
+    if (demo_dir_.isEmpty()) return appendLog(tr("Export PLY: no demonstration is open"));
+    const QString out = QFileDialog::getExistingDirectory(this, tr("PLY folder"));
+    if (out.isEmpty()) return;
+    try {
+      const int n = vision::export_ply(demo_dir_.toStdString(), out.toStdString());
+      appendLog(tr("wrote %1 PLY files to %2").arg(n).arg(out));
+    } catch (const std::exception& e) {
+      appendLog(q(e.what()));
+    }
+  });
+  connect(trajectory_, &TrajectoryPanel::animateFrame, this, [this](const kinematics::Joints& j) {
+    updateRobot(QVector<double>(j.begin(), j.end()), -1, -1.0);
+  });
+}
+
+void MainWindow::buildActions() {
+  auto* file = menuBar()->addMenu(tr("&File"));
+  auto* robot = menuBar()->addMenu(tr("&Robot"));
+  auto* view = menuBar()->addMenu(tr("&View"));
+  const auto action = [this](QMenu* menu, const QString& text, const QKeySequence& key, auto slot) {
+    auto* a = new QAction(text, this);
+    if (!key.isEmpty()) a->setShortcut(key);
+    a->setShortcutContext(Qt::ApplicationShortcut);
+    connect(a, &QAction::triggered, this, slot);
+    menu->addAction(a);
+    addAction(a);
+    return a;
+  };
+  // Every export asks for a file, then logs what it wrote or why not.
+  const auto ask_save = [this](const QString& title, const QString& filter, auto fn) {
+    return [this, title, filter, fn] {
+      const QString f = QFileDialog::getSaveFileName(this, title, workspace_, filter);
+      if (f.isEmpty()) return;
+      const QString err = (this->*fn)(f);
+      appendLog(err.isEmpty() ? tr("wrote %1").arg(f) : err);
+    };
+  };
+  action(file, tr("Open demonstration..."), QKeySequence::Open, [this] {
+    const QString d =
+        QFileDialog::getExistingDirectory(this, tr("Demonstration folder"), workspace_);
+    if (d.isEmpty()) return;
+    const QString err = openDemonstration(d);
+    if (!err.isEmpty()) QMessageBox::warning(this, tr("Open demonstration"), err);
+  });
+  action(file, tr("Open force log..."), QKeySequence(), [this] {
+    const QString f =
+        QFileDialog::getOpenFileName(this, tr("Force log or FT 300 recording"), workspace_,
+                                     tr("Force logs (*.csv *.txt *.log);;All (*)"));
+    if (f.isEmpty()) return;
+    const QString err = openForceLog(f);
+    if (!err.isEmpty()) QMessageBox::warning(this, tr("Open force log"), err);
+  });
+  file->addSeparator();
+  action(file, tr("Export force log CSV..."), QKeySequence(),
+         ask_save(tr("Force log"), "CSV (*.csv)", &MainWindow::exportForceLog));
+  action(
+      file, tr("Export force plot (PNG, PDF, SVG)..."), QKeySequence(),
+      ask_save(tr("Force plot"), "PNG (*.png);;PDF (*.pdf);;SVG (*.svg)", &MainWindow::exportPlot));
+  action(file, tr("Export trial report PDF..."), QKeySequence(tr("Ctrl+P")),
+         ask_save(tr("Trial report"), "PDF (*.pdf)", &MainWindow::exportReport));
+  action(file, tr("Export campaign table CSV..."), QKeySequence(),
+         ask_save(tr("Campaign table"), "CSV (*.csv)", &MainWindow::exportCampaignTable));
+  file->addSeparator();
+  action(file, tr("Quit"), QKeySequence::Quit, [this] { close(); });
+
+  action(robot, tr("Connection..."), QKeySequence(tr("Ctrl+K")),
+         [this] { showConnectionDialog(); });
+  robot->addSeparator();
+  action(robot, tr("New trial"), QKeySequence::New, [this] { newTrial(); });
+  // Space starts the recording as in the thesis: a new trial when idle, else the waiting step.
+  action(robot, tr("Record / next step"), QKeySequence(Qt::Key_Space), [this] {
+    if (trialRunning())
+      nextStep();
+    else
+      newTrial();
+  });
+  action(robot, tr("Next step"), QKeySequence(Qt::Key_N), [this] { nextStep(); });
+  action(robot, tr("Run to end"), QKeySequence(Qt::Key_F5), [this] { runToEnd(); });
+  action(robot, tr("Pause"), QKeySequence(Qt::Key_F6), [this] { pauseTrial(); });
+  action(robot, tr("Abort"), QKeySequence(Qt::Key_F7), [this] { abortTrial(); });
+  robot->addSeparator();
+  stop_action_ = action(robot, tr("STOP"), QKeySequence(Qt::Key_Escape), [this] { stopNow(); });
+  stop_action_->setObjectName("stopAction");
+
+  // The STOP action stays visible on its own tool bar, whatever the docks do.
+  auto* tb = addToolBar(tr("Safety"));
+  tb->setObjectName("safetyToolBar");
+  tb->setMovable(false);
+  tb->addAction(stop_action_);
+  if (QWidget* w = tb->widgetForAction(stop_action_)) {
+    w->setStyleSheet("background: #c62828; color: white; font-weight: bold; padding: 4px 16px;");
+  }
+  tb->addSeparator();
+  for (QAction* a : robot->actions()) {
+    if (a->text() == tr("New trial") || a->text() == tr("Next step") ||
+        a->text() == tr("Run to end"))
+      tb->addAction(a);
+  }
+
+  for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+}
+
+void MainWindow::connectWorker() {
+  TrialWorker* w = worker_;
+  connect(w, &TrialWorker::trialStarted, this, [this](const QString& folder) {
+    trial_folder_ = folder;
+    execution_->setCurrent(tr("Trial in %1").arg(folder));
+  });
+  connect(w, &TrialWorker::stepWaiting, this, [this](int i) {
+    setStepState(i, "waiting");
+    execution_->setCurrent(
+        tr("Waiting: %1 - press Next step (N) or Run to end (F5)").arg(step_names_[i]));
+  });
+  connect(w, &TrialWorker::stepStarted, this, [this](int i) {
+    step_timers_[i].start();
+    setStepState(i, "running");
+    execution_->setCurrent(tr("Running: %1").arg(step_names_[i]));
+  });
+  connect(w, &TrialWorker::stepFinished, this, [this](int i, bool ok, const QString& detail) {
+    setStepState(i, ok ? "done" : "failed", detail);
+  });
+  connect(w, &TrialWorker::logLine, this, &MainWindow::appendLog);
+  connect(w, &TrialWorker::calibrationReady, calibration_, &CalibrationPanel::showCalibration);
+  connect(w, &TrialWorker::demonstrationReady, this, [this](const QString& dir) {
+    const QString err = openDemonstration(dir);
+    if (!err.isEmpty()) appendLog(err);
+  });
+  connect(w, &TrialWorker::detectionReady, this, [this](const vision::DetectionResult& m) {
+    view_->setDetection(m);
+    image_->setDetection(m);
+    model_panel_->showDetection(m);
+  });
+  connect(w, &TrialWorker::cameraPose, this,
+          [this](const QString& robot, const QVector<double>& c, const QVector<double>& g) {
+            T_C_B_ = from_columns(c);
+            T_T_G_ = from_columns(g);
+            have_camera_frame_ = true;
+            try {
+              robot_model_ = &kinematics::builtin_robot_model(robot.toStdString());
+            } catch (const std::exception&) {
+              robot_model_ = &kinematics::builtin_robot_model("ur5");
+            }
+          });
+  connect(w, &TrialWorker::planReady, this, [this](const PlanView& p) {
+    plan_ = p;
+    trajectory_->showPlan(p);
+    std::vector<Eigen::Matrix4d> poses;
+    std::vector<Eigen::Vector3d> path;
+    const auto add = [&](const planning::PlannedPose& pp) {
+      const Eigen::Isometry3d T = p.T_C_B * pp.T_B_T * T_T_G_;
+      poses.push_back(T.matrix());
+      path.push_back(T.translation());
+    };
+    add(p.plan.pregrasp);
+    add(p.plan.grasp);
+    for (const auto& x : p.plan.opening) add(x);
+    for (const auto& x : p.plan.closing) add(x);
+    add(p.plan.retreat);
+    if (p.plan.feasible) {
+      view_->setPoses(poses);
+      view_->setPath(path);
+      view_->setMarkers({});
+    } else {
+      // The refused plan: where it failed (the named pose when known), in red.
+      std::vector<Eigen::Vector3d> marks;
+      for (std::size_t i = 0; i < poses.size(); ++i) {
+        const std::string& n = i == 0   ? p.plan.pregrasp.name
+                               : i == 1 ? p.plan.grasp.name
+                                        : std::string();
+        if (!n.empty() && n == p.plan.failed_pose) marks.push_back(path[i]);
+      }
+      if (marks.empty() && !path.empty()) marks.push_back(path[1 < path.size() ? 1 : 0]);
+      view_->setPoses({});
+      view_->setPath({});
+      view_->setMarkers(marks);
+    }
+  });
+  connect(w, &TrialWorker::robotState, this, &MainWindow::updateRobot);
+  connect(w, &TrialWorker::connectionChanged, this, [this](bool r, bool g, bool s, bool c) {
+    const auto set = [](QLabel* l, const QString& name, bool on) {
+      l->setText(name + (on ? QStringLiteral(": connected") : QStringLiteral(": -")));
+    };
+    set(robot_label_, tr("robot"), r);
+    set(gripper_label_, tr("gripper"), g);
+    set(sensor_label_, tr("F/T"), s);
+    set(camera_label_, tr("camera"), c);
+  });
+  connect(w, &TrialWorker::trialFinished, this, [this](const QString& json) {
+    summary_ = json;
+    const QJsonObject o = QJsonDocument::fromJson(json.toUtf8()).object();
+    const QJsonObject ph = o["phases"].toObject();
+    const bool ok = o["success"].toBool();
+    const auto yn = [](bool b) { return b ? QStringLiteral("yes") : QStringLiteral("no"); };
+    execution_->setResult(
+        tr("%1 - detection %2, robot protection %3, opening/closing %4; peak lateral %5 N, RMS "
+           "%6 N\n%7")
+            .arg(ok ? tr("SUCCESS") : tr("FAILED"), yn(ph["detection"].toBool()),
+                 yn(ph["robot_protection"].toBool()), yn(ph["open_close"].toBool()))
+            .arg(o["peak_lateral_n"].toDouble(), 0, 'f', 2)
+            .arg(o["rms_lateral_n"].toDouble(), 0, 'f', 2)
+            .arg(o["comment"].toString()),
+        ok);
+    const QString comment = o["comment"].toString();
+    if (comment.contains("protective stop")) {
+      execution_->showBanner(
+          tr("Protective stop. Recovery: 1. look at what the tool touched (3D view, log); 2. clear "
+             "the stop on the pendant or with the dashboard (unlock protective stop, after 5 s); "
+             "3. move the robot clear in freedrive; 4. start a new trial."));
+    }
+    execution_->setRunning(false);
+    execution_->setCurrent(tr("Trial finished: logs in %1").arg(trial_folder_));
+    capture_->refresh();
+    Q_EMIT trialEnded(ok);
+  });
+  connect(w, &TrialWorker::trialFailed, this, [this](const QString& message) {
+    execution_->setResult(tr("FAILED - %1").arg(message), false);
+    execution_->setRunning(false);
+    execution_->setCurrent(tr("Trial ended"));
+    appendLog(tr("trial ended: %1").arg(message));
+    capture_->refresh();
+    Q_EMIT trialEnded(false);
+  });
+}
+
+bool MainWindow::trialRunning() const { return worker_->running(); }
+
+void MainWindow::newTrial() {
+  if (trialRunning()) return;
+  if (!connection_.simulated) {
+    QMessageBox::information(
+        this, tr("New trial"),
+        tr("This build runs whole trials from the GUI on the built-in simulated cell. For the "
+           "robot at %1, plan and run with `drawerctl plan` and `drawerctl run --host %1 --step` "
+           "(the same clients and checks); switch to the simulated cell in Robot > Connection.")
+            .arg(connection_.host));
+    return;
+  }
+  TrialSettings s;
+  capture_->fill(s);
+  s.step_mode = execution_->stepMode()->isChecked();
+  s.workspace = workspace_;
+  s.tcp_to_gripper = tcp_gripper_->override();
+  last_settings_ = s;
+  for (int i = 0; i < step_names_.size(); ++i) setStepState(i, kStatePending);
+  plan_.reset();
+  have_camera_frame_ = false;
+  view_->clearOverlays();
+  view_->setRobot({});
+  view_->clearDetection();
+  execution_->showBanner({});
+  execution_->setResult({}, true);
+  execution_->setRunning(true);
+  plot_->clear();
+  plot_->setLimits(s.lateral_limit_n, s.axial_limit_n);
+  summary_.clear();
+  appendLog(tr("new trial: %1, %2, seed %3, fault %4, %5")
+                .arg(s.scenario, s.part)
+                .arg(s.seed)
+                .arg(s.fault, s.step_mode ? tr("step through") : tr("auto")));
+  QMetaObject::invokeMethod(worker_, "runTrial", Qt::QueuedConnection,
+                            Q_ARG(drawerbench::app::TrialSettings, s));
+}
+
+void MainWindow::nextStep() { worker_->next(); }
+void MainWindow::runToEnd() { worker_->runToEnd(); }
+void MainWindow::pauseTrial() {
+  worker_->pause();
+  appendLog(tr("pause: the trial holds before the next step (the robot stays compliant)"));
+}
+void MainWindow::abortTrial() {
+  worker_->abort();
+  appendLog(tr("abort: the trial ends at the next step boundary"));
+}
+void MainWindow::stopNow() {
+  worker_->stop();
+  appendLog(tr("STOP pressed: the robot stops now, force mode ends, the log is kept"));
+}
+
+void MainWindow::setStepState(int index, const QString& state, const QString& detail) {
+  if (index < 0 || index >= step_names_.size()) return;
+  while (sidebar_->count() < step_names_.size()) sidebar_->addItem(QString());
+  QListWidgetItem* item = sidebar_->item(index);
+  QString text = state_mark(state) + "  " + step_names_[index];
+  if ((state == "done" || state == "failed") && step_timers_[index].isValid()) {
+    text += QString("  (%1 s)").arg(step_timers_[index].elapsed() / 1000.0, 0, 'f', 1);
+  }
+  item->setText(text);
+  item->setData(Qt::UserRole, state);
+  item->setForeground(state_colour(state));
+  item->setToolTip(detail.isEmpty() ? state : state + ": " + detail);
+  if (state == "running" || state == "waiting") sidebar_->scrollToItem(item);
+}
+
+void MainWindow::appendLog(const QString& line) {
+  log_->appendPlainText(QDateTime::currentDateTime().toString("HH:mm:ss.zzz") + "  " + line);
+}
+
+void MainWindow::updateRobot(const QVector<double>& qv, int safety_mode, double rate) {
+  if (safety_mode >= 0) {
+    static const char* modes[] = {"?",
+                                  "normal",
+                                  "reduced",
+                                  "protective stop",
+                                  "recovery",
+                                  "safeguard stop",
+                                  "system emergency stop",
+                                  "robot emergency stop",
+                                  "violation",
+                                  "fault"};
+    mode_label_->setText(
+        tr("safety: %1").arg(safety_mode >= 1 && safety_mode <= 9 ? modes[safety_mode] : "-"));
+    if (safety_mode == 3)
+      mode_label_->setStyleSheet("QLabel { background: #ffcc80; color: black; }");
+    else
+      mode_label_->setStyleSheet({});
+  }
+  if (rate >= 0.0)
+    rate_label_->setText(rate > 0 ? tr("RTDE %1 Hz").arg(rate, 0, 'f', 0) : tr("RTDE -"));
+  if (qv.size() != 6) return;
+  for (int i = 0; i < 6; ++i) robot_q_[static_cast<std::size_t>(i)] = qv[i];
+  robot_q_new_ = true;
+  if (safety_mode < 0) drawRobot();  // the plan's animation: at its own pace
+}
+
+void MainWindow::drawRobot() {
+  if (!robot_q_new_ || !have_camera_frame_ || robot_model_ == nullptr) return;
+  robot_q_new_ = false;
+  // Unchanged joints (the robot standing) or a hidden view: no repaint.
+  double moved = 0.0;
+  for (std::size_t i = 0; i < 6; ++i) moved = std::max(moved, std::abs(robot_q_[i] - drawn_q_[i]));
+  if (moved < 1e-4 || !view_->isVisible()) return;
+  drawn_q_ = robot_q_;
+  const kinematics::Joints& j = robot_q_;
+  const auto frames = kinematics::joint_frames(*robot_model_, j);
+  std::vector<Eigen::Vector3d> chain;
+  chain.push_back(T_C_B_.translation());
+  for (const auto& f : frames) chain.push_back(T_C_B_ * f.translation());
+  chain.push_back(T_C_B_ * (frames.back() * T_T_G_).translation());  // the fingertips
+  view_->setRobot(chain);
+}
+
+QString MainWindow::statusText() const {
+  QStringList parts;
+  for (QLabel* l :
+       {robot_label_, gripper_label_, sensor_label_, camera_label_, mode_label_, rate_label_})
+    parts << l->text();
+  return parts.join(" | ");
+}
+
+void MainWindow::setConnection(const ConnectionSettings& c) {
+  connection_ = c;
+  robot_label_->setText(
+      c.simulated
+          ? tr("robot: simulated cell (127.0.0.1)")
+          : tr("robot: %1 (RTDE %2, primary %3)").arg(c.host).arg(c.rtde_port).arg(c.primary_port));
+  gripper_label_->setText(tr("gripper: -"));
+  sensor_label_->setText(tr("F/T: -"));
+  camera_label_->setText(tr("camera: %1").arg(c.camera));
+}
+
+void MainWindow::showConnectionDialog() {
+  QDialog d(this);
+  d.setWindowTitle(tr("Connection"));
+  auto* form = new QFormLayout(&d);
+  auto* sim = new QRadioButton(tr("Built-in simulated cell (127.0.0.1)"));
+  auto* real = new QRadioButton(tr("Robot at this address"));
+  (connection_.simulated ? sim : real)->setChecked(true);
+  auto* host = new QLineEdit(connection_.host);
+  auto port = [](int v) {
+    auto* s = new QSpinBox;
+    s->setRange(1, 65535);
+    s->setValue(v);
+    return s;
+  };
+  auto* rtde = port(connection_.rtde_port);
+  auto* primary = port(connection_.primary_port);
+  auto* dashboard = port(connection_.dashboard_port);
+  auto* gripper = port(connection_.gripper_port);
+  auto* camera = new QComboBox;
+  camera->addItems({tr("simulated wrist camera"), tr("demonstration playback")});
+  camera->setCurrentText(connection_.camera);
+  form->addRow(sim);
+  form->addRow(real);
+  form->addRow(tr("Host"), host);
+  form->addRow(tr("RTDE port"), rtde);
+  form->addRow(tr("Primary port"), primary);
+  form->addRow(tr("Dashboard port"), dashboard);
+  form->addRow(tr("Gripper Modbus port"), gripper);
+  form->addRow(tr("Camera source"), camera);
+  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
+  form->addRow(buttons);
+  connect(buttons, &QDialogButtonBox::accepted, &d, &QDialog::accept);
+  connect(buttons, &QDialogButtonBox::rejected, &d, &QDialog::reject);
+  if (d.exec() != QDialog::Accepted) return;
+  ConnectionSettings c;
+  c.simulated = sim->isChecked();
+  c.host = host->text().trimmed();
+  c.rtde_port = rtde->value();
+  c.primary_port = primary->value();
+  c.dashboard_port = dashboard->value();
+  c.gripper_port = gripper->value();
+  c.camera = camera->currentText();
+  setConnection(c);
+  saveSettings();
+}
+
+void MainWindow::showCentralTab(int index) { centre_->setCurrentIndex(index); }
+
+// ---------------------------------------------------------------- files
+
+QString MainWindow::openDemonstration(const QString& dir) {
+  const QString err = view_->setDemonstration(dir);
+  if (!err.isEmpty()) return err;
+  const QString err2 = image_->setDemonstration(dir);
+  if (!err2.isEmpty()) return err2;
+  demo_dir_ = dir;
+  frame_slider_->setRange(0, std::max(0, view_->frameCount() - 1));
+  frame_slider_->setValue(0);
+  frame_slider_->setEnabled(view_->frameCount() > 1);
+  try {
+    const auto meta = recording::read_demonstration_meta(dir.toStdString());
+    const auto& p = meta.frames.front().tcp_pose;
+    capture_->setCapturePose(QString("[%1, %2, %3, %4, %5, %6] (%7 frames)")
+                                 .arg(p[0], 0, 'f', 4)
+                                 .arg(p[1], 0, 'f', 4)
+                                 .arg(p[2], 0, 'f', 4)
+                                 .arg(p[3], 0, 'f', 4)
+                                 .arg(p[4], 0, 'f', 4)
+                                 .arg(p[5], 0, 'f', 4)
+                                 .arg(meta.frames.size()));
+  } catch (const std::exception& e) {
+    return q(e.what());
+  }
+  appendLog(tr("demonstration %1: %2 frames").arg(dir).arg(view_->frameCount()));
+  return {};
+}
+
+QString MainWindow::openForceLog(const QString& path) { return plot_->loadForceLog(path); }
+
+QString MainWindow::exportForceLog(const QString& path) const {
+  if (trial_folder_.isEmpty()) return tr("Export force log: no trial has run yet");
+  const QString src = QDir(trial_folder_).filePath("force.csv");
+  if (!QFile::exists(src))
+    return tr("%1: the trial wrote no force log (it ended before the approach)").arg(src);
+  if (QFile::exists(path) && !QFile::remove(path))
+    return tr("%1: cannot replace the file").arg(path);
+  if (!QFile::copy(src, path)) return tr("%1: cannot write the file (check the folder)").arg(path);
+  return {};
+}
+
+QString MainWindow::exportPlot(const QString& path) const { return plot_->exportImage(path); }
+
+QString MainWindow::exportReport(const QString& path) {
+  if (summary_.isEmpty()) return tr("Trial report: no finished trial to report");
+  TrialReport r;
+  r.summary_json = summary_;
+  r.settings = last_settings_;
+  r.model = model_panel_->summary();
+  r.calibration = calibration_->summary();
+  r.tcp_to_gripper =
+      tcp_gripper_->override() ? tcp_gripper_->matrixText() : tr("measured in the cell");
+  if (plan_) r.plan = *plan_;
+  r.trial_folder = trial_folder_;
+  r.plot = plot_;
+  return write_trial_report(path, r);
+}
+
+QString MainWindow::exportCampaignTable(const QString& path) const {
+  try {
+    workflow::Workspace ws(workspace_.toStdString());
+    return write_campaign_table(path, ws.trials());
+  } catch (const std::exception& e) {
+    return q(e.what());
+  }
+}
+
+// ---------------------------------------------------------------- settings
+
+void MainWindow::restoreSettings() {
+  QSettings s;
+  restoreGeometry(s.value("window/geometry").toByteArray());
+  restoreState(s.value("window/state").toByteArray());
+  workspace_ = s.value("workspace/folder").toString();
+  connection_.simulated = s.value("connection/simulated", true).toBool();
+  connection_.host = s.value("connection/host", connection_.host).toString();
+  connection_.rtde_port = s.value("connection/rtde_port", connection_.rtde_port).toInt();
+  connection_.primary_port = s.value("connection/primary_port", connection_.primary_port).toInt();
+  connection_.dashboard_port =
+      s.value("connection/dashboard_port", connection_.dashboard_port).toInt();
+  connection_.gripper_port = s.value("connection/gripper_port", connection_.gripper_port).toInt();
+  connection_.camera = s.value("connection/camera", connection_.camera).toString();
+}
+
+void MainWindow::saveSettings() const {
+  QSettings s;
+  s.setValue("window/geometry", saveGeometry());
+  s.setValue("window/state", saveState());
+  s.setValue("workspace/folder", workspace_);
+  s.setValue("connection/simulated", connection_.simulated);
+  s.setValue("connection/host", connection_.host);
+  s.setValue("connection/rtde_port", connection_.rtde_port);
+  s.setValue("connection/primary_port", connection_.primary_port);
+  s.setValue("connection/dashboard_port", connection_.dashboard_port);
+  s.setValue("connection/gripper_port", connection_.gripper_port);
+  s.setValue("connection/camera", connection_.camera);
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  if (trialRunning()) {
+    // Closing during a trial stops the robot first; the logs stay.
+    worker_->stop();
+  }
+  saveSettings();
+  event->accept();
+}
+
+}  // namespace drawerbench::app

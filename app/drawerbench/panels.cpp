@@ -1,0 +1,552 @@
+#include "app/drawerbench/panels.hpp"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDir>
+#include <QDirIterator>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QListWidget>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QSpinBox>
+#include <QTableWidget>
+#include <QTimer>
+#include <QVBoxLayout>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/calibration/calibration_file.hpp"
+#include "core/geometry/rotation.hpp"
+#include "core/planning/tcp_to_gripper.hpp"
+#include "core/sim/scenario.hpp"
+
+namespace drawerbench::app {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+QString q(const std::string& s) { return QString::fromStdString(s); }
+
+QString matrix_text(const Eigen::Matrix4d& T, int decimals = 4) {
+  QString out;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out += QString("%1 ").arg(T(r, c), 9, 'f', decimals);
+    out += "\n";
+  }
+  return out;
+}
+
+QTableWidgetItem* cell(const QString& text) {
+  auto* item = new QTableWidgetItem(text);
+  item->setFlags(item->flags() & ~Qt::ItemIsEditable);
+  return item;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- ExecutionPanel
+
+ExecutionPanel::ExecutionPanel(QWidget* parent) : QWidget(parent) {
+  auto* v = new QVBoxLayout(this);
+  stop_ = new QPushButton(tr("STOP  (Esc)"));
+  stop_->setObjectName("stopButton");
+  stop_->setMinimumHeight(48);
+  stop_->setStyleSheet(
+      "QPushButton { background: #c62828; color: white; font-weight: bold; font-size: 16px; }");
+  stop_->setToolTip(tr("Stop the robot now: the program and force mode end, the log is kept"));
+  v->addWidget(stop_);
+  banner_ = new QLabel;
+  banner_->setObjectName("protectiveStopBanner");
+  banner_->setWordWrap(true);
+  banner_->setStyleSheet("QLabel { background: #ffcc80; color: black; padding: 6px; }");
+  banner_->hide();
+  v->addWidget(banner_);
+  step_mode_ = new QCheckBox(tr("Step through (each step waits for Next)"));
+  step_mode_->setChecked(true);
+  v->addWidget(step_mode_);
+  auto* row1 = new QHBoxLayout;
+  new_trial_ = new QPushButton(tr("New trial"));
+  new_trial_->setObjectName("newTrialButton");
+  next_ = new QPushButton(tr("Next step"));
+  next_->setObjectName("nextButton");
+  next_->setToolTip(tr("Run the waiting step (N)"));
+  row1->addWidget(new_trial_);
+  row1->addWidget(next_);
+  v->addLayout(row1);
+  auto* row2 = new QHBoxLayout;
+  run_ = new QPushButton(tr("Run to end"));
+  run_->setObjectName("runButton");
+  pause_ = new QPushButton(tr("Pause"));
+  pause_->setObjectName("pauseButton");
+  pause_->setToolTip(tr("Hold before the next step (the robot stays compliant)"));
+  abort_ = new QPushButton(tr("Abort"));
+  abort_->setObjectName("abortButton");
+  abort_->setToolTip(tr("End the trial at the next step boundary"));
+  row2->addWidget(run_);
+  row2->addWidget(pause_);
+  row2->addWidget(abort_);
+  v->addLayout(row2);
+  current_ = new QLabel(tr("No trial running."));
+  current_->setWordWrap(true);
+  v->addWidget(current_);
+  result_ = new QLabel;
+  result_->setObjectName("resultLabel");
+  result_->setWordWrap(true);
+  result_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  v->addWidget(result_);
+  v->addStretch();
+  setRunning(false);
+}
+
+void ExecutionPanel::setRunning(bool running) {
+  new_trial_->setEnabled(!running);
+  next_->setEnabled(running);
+  run_->setEnabled(running);
+  pause_->setEnabled(running);
+  abort_->setEnabled(running);
+  stop_->setEnabled(true);  // always: a STOP that cannot be pressed is no STOP
+}
+
+void ExecutionPanel::setCurrent(const QString& text) { current_->setText(text); }
+
+void ExecutionPanel::setResult(const QString& text, bool success) {
+  result_->setText(text);
+  result_->setStyleSheet(success ? "QLabel { color: #2e7d32; font-weight: bold; }"
+                                 : "QLabel { color: #c62828; font-weight: bold; }");
+}
+
+void ExecutionPanel::showBanner(const QString& text) {
+  banner_->setText(text);
+  banner_->setVisible(!text.isEmpty());
+}
+
+QString ExecutionPanel::bannerText() const { return banner_->isVisible() ? banner_->text() : ""; }
+QString ExecutionPanel::resultText() const { return result_->text(); }
+
+// ---------------------------------------------------------------- CapturePanel
+
+CapturePanel::CapturePanel(QWidget* parent) : QWidget(parent) {
+  auto* v = new QVBoxLayout(this);
+  auto* form = new QFormLayout;
+  scenario_ = new QComboBox;
+  scenario_->setObjectName("scenarioCombo");
+  for (const auto& n : sim::builtin_scenario_names()) scenario_->addItem(q(n));
+  scenario_->setCurrentText("thesis_two_drawers");
+  part_ = new QComboBox;
+  part_->setObjectName("partCombo");
+  seed_ = new QSpinBox;
+  seed_->setRange(0, 1000000);
+  seed_->setValue(1);
+  fault_ = new QComboBox;
+  fault_->addItems({"none", "grasp-miss", "stuck", "connection-drop", "frame-loss"});
+  fault_->setToolTip(tr("Inject a fault (safety drills and training)"));
+  frames_ = new QSpinBox;
+  frames_->setRange(5, 200);
+  frames_->setValue(20);
+  opening_ = new QDoubleSpinBox;
+  opening_->setRange(0.05, 1.5);
+  opening_->setDecimals(2);
+  opening_->setSingleStep(0.05);
+  opening_->setValue(0.25);
+  opening_->setToolTip(tr("What the person opens: m for a drawer, rad for a door"));
+  speedup_ = new QDoubleSpinBox;
+  speedup_->setRange(1.0, 20.0);
+  speedup_->setValue(5.0);
+  form->addRow(tr("Scenario"), scenario_);
+  form->addRow(tr("Part"), part_);
+  form->addRow(tr("Seed"), seed_);
+  form->addRow(tr("Fault"), fault_);
+  form->addRow(tr("Frames (10 fps)"), frames_);
+  form->addRow(tr("Opening shown"), opening_);
+  form->addRow(tr("Clock speed-up"), speedup_);
+  v->addLayout(form);
+  pose_ = new QLabel(tr("Capture pose: -"));
+  pose_->setWordWrap(true);
+  pose_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  v->addWidget(pose_);
+  v->addWidget(new QLabel(tr("Demonstrations in the workspace (double-click to open):")));
+  list_ = new QListWidget;
+  list_->setObjectName("demonstrationList");
+  v->addWidget(list_, 1);
+  auto* refresh = new QPushButton(tr("Refresh"));
+  v->addWidget(refresh);
+  connect(refresh, &QPushButton::clicked, this, &CapturePanel::refresh);
+  connect(list_, &QListWidget::itemDoubleClicked, this, [this](QListWidgetItem* item) {
+    Q_EMIT openDemonstration(item->data(Qt::UserRole).toString());
+  });
+  connect(scenario_, &QComboBox::currentTextChanged, this, [this] { fillParts(); });
+  fillParts();
+}
+
+void CapturePanel::fillParts() {
+  part_->clear();
+  try {
+    const sim::Scenario s = sim::builtin_scenario(scenario_->currentText().toStdString(), 1);
+    for (const auto& cab : s.cabinets) {
+      for (const auto& d : cab.drawers) part_->addItem(q(cab.name + "/" + d.name));
+      for (const auto& d : cab.doors) part_->addItem(q(cab.name + "/" + d.name) + " (door)");
+    }
+  } catch (const std::exception& e) {
+    part_->addItem(q(e.what()));
+  }
+  if (part_->findText("cabinet/lower") >= 0) part_->setCurrentText("cabinet/lower");
+}
+
+void CapturePanel::fill(TrialSettings& s) const {
+  s.scenario = scenario_->currentText();
+  QString part = part_->currentText();
+  const bool door = part.endsWith(" (door)");
+  if (door) part.chop(7);
+  s.part = part;
+  s.seed = seed_->value();
+  s.fault = fault_->currentText();
+  s.frames = frames_->value();
+  s.opening = opening_->value();
+  s.speedup = speedup_->value();
+  if (door && s.opening < 0.5) {
+    // A door needs an angle: the person swings it by about 69 degrees, over enough frames that
+    // it turns less than the detector's 9 degrees a frame (as drawerctl demo does).
+    s.opening = 1.2;
+    s.frames = std::max(s.frames, 40);
+  }
+}
+
+void CapturePanel::setCapturePose(const QString& text) {
+  pose_->setText(tr("Capture pose: ") + text);
+}
+
+void CapturePanel::setWorkspace(const QString& folder) {
+  workspace_ = folder;
+  refresh();
+}
+
+void CapturePanel::refresh() {
+  list_->clear();
+  if (workspace_.isEmpty()) return;
+  QDirIterator it(workspace_, {"meta.json"}, QDir::Files, QDirIterator::Subdirectories);
+  QStringList dirs;
+  while (it.hasNext()) dirs << QFileInfo(it.next()).absolutePath();
+  dirs.sort();
+  for (const QString& d : dirs) {
+    auto* item = new QListWidgetItem(QDir(workspace_).relativeFilePath(d));
+    item->setData(Qt::UserRole, d);
+    list_->addItem(item);
+  }
+}
+
+// ---------------------------------------------------------------- CalibrationPanel
+
+CalibrationPanel::CalibrationPanel(QWidget* parent) : QWidget(parent) {
+  auto* v = new QVBoxLayout(this);
+  text_ = new QPlainTextEdit;
+  text_->setObjectName("calibrationText");
+  text_->setReadOnly(true);
+  text_->setPlainText(
+      tr("No calibration yet. A trial on the simulated cell calibrates first: automatic "
+         "viewpoints around a ChArUco board, OpenCV's hand-eye methods and a joint refinement "
+         "(drawerctl calibrate handeye --sim does the same from the command line)."));
+  v->addWidget(text_, 1);
+  load_ = new QPushButton(tr("Load calibration file..."));
+  v->addWidget(load_);
+  connect(load_, &QPushButton::clicked, this, [this] {
+    const QString f =
+        QFileDialog::getOpenFileName(this, tr("Calibration file"), {}, "JSON (*.json)");
+    if (f.isEmpty()) return;
+    const QString err = loadFile(f);
+    if (!err.isEmpty()) text_->setPlainText(err);
+  });
+}
+
+void CalibrationPanel::showCalibration(const QString& calibration_json, double error_mm,
+                                       double error_deg) {
+  try {
+    const auto file = calibration::calibration_from_json(
+        nlohmann::json::parse(calibration_json.toStdString()), "the trial's calibration");
+    QString t;
+    if (file.hand_eye) {
+      const auto& h = *file.hand_eye;
+      t += tr("Hand-eye (camera on the tool): %1 (initial %2)\n")
+               .arg(q(h.method), q(h.initial_method));
+      t += tr("  %1 samples, %2 outliers, reprojection %3 px\n")
+               .arg(h.samples)
+               .arg(h.outliers)
+               .arg(h.reprojection_px, 0, 'f', 3);
+      t += tr("  sigma %1 mm / %2 deg, pose diversity %3 deg\n")
+               .arg(h.sigma_translation_m * 1000.0, 0, 'f', 3)
+               .arg(h.sigma_rotation_deg, 0, 'f', 3)
+               .arg(h.max_rotation_deg, 0, 'f', 1);
+      t += tr("T_T_C:\n") + matrix_text(h.T_T_C.matrix());
+    }
+    if (error_mm >= 0.0) {
+      t += tr("Against the simulator's truth: %1 mm, %2 deg\n")
+               .arg(error_mm, 0, 'f', 3)
+               .arg(error_deg, 0, 'f', 4);
+    }
+    const auto problems = calibration::calibration_problems(&file, {.need_tcp_to_gripper = false});
+    t += problems.empty() ? tr("Quality gate: usable for planning\n")
+                          : tr("Quality gate: NOT usable:\n");
+    for (const auto& p : problems) t += "  - " + q(p) + "\n";
+    text_->setPlainText(t);
+  } catch (const std::exception& e) {
+    text_->setPlainText(q(e.what()));
+  }
+}
+
+QString CalibrationPanel::loadFile(const QString& path) {
+  try {
+    const auto file = calibration::read_calibration(path.toStdString());
+    showCalibration(q(calibration::calibration_to_json(file).dump()), -1.0, 0.0);
+    return {};
+  } catch (const std::exception& e) {
+    return q(e.what());
+  }
+}
+
+QString CalibrationPanel::summary() const { return text_->toPlainText(); }
+
+// ---------------------------------------------------------------- TcpGripperPanel
+
+TcpGripperPanel::TcpGripperPanel(QWidget* parent) : QWidget(parent) {
+  auto* v = new QVBoxLayout(this);
+  measured_ = new QRadioButton(tr("From the TCP pose (gripper held as wanted, thesis 5.3.2)"));
+  direct_ = new QRadioButton(tr("Entered: gripper RPY and offset in the TCP frame"));
+  measured_->setChecked(true);
+  v->addWidget(measured_);
+  v->addWidget(direct_);
+  auto* form = new QFormLayout;
+  const char* names[6] = {"roll (deg)", "pitch (deg)", "yaw (deg)", "x (m)", "y (m)", "z (m)"};
+  for (int i = 0; i < 6; ++i) {
+    spins_[i] = new QDoubleSpinBox;
+    spins_[i]->setDecimals(i < 3 ? 2 : 4);
+    spins_[i]->setRange(i < 3 ? -360.0 : -1.0, i < 3 ? 360.0 : 1.0);
+    spins_[i]->setSingleStep(i < 3 ? 1.0 : 0.005);
+    form->addRow(tr(names[i]), spins_[i]);
+    connect(spins_[i], &QDoubleSpinBox::valueChanged, this, [this] { recompute(); });
+  }
+  // The thesis's measurement: TCP RPY as read on the pendant, fingertips 0.28 m along z_T.
+  spins_[0]->setValue(-90.0);
+  spins_[5]->setValue(0.28);
+  v->addLayout(form);
+  use_ = new QCheckBox(tr("Use for the next trials (default: measured in the cell)"));
+  v->addWidget(use_);
+  matrix_ = new QLabel;
+  matrix_->setObjectName("tcpGripperMatrix");
+  matrix_->setFont(QFont("monospace"));
+  matrix_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  v->addWidget(new QLabel(tr("T_T_G:")));
+  v->addWidget(matrix_);
+  error_ = new QLabel;
+  error_->setStyleSheet("QLabel { color: #c62828; }");
+  error_->setWordWrap(true);
+  v->addWidget(error_);
+  v->addStretch();
+  connect(measured_, &QRadioButton::toggled, this, [this] { recompute(); });
+  recompute();
+}
+
+void TcpGripperPanel::recompute() {
+  if (matrix_ == nullptr || error_ == nullptr) return;
+  const geometry::Rpy rpy{spins_[0]->value() * kDeg, spins_[1]->value() * kDeg,
+                          spins_[2]->value() * kDeg};
+  const Eigen::Vector3d offset(spins_[3]->value(), spins_[4]->value(), spins_[5]->value());
+  try {
+    if (measured_->isChecked()) {
+      // The TCP's orientation from the pendant; the offset's z is the fingertip distance b.
+      T_T_G_ = planning::tcp_to_gripper_from_tcp_rpy(rpy, planning::thesis_R_B_G(), offset.z())
+                   .isometry();
+    } else {
+      T_T_G_ = planning::tcp_to_gripper_direct(rpy, offset).isometry();
+    }
+    valid_ = true;
+    error_->clear();
+    matrix_->setText(matrix_text(T_T_G_.matrix(), 3));
+  } catch (const std::exception& e) {
+    valid_ = false;
+    error_->setText(q(e.what()));
+  }
+}
+
+std::optional<Eigen::Isometry3d> TcpGripperPanel::override() const {
+  if (!use_->isChecked() || !valid_) return std::nullopt;
+  return T_T_G_;
+}
+
+Eigen::Isometry3d TcpGripperPanel::current() const { return T_T_G_; }
+QString TcpGripperPanel::matrixText() const { return matrix_->text(); }
+
+// ---------------------------------------------------------------- ModelPanel
+
+ModelPanel::ModelPanel(QWidget* parent) : QWidget(parent) {
+  auto* v = new QVBoxLayout(this);
+  summary_ = new QLabel(tr("No detection yet."));
+  summary_->setWordWrap(true);
+  summary_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  v->addWidget(summary_);
+  table_ = new QTableWidget(0, 6);
+  table_->setObjectName("hypothesesTable");
+  table_->setHorizontalHeaderLabels({tr("class"), tr("score"), tr("size (m)"), tr("state range"),
+                                     tr("moving pts"), tr("verdict")});
+  table_->horizontalHeader()->setStretchLastSection(true);
+  table_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  table_->setSelectionMode(QAbstractItemView::SingleSelection);
+  v->addWidget(table_, 1);
+  ply_ = new QPushButton(tr("Export PLY..."));
+  v->addWidget(ply_);
+  connect(ply_, &QPushButton::clicked, this, &ModelPanel::exportPlyRequested);
+  connect(table_, &QTableWidget::itemSelectionChanged, this, [this] {
+    const auto rows = table_->selectionModel()->selectedRows();
+    if (!rows.isEmpty()) Q_EMIT hypothesisSelected(rows.front().row());
+  });
+}
+
+void ModelPanel::showDetection(const vision::DetectionResult& m) {
+  QString s = tr("%1, confidence %2").arg(q(vision::to_string(m.cls))).arg(m.confidence, 0, 'f', 2);
+  if (m.cls != vision::ArticulationClass::kUnknown) {
+    s += tr("; front %1 x %2 m").arg(m.width_m, 0, 'f', 3).arg(m.height_m, 0, 'f', 3);
+    if (!m.states_m.empty()) {
+      s += tr(", opened up to %1 m")
+               .arg(*std::max_element(m.states_m.begin(), m.states_m.end()), 0, 'f', 3);
+    }
+    if (!m.states_rad.empty()) {
+      s += tr(", opened up to %1 deg")
+               .arg(*std::max_element(m.states_rad.begin(), m.states_rad.end()) / kDeg, 0, 'f', 1);
+    }
+    s += m.handle_C ? tr("; handle found") : tr("; no handle seen");
+  }
+  if (!m.reason.empty()) s += " (" + q(m.reason) + ")";
+  summary_->setText(s);
+  table_->setRowCount(static_cast<int>(m.hypotheses.size()));
+  for (int i = 0; i < static_cast<int>(m.hypotheses.size()); ++i) {
+    const auto& h = m.hypotheses[static_cast<std::size_t>(i)];
+    table_->setItem(i, 0, cell(q(vision::to_string(h.cls))));
+    table_->setItem(i, 1, cell(QString::number(h.score, 'f', 3)));
+    table_->setItem(i, 2,
+                    cell(QString("%1 x %2").arg(h.width_m, 0, 'f', 3).arg(h.height_m, 0, 'f', 3)));
+    table_->setItem(i, 3,
+                    cell(h.cls == vision::ArticulationClass::kDoor
+                             ? QString("0..%1 deg").arg(h.angle_rad / kDeg, 0, 'f', 1)
+                             : QString("0..%1 m").arg(h.travel_m, 0, 'f', 3)));
+    table_->setItem(i, 4, cell(QString::number(h.moving_points)));
+    table_->setItem(i, 5, cell(q(h.verdict)));
+  }
+  table_->resizeColumnsToContents();
+}
+
+void ModelPanel::selectRow(int row) {
+  if (row >= 0 && row < table_->rowCount()) table_->selectRow(row);
+}
+
+QString ModelPanel::summary() const { return summary_->text(); }
+
+// ---------------------------------------------------------------- TrajectoryPanel
+
+TrajectoryPanel::TrajectoryPanel(QWidget* parent) : QWidget(parent) {
+  auto* v = new QVBoxLayout(this);
+  params_ = new QLabel(tr("No plan yet."));
+  params_->setWordWrap(true);
+  v->addWidget(params_);
+  feasibility_ = new QLabel;
+  feasibility_->setObjectName("feasibilityLabel");
+  feasibility_->setWordWrap(true);
+  feasibility_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  v->addWidget(feasibility_);
+  table_ = new QTableWidget(0, 6);
+  table_->setObjectName("waypointTable");
+  table_->setHorizontalHeaderLabels(
+      {tr("pose"), tr("x (m)"), tr("y (m)"), tr("z (m)"), tr("opening"), tr("joints (deg)")});
+  table_->horizontalHeader()->setStretchLastSection(true);
+  table_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  v->addWidget(table_, 1);
+  animate_ = new QPushButton(tr("Animate ghost robot"));
+  animate_->setObjectName("animateButton");
+  animate_->setEnabled(false);
+  v->addWidget(animate_);
+  timer_ = new QTimer(this);
+  timer_->setInterval(33);
+  connect(timer_, &QTimer::timeout, this, [this] {
+    if (next_pose_ >= poses_.size()) {
+      timer_->stop();
+      animate_->setText(tr("Animate ghost robot"));
+      return;
+    }
+    Q_EMIT animateFrame(poses_[next_pose_++]);
+  });
+  connect(animate_, &QPushButton::clicked, this, [this] {
+    if (timer_->isActive()) {
+      timer_->stop();
+      animate_->setText(tr("Animate ghost robot"));
+      return;
+    }
+    next_pose_ = 0;
+    timer_->start();
+    animate_->setText(tr("Stop animation"));
+  });
+  connect(table_, &QTableWidget::itemSelectionChanged, this, [this] {
+    const auto rows = table_->selectionModel()->selectedRows();
+    if (!rows.isEmpty()) Q_EMIT rowSelected(rows.front().row());
+  });
+}
+
+void TrajectoryPanel::showPlan(const PlanView& view) {
+  const planning::TrialPlan& p = view.plan;
+  if (p.door) {
+    params_->setText(tr("Door: opening %1 deg in steps of %2 deg about the hinge")
+                         .arg(p.opening_rad / kDeg, 0, 'f', 1)
+                         .arg(p.step_rad / kDeg, 0, 'f', 1));
+  } else {
+    params_->setText(tr("Drawer: opening %1 m in steps of %2 m along -x_A (thesis: a = 1.4, "
+                        "v = 0.2 between waypoints, force mode sideways)")
+                         .arg(p.opening_m, 0, 'f', 3)
+                         .arg(p.step_m, 0, 'f', 3));
+  }
+  QString f =
+      p.feasible ? tr("Feasible: ") : tr("REFUSED: %1 at %2\n").arg(q(p.failure), q(p.failed_pose));
+  for (const auto& c : p.checks) f += q(c) + "; ";
+  feasibility_->setText(f);
+  feasibility_->setStyleSheet(p.feasible ? "QLabel { color: #2e7d32; }"
+                                         : "QLabel { color: #c62828; }");
+  std::vector<const planning::PlannedPose*> all = {&p.pregrasp, &p.grasp};
+  for (const auto& w : p.opening) all.push_back(&w);
+  for (const auto& w : p.closing) all.push_back(&w);
+  all.push_back(&p.retreat);
+  table_->setRowCount(static_cast<int>(all.size()));
+  poses_.clear();
+  for (int i = 0; i < static_cast<int>(all.size()); ++i) {
+    const planning::PlannedPose& w = *all[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d t = w.T_B_T.translation();
+    table_->setItem(i, 0, cell(q(w.name)));
+    for (int k = 0; k < 3; ++k) table_->setItem(i, 1 + k, cell(QString::number(t[k], 'f', 4)));
+    table_->setItem(i, 4,
+                    cell(p.door ? QString("%1 deg").arg(w.angle_rad / kDeg, 0, 'f', 1)
+                                : QString("%1 m").arg(w.opening_m, 0, 'f', 3)));
+    QString joints;
+    for (double a : w.q) joints += QString::number(a / kDeg, 'f', 1) + " ";
+    table_->setItem(i, 5,
+                    cell(p.feasible ? joints : joints + tr("(not checked past the failure)")));
+    // The animation: 10 interpolated joint poses between successive waypoints.
+    if (p.feasible && !poses_.empty()) {
+      const kinematics::Joints a = poses_.back();
+      for (int k = 1; k <= 10; ++k) {
+        kinematics::Joints m{};
+        for (std::size_t j = 0; j < 6; ++j) m[j] = a[j] + (w.q[j] - a[j]) * k / 10.0;
+        poses_.push_back(m);
+      }
+    } else if (p.feasible) {
+      poses_.push_back(w.q);
+    }
+  }
+  table_->resizeColumnsToContents();
+  animate_->setEnabled(p.feasible && !poses_.empty());
+}
+
+QString TrajectoryPanel::feasibilityText() const { return feasibility_->text(); }
+
+}  // namespace drawerbench::app

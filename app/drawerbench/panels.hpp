@@ -1,0 +1,161 @@
+#pragma once
+// The main window's dockable panels. They show data and Q_EMIT the operator's requests; none
+// of them talks to the robot (the MainWindow passes requests to the TrialWorker).
+
+#include <Eigen/Geometry>
+#include <QWidget>
+#include <optional>
+
+#include "app/drawerbench/trial_worker.hpp"
+
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QLineEdit;
+class QListWidget;
+class QPlainTextEdit;
+class QPushButton;
+class QRadioButton;
+class QSpinBox;
+class QTableWidget;
+class QTimer;
+
+namespace drawerbench::app {
+
+// Execution: New trial, Next, Run to end, Pause, Abort, STOP; the current step, the result,
+// a banner for protective stops with the recovery steps.
+class ExecutionPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ExecutionPanel(QWidget* parent = nullptr);
+  QPushButton* newTrialButton() const { return new_trial_; }
+  QPushButton* nextButton() const { return next_; }
+  QPushButton* runButton() const { return run_; }
+  QPushButton* pauseButton() const { return pause_; }
+  QPushButton* abortButton() const { return abort_; }
+  QPushButton* stopButton() const { return stop_; }
+  QCheckBox* stepMode() const { return step_mode_; }
+  void setRunning(bool running);
+  void setCurrent(const QString& text);
+  void setResult(const QString& text, bool success);
+  void showBanner(const QString& text);  // empty hides it
+  QString bannerText() const;
+  QString resultText() const;
+
+ private:
+  QPushButton *new_trial_, *next_, *run_, *pause_, *abort_, *stop_;
+  QCheckBox* step_mode_;
+  QLabel *current_, *result_, *banner_;
+};
+
+// Capture: the simulated cell's scenario, part, seed, fault; the demonstration's frames and
+// rate; the capture pose; the workspace's demonstrations (double-click opens one).
+class CapturePanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit CapturePanel(QWidget* parent = nullptr);
+  void fill(TrialSettings& s) const;  // scenario, part, seed, fault, frames, opening, speed-up
+  void setCapturePose(const QString& text);
+  void setWorkspace(const QString& folder);  // lists its demonstrations
+  void refresh();
+  QListWidget* demonstrations() const { return list_; }
+  QComboBox* scenario() const { return scenario_; }
+  QComboBox* part() const { return part_; }
+  QDoubleSpinBox* speedup() const { return speedup_; }
+ Q_SIGNALS:
+  void openDemonstration(const QString& dir);
+
+ private:
+  void fillParts();
+  QComboBox *scenario_, *part_, *fault_;
+  QSpinBox *seed_, *frames_;
+  QDoubleSpinBox *opening_, *speedup_;
+  QLabel* pose_;
+  QListWidget* list_;
+  QString workspace_;
+};
+
+// Calibration: the hand-eye result the trial uses (method, reprojection, samples, sigma,
+// diversity, T_T_C, the error against the simulator's truth); load a calibration file.
+class CalibrationPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit CalibrationPanel(QWidget* parent = nullptr);
+  void showCalibration(const QString& calibration_json, double error_mm, double error_deg);
+  QString loadFile(const QString& path);  // "" or the error (naming the file)
+  QString summary() const;
+
+ private:
+  QPlainTextEdit* text_;
+  QPushButton* load_;
+};
+
+// TCP-to-gripper: from the TCP pose the pendant shows while the gripper is held in the wanted
+// orientation (thesis 5.3.2), or entered directly as RPY + offset; shows T_T_G.
+class TcpGripperPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit TcpGripperPanel(QWidget* parent = nullptr);
+  std::optional<Eigen::Isometry3d> override() const;  // when "use for trials" is ticked
+  Eigen::Isometry3d current() const;
+  QString matrixText() const;
+  QDoubleSpinBox* spin(int i) const { return spins_[i]; }  // roll pitch yaw (deg), x y z (m)
+  QRadioButton* directMode() const { return direct_; }
+  QCheckBox* useForTrials() const { return use_; }
+
+ private:
+  void recompute();
+  QRadioButton *measured_, *direct_;
+  QDoubleSpinBox* spins_[6];
+  QCheckBox* use_;
+  QLabel* matrix_ = nullptr;  // made after the spin boxes, whose signals recompute()
+  QLabel* error_ = nullptr;
+  Eigen::Isometry3d T_T_G_ = Eigen::Isometry3d::Identity();
+  bool valid_ = false;
+};
+
+// Model inspection: every hypothesis (class, score, size, state range, verdict); selecting a
+// row selects it in the 3D view; Export PLY writes the demonstration's frames.
+class ModelPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit ModelPanel(QWidget* parent = nullptr);
+  void showDetection(const vision::DetectionResult& model);
+  void selectRow(int row);
+  QTableWidget* table() const { return table_; }
+  QString summary() const;
+ Q_SIGNALS:
+  void hypothesisSelected(int index);
+  void exportPlyRequested();
+
+ private:
+  QLabel* summary_;
+  QTableWidget* table_;
+  QPushButton* ply_;
+};
+
+// Trajectory preview: the plan's opening, step and speed, the waypoint table (pose, opening,
+// joints, feasibility), the checks; Animate runs a ghost robot along the plan in the 3D view.
+class TrajectoryPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit TrajectoryPanel(QWidget* parent = nullptr);
+  void showPlan(const PlanView& plan);
+  QTableWidget* table() const { return table_; }
+  QPushButton* animateButton() const { return animate_; }
+  QString feasibilityText() const;
+ Q_SIGNALS:
+  void animateFrame(const kinematics::Joints& q);  // one pose of the animation
+  void rowSelected(int row);
+
+ private:
+  QLabel *params_, *feasibility_;
+  QTableWidget* table_;
+  QPushButton* animate_;
+  QTimer* timer_;
+  std::vector<kinematics::Joints> poses_;
+  std::size_t next_pose_ = 0;
+};
+
+}  // namespace drawerbench::app

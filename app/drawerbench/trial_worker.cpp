@@ -1,0 +1,297 @@
+#include "app/drawerbench/trial_worker.hpp"
+
+#include <QDir>
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "app/session/sim_cell.hpp"
+#include "app/session/simulated_trial.hpp"
+#include "core/calibration/calibration_file.hpp"
+#include "core/common/input_error.hpp"
+#include "core/kinematics/forward_kinematics.hpp"
+#include "core/sim/scenario.hpp"
+#include "core/sim/sim_controller.hpp"
+#include "core/workflow/workspace.hpp"
+
+namespace drawerbench::app {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+namespace {
+
+// The steps before execution, then the runner's (workflow::TrialStep order), then the report.
+constexpr int kCalibrate = 0, kCapturePose = 1, kRecord = 2, kDetect = 3, kPlan = 4;
+constexpr int kFirstRunnerStep = 5;
+constexpr int kRunnerSteps = 11;
+constexpr int kReport = kFirstRunnerStep + kRunnerSteps;
+
+QString q(const std::string& s) { return QString::fromStdString(s); }
+
+}  // namespace
+
+QStringList TrialWorker::stepNames() {
+  QStringList names = {"calibrate", "capture pose", "record demonstration", "detect", "plan"};
+  for (int i = 0; i < kRunnerSteps; ++i)
+    names << q(workflow::to_string(static_cast<workflow::TrialStep>(i)));
+  names << "report";
+  return names;
+}
+
+int TrialWorker::stepIndex(const QString& name) {
+  static const QStringList names = stepNames();
+  return static_cast<int>(names.indexOf(name));
+}
+
+TrialWorker::TrialWorker(std::shared_ptr<widgets::ForcePlot::Feed> feed, QObject* parent)
+    : QObject(parent), feed_(std::move(feed)) {}
+
+TrialWorker::~TrialWorker() = default;
+
+void TrialWorker::next() {
+  std::lock_guard lock(mutex_);
+  go_ = true;
+  cv_.notify_all();
+}
+
+void TrialWorker::runToEnd() {
+  std::lock_guard lock(mutex_);
+  step_mode_ = false;
+  go_ = true;
+  cv_.notify_all();
+}
+
+void TrialWorker::pause() {
+  std::lock_guard lock(mutex_);
+  step_mode_ = true;
+}
+
+void TrialWorker::abort() {
+  std::lock_guard lock(mutex_);
+  abort_ = true;
+  cv_.notify_all();
+}
+
+void TrialWorker::stop() {
+  stop_ = true;
+  std::lock_guard lock(mutex_);
+  abort_ = true;
+  cv_.notify_all();
+}
+
+std::optional<bool> TrialWorker::pollGo(int index) {
+  std::unique_lock lock(mutex_);
+  if (abort_ || stop_) return false;
+  if (!step_mode_) return true;
+  if (waiting_index_ != index) {
+    waiting_index_ = index;
+    go_ = false;
+    lock.unlock();
+    Q_EMIT stepWaiting(index);
+    return std::nullopt;
+  }
+  if (go_) {
+    go_ = false;
+    waiting_index_ = -1;
+    return true;
+  }
+  return std::nullopt;
+}
+
+bool TrialWorker::waitForGo(int index) {
+  for (;;) {
+    const std::optional<bool> d = pollGo(index);
+    if (d) return *d;
+    if (state_probe_) state_probe_();
+    std::unique_lock lock(mutex_);
+    cv_.wait_for(lock, 50ms, [this] { return go_ || abort_ || !step_mode_; });
+  }
+}
+
+void TrialWorker::emitRobotState(const QVector<double>& joints, int safety_mode, double rate) {
+  Q_EMIT robotState(joints, safety_mode, rate);
+}
+
+void TrialWorker::runTrial(const TrialSettings& s) {
+  running_ = true;
+  stop_ = false;
+  {
+    std::lock_guard lock(mutex_);
+    step_mode_ = s.step_mode;
+    go_ = false;
+    abort_ = false;
+    waiting_index_ = -1;
+  }
+  state_probe_ = nullptr;
+  int current = -1;
+  const auto begin = [&](int index) {
+    if (!waitForGo(index)) return false;
+    current = index;
+    Q_EMIT stepStarted(index);
+    return true;
+  };
+  const auto done = [&](int index, bool ok, const QString& detail) {
+    Q_EMIT stepFinished(index, ok, detail);
+    current = -1;
+  };
+  try {
+    const fs::path root = s.workspace.isEmpty() ? fs::path("drawerbench-workspace")
+                                                : fs::path(s.workspace.toStdString());
+    workflow::Workspace ws(root.string());
+    const std::string name = ws.new_entry("trials", "-seed" + std::to_string(s.seed));
+    const fs::path folder = root / name;
+    fs::create_directories(folder);
+    Q_EMIT trialStarted(q(folder.string()));
+    Q_EMIT logLine("trial folder: " + q(folder.string()));
+
+    // 1. Calibration: hand-eye in the simulated cell, automatic viewpoints around a board.
+    if (!begin(kCalibrate)) throw std::runtime_error("aborted by the operator before calibrate");
+    double et = 0.0, er = 0.0;
+    const auto t0 = std::chrono::steady_clock::now();
+    calibration::CalibrationFile cal = session::simulated_calibration(
+        s.scenario.toStdString(), static_cast<std::uint64_t>(s.seed), 10.0, &et, &er);
+    const double cal_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    {
+      calibration::CalibrationFile shown = cal;
+      shown.tcp_to_gripper.reset();
+      Q_EMIT calibrationReady(q(calibration::calibration_to_json(shown).dump(2)), et * 1000.0, er);
+    }
+    done(kCalibrate, true,
+         QString("T_T_C %1 mm, %2 deg from the truth")
+             .arg(et * 1000.0, 0, 'f', 2)
+             .arg(er, 0, 'f', 3));
+
+    session::SimulatedTrialConfig cfg;
+    cfg.scenario =
+        sim::builtin_scenario(s.scenario.toStdString(), static_cast<std::uint64_t>(s.seed));
+    cfg.demo.part = s.part.toStdString();
+    cfg.demo.frames = s.frames;
+    cfg.demo.opening = s.opening;
+    cfg.demo.close_again = true;
+    cfg.fault = s.fault.toStdString();
+    cfg.speedup = s.speedup;
+    cfg.scenario_name = s.scenario.toStdString();
+    cfg.seed = s.seed;
+    cfg.calibration_s = cal_s;
+    cfg.tcp_to_gripper = s.tcp_to_gripper;
+    cfg.lateral_limit_n = s.lateral_limit_n;
+    cfg.axial_limit_n = s.axial_limit_n;
+
+    session::TrialHooks hooks;
+    hooks.step_through = true;  // the worker's own gate decides (step or auto)
+    hooks.stop = &stop_;
+    hooks.progress = [this](const std::string& line) {
+      Q_EMIT logLine(q(line));
+      // "<step>: done" / "<step>: failed (why)" from the runner's events.
+      const auto colon = line.find(": ");
+      if (colon == std::string::npos) return;
+      const int index = stepIndex(q(line.substr(0, colon)));
+      if (index < kFirstRunnerStep || index >= kReport) return;
+      const std::string rest = line.substr(colon + 2);
+      if (rest.rfind("done", 0) == 0) Q_EMIT stepFinished(index, true, QString());
+      if (rest.rfind("failed", 0) == 0) Q_EMIT stepFinished(index, false, q(rest.substr(6)));
+    };
+    hooks.go_ready = [this](workflow::TrialStep step) {
+      return pollGo(kFirstRunnerStep + static_cast<int>(step));
+    };
+    hooks.step_started = [this](workflow::TrialStep step) {
+      Q_EMIT stepStarted(kFirstRunnerStep + static_cast<int>(step));
+    };
+    // 500 Hz samples: forces into the plot's feed (never blocks), joints at about 30 Hz.
+    auto last_emit = std::make_shared<std::chrono::steady_clock::time_point>();
+    auto rate_count = std::make_shared<std::pair<int, double>>(0, 0.0);
+    auto rate = std::make_shared<double>(0.0);
+    hooks.on_sample = [this, last_emit, rate_count, rate](const workflow::RobotSample& rs,
+                                                          const robot::ForceLogSample& row) {
+      if (feed_) feed_->push(row);
+      auto& [count, since] = *rate_count;
+      if (count == 0) since = rs.host_time_s;
+      ++count;
+      if (rs.host_time_s - since >= 1.0) {
+        *rate = (count - 1) / (rs.host_time_s - since);
+        count = 0;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (now - *last_emit < 33ms) return;
+      *last_emit = now;
+      emitRobotState(QVector<double>(rs.q.begin(), rs.q.end()), rs.safety_mode, *rate);
+    };
+    session::SimulatedTrial trial(cfg, cal, et, er, folder, name, hooks);
+
+    // 2. The robot at its capture pose.
+    if (!begin(kCapturePose)) throw std::runtime_error("aborted by the operator before capture");
+    trial.start_cell();
+    Q_EMIT connectionChanged(true, true, true, true);
+    state_probe_ = [this, &trial, last_emit] {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - *last_emit < 33ms || trial.controller() == nullptr) return;
+      *last_emit = now;
+      const sim::ControllerState st = trial.controller()->state();
+      emitRobotState(QVector<double>(st.actual_q.begin(), st.actual_q.end()),
+                     static_cast<int>(st.safety_mode), 0.0);
+    };
+    state_probe_();
+    done(kCapturePose, true, "robot at the recording pose");
+
+    // 3. The demonstration through the robot's camera.
+    if (!begin(kRecord)) throw std::runtime_error("aborted by the operator before recording");
+    trial.record();
+    Q_EMIT demonstrationReady(q(trial.demo_dir().string()));
+    done(kRecord, true, QString("%1 frames").arg(s.frames));
+
+    // 4. Detection.
+    if (!begin(kDetect)) throw std::runtime_error("aborted by the operator before detection");
+    trial.detect();
+    Q_EMIT detectionReady(*trial.model());
+    {
+      const Eigen::Isometry3d T_C_B =
+          (trial.capture_T_B_T() * trial.calibration().hand_eye->T_T_C).inverse();
+      QVector<double> c(16), g(16);
+      Eigen::Map<Eigen::Matrix4d>(c.data()) = T_C_B.matrix();
+      Eigen::Map<Eigen::Matrix4d>(g.data()) = trial.calibration().tcp_to_gripper->T_T_G.matrix();
+      Q_EMIT cameraPose(q(trial.scenario().robot.name), c, g);
+    }
+    done(kDetect, trial.detection_ok(),
+         QString("%1, confidence %2, centre %3 mm from the truth")
+             .arg(q(vision::to_string(trial.model()->cls)))
+             .arg(trial.model()->confidence, 0, 'f', 2)
+             .arg(trial.centre_error_m() * 1000.0, 0, 'f', 1));
+
+    // 5. Plan, with the feasibility checks.
+    if (!begin(kPlan)) throw std::runtime_error("aborted by the operator before planning");
+    trial.plan();
+    PlanView view;
+    view.plan = *trial.trial_plan();
+    view.T_C_B = (trial.capture_T_B_T() * trial.calibration().hand_eye->T_T_C).inverse();
+    view.refusal = q(trial.plan_refusal());
+    Q_EMIT planReady(view);
+    done(kPlan, view.plan.feasible, view.plan.feasible ? "feasible" : view.refusal);
+
+    // 6. Execution (the runner's own steps report themselves).
+    trial.execute();
+    state_probe_();
+    const auto& r = *trial.result();
+    if (!r.failed_step.empty()) {
+      const int failed = stepIndex(q(r.failed_step));
+      if (failed >= 0) Q_EMIT stepFinished(failed, false, q(r.comment));
+    }
+    Q_EMIT stepStarted(kReport);
+    const nlohmann::json summary = trial.finish(ws);
+    Q_EMIT stepFinished(kReport, summary["success"].get<bool>(), q(summary["comment"]));
+    state_probe_ = nullptr;
+    Q_EMIT connectionChanged(false, false, false, false);
+    running_ = false;
+    Q_EMIT trialFinished(q(summary.dump()));
+  } catch (const std::exception& e) {
+    state_probe_ = nullptr;
+    if (current >= 0) Q_EMIT stepFinished(current, false, q(e.what()));
+    Q_EMIT connectionChanged(false, false, false, false);
+    running_ = false;
+    const InputError* ie = dynamic_cast<const InputError*>(&e);
+    Q_EMIT trialFailed(ie ? q(ie->what()) : q(e.what()));
+  }
+}
+
+}  // namespace drawerbench::app

@@ -1,0 +1,113 @@
+#pragma once
+// The workflow's worker: runs a trial on its own thread, so that the GUI never blocks. The GUI
+// thread only calls the thread-safe controls (next, runToEnd, pause, abort, stop) and receives
+// signals (queued). The trial itself is session::SimulatedTrial on the embedded simulated cell:
+// the same RTDE, primary and Modbus clients that drive a real UR5.
+
+#include <QObject>
+#include <QString>
+#include <QStringList>
+#include <QVector>
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "core/planning/trial_plan.hpp"
+#include "core/vision/detector.hpp"
+#include "widgets/force_plot.hpp"
+
+namespace drawerbench::app {
+
+struct TrialSettings {
+  QString scenario = QStringLiteral("thesis_two_drawers");
+  QString part = QStringLiteral("cabinet/lower");
+  qint64 seed = 1;
+  QString fault = QStringLiteral("none");
+  double speedup = 5.0;
+  int frames = 20;
+  double opening = 0.25;  // what the simulated person opens: m (drawer) or rad (door)
+  bool step_mode = true;  // each step waits for Next
+  QString workspace;      // folder; created when missing
+  double lateral_limit_n = 40.0, axial_limit_n = 80.0;  // the force watchdog
+  std::optional<Eigen::Isometry3d> tcp_to_gripper;      // entered; default measured
+};
+
+// A plan as the GUI shows it: every pose in the base frame and in the demonstration's camera
+// frame (the 3D view's frame).
+struct PlanView {
+  planning::TrialPlan plan;
+  Eigen::Isometry3d T_C_B = Eigen::Isometry3d::Identity();  // base frame into camera frame
+  QString refusal;                                          // empty when feasible
+};
+
+class TrialWorker : public QObject {
+  Q_OBJECT
+
+ public:
+  // The workflow's steps in order, as the sidebar lists them.
+  static QStringList stepNames();
+  static int stepIndex(const QString& name);  // -1 when not a step
+
+  explicit TrialWorker(std::shared_ptr<widgets::ForcePlot::Feed> feed, QObject* parent = nullptr);
+  ~TrialWorker() override;
+
+  // Controls, from any thread.
+  void next();      // let the waiting step go
+  void runToEnd();  // auto mode from here on
+  void pause();     // step mode from here on: hold before the next step
+  void abort();     // end the trial at the next step boundary (robot stopped, log kept)
+  void stop();      // STOP: the robot stops now, force mode ends, the trial ends
+  bool running() const { return running_.load(); }
+
+ public Q_SLOTS:
+  // Runs a whole trial on the calling (worker) thread. Emits the signals below as it goes.
+  void runTrial(const drawerbench::app::TrialSettings& settings);
+
+ Q_SIGNALS:
+  void trialStarted(const QString& folder);
+  void stepWaiting(int index);  // step mode: waiting for Next
+  void stepStarted(int index);
+  void stepFinished(int index, bool ok, const QString& detail);
+  void logLine(const QString& line);
+  void demonstrationReady(const QString& dir);
+  void detectionReady(const drawerbench::vision::DetectionResult& model);
+  // Where the demonstration's camera sits in the robot's base (T_C_B, column-major 4x4), the
+  // robot model's name and the TCP-to-gripper transform (column-major): the 3D view draws the
+  // robot and the plan in the camera frame with them.
+  void cameraPose(const QString& robot_model, const QVector<double>& T_C_B,
+                  const QVector<double>& T_T_G);
+  void planReady(const drawerbench::app::PlanView& plan);
+  // Live robot state (about 30 Hz): joints, safety mode, the RTDE sample rate (0 when unknown).
+  void robotState(const QVector<double>& q, int safety_mode, double rtde_rate_hz);
+  // The calibration the trial uses (calibration_to_json) and its error against the truth.
+  void calibrationReady(const QString& calibration_json, double error_mm, double error_deg);
+  void connectionChanged(bool robot, bool gripper, bool sensor, bool camera);
+  void trialFinished(const QString& summary_json);
+  void trialFailed(const QString& message);
+
+ private:
+  enum class Gate { kWait, kGo, kAbort };
+  // Blocks (pre-execution steps) until the operator decides; emits robot state meanwhile.
+  bool waitForGo(int index);
+  std::optional<bool> pollGo(int index);  // the runner's gate: never blocks
+  void emitRobotState(const QVector<double>& q, int safety_mode, double rate);
+
+  std::shared_ptr<widgets::ForcePlot::Feed> feed_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool step_mode_ = true;
+  bool go_ = false;
+  bool abort_ = false;
+  int waiting_index_ = -1;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> running_{false};
+  std::function<void()> state_probe_;  // emits the cell's state while waiting
+};
+
+}  // namespace drawerbench::app
+
+Q_DECLARE_METATYPE(drawerbench::app::TrialSettings)
+Q_DECLARE_METATYPE(drawerbench::app::PlanView)
+Q_DECLARE_METATYPE(drawerbench::vision::DetectionResult)

@@ -1,0 +1,277 @@
+// The drawerbench main window on the built-in simulated cell: every panel opens, a whole trial
+// is driven by clicking Next, STOP ends a trial safely with its log kept, the 3D view shows the
+// cloud, the boxes and the robot, the force plot receives the 500 Hz samples, and every export
+// writes a valid file (or says why not). Screenshots go to DRAWERBENCH_SCREENSHOT_DIR.
+#include <QApplication>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QImage>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QListWidget>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <filesystem>
+
+#include "app/drawerbench/image_view.hpp"
+#include "app/drawerbench/main_window.hpp"
+#include "app/drawerbench/panels.hpp"
+#include "app/drawerbench/trial_worker.hpp"
+#include "core/robot/force_log.hpp"
+#include "widgets/force_plot.hpp"
+#include "widgets/model_view.hpp"
+
+using namespace drawerbench;
+using drawerbench::app::MainWindow;
+using drawerbench::app::TrialWorker;
+
+namespace {
+
+void save_screenshot(const QImage& image, const QString& name) {
+  const QString dir = qEnvironmentVariable("DRAWERBENCH_SCREENSHOT_DIR");
+  if (!dir.isEmpty()) image.save(dir + "/" + name);
+}
+
+QString file_start(const QString& path, int n) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly)) return {};
+  return QString::fromLatin1(f.read(n));
+}
+
+int count_near(const QImage& img, const widgets::Rgb& c, int tol) {
+  int n = 0;
+  for (int y = 0; y < img.height(); ++y) {
+    for (int x = 0; x < img.width(); ++x) {
+      const QRgb p = img.pixel(x, y);
+      if (std::abs(qRed(p) - c[0]) <= tol && std::abs(qGreen(p) - c[1]) <= tol &&
+          std::abs(qBlue(p) - c[2]) <= tol)
+        ++n;
+    }
+  }
+  return n;
+}
+
+QString step_state(const MainWindow& w, const QString& step) {
+  const int i = TrialWorker::stepIndex(step);
+  return w.sidebar()->item(i)->data(Qt::UserRole).toString();
+}
+
+}  // namespace
+
+class TestMainWindow : public QObject {
+  Q_OBJECT
+
+ private:
+  QTemporaryDir dir_;
+
+ private Q_SLOTS:
+  void initTestCase() {
+    QStandardPaths::setTestModeEnabled(true);  // QSettings away from the user's own
+    QApplication::setOrganizationName("DrawerBenchTest");
+    QApplication::setApplicationName("drawerbench-test");
+    QVERIFY(dir_.isValid());
+  }
+
+  void everyPanelOpens() {
+    MainWindow w(dir_.filePath("ws-open"));
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    for (const char* name :
+         {"workflowDock", "executionDock", "captureDock", "calibrationDock", "tcpGripperDock",
+          "modelDock", "trajectoryDock", "forceDock", "logDock"}) {
+      auto* d = w.findChild<QDockWidget*>(name);
+      QVERIFY2(d != nullptr, name);
+      QVERIFY2(d->widget() != nullptr, name);
+    }
+    QCOMPARE(w.sidebar()->count(), TrialWorker::stepNames().size());
+    QCOMPARE(TrialWorker::stepNames().size(), 17);
+    for (int i = 0; i < w.sidebar()->count(); ++i)
+      QCOMPARE(w.sidebar()->item(i)->data(Qt::UserRole).toString(), QString("pending"));
+    // STOP: always enabled, on Escape, on the safety tool bar.
+    QVERIFY(w.executionPanel()->stopButton()->isEnabled());
+    auto* stop = w.findChild<QAction*>("stopAction");
+    QVERIFY(stop != nullptr);
+    QCOMPARE(stop->shortcut(), QKeySequence(Qt::Key_Escape));
+    QVERIFY(!w.executionPanel()->nextButton()->isEnabled());  // nothing to step yet
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    QSignalSpy stops(stop, &QAction::triggered);
+    QTest::keyClick(&w, Qt::Key_Escape);
+    QCOMPARE(stops.count(), 1);  // Escape reaches STOP (with no trial, it only logs)
+    QVERIFY(w.statusText().contains("simulated cell"));
+    QVERIFY(w.capturePanel()->part()->count() >= 2);  // the thesis cabinet's drawers
+    save_screenshot(w.grab().toImage(), "main_window_open.png");
+
+    // Bad input: clear messages naming what is wrong, nothing changes.
+    QVERIFY(w.exportForceLog(dir_.filePath("x.csv")).contains("no trial"));
+    QVERIFY(w.exportReport(dir_.filePath("x.pdf")).contains("no finished trial"));
+    const QString missing = dir_.filePath("no-such-log.csv");
+    QVERIFY(w.openForceLog(missing).contains("no-such-log.csv"));
+    QVERIFY(w.openDemonstration(dir_.filePath("no-such-demo")).contains("no-such-demo"));
+    QVERIFY(!QFile::exists(dir_.filePath("x.csv")));
+  }
+
+  void tcpToGripperPanelComputesTheTransform() {
+    app::TcpGripperPanel p;
+    p.directMode()->setChecked(true);
+    for (int i = 0; i < 6; ++i) p.spin(i)->setValue(0.0);
+    p.spin(5)->setValue(0.28);
+    const Eigen::Isometry3d T = p.current();
+    QVERIFY(T.linear().isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+    QVERIFY((T.translation() - Eigen::Vector3d(0, 0, 0.28)).norm() < 1e-12);
+    QVERIFY(!p.override().has_value());  // not used until ticked
+    p.useForTrials()->setChecked(true);
+    QVERIFY(p.override().has_value());
+    p.spin(2)->setValue(90.0);  // yaw
+    QVERIFY(p.current().linear().col(0).isApprox(Eigen::Vector3d::UnitY(), 1e-9));
+    QVERIFY(p.matrixText().contains("0.280"));
+  }
+
+  void clickingNextDrivesAWholeTrial() {
+    const QString ws = dir_.filePath("ws-next");
+    MainWindow w(ws);
+    w.resize(1400, 900);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy ended(&w, &MainWindow::trialEnded);
+    QSignalSpy waiting(w.worker(), &TrialWorker::stepWaiting);
+    QVERIFY(w.executionPanel()->stepMode()->isChecked());
+    QTest::mouseClick(w.executionPanel()->newTrialButton(), Qt::LeftButton);
+    int clicks = 0;
+    QElapsedTimer t;
+    t.start();
+    while (ended.isEmpty() && t.elapsed() < 200000) {
+      if (waiting.count() > clicks) {
+        // Each step waits: the sidebar says so and nothing happens until Next.
+        const int index = waiting.at(clicks).at(0).toInt();
+        QTRY_COMPARE_WITH_TIMEOUT(w.sidebar()->item(index)->data(Qt::UserRole).toString(),
+                                  QString("waiting"), 5000);
+        QVERIFY(w.executionPanel()->nextButton()->isEnabled());
+        QTest::mouseClick(w.executionPanel()->nextButton(), Qt::LeftButton);
+        ++clicks;
+      }
+      QTest::qWait(20);
+    }
+    QCOMPARE(ended.count(), 1);
+    QCOMPARE(clicks, 16);  // every step but the report waited for Next
+    const QJsonObject o = QJsonDocument::fromJson(w.lastSummary().toUtf8()).object();
+    QVERIFY2(o["success"].toBool(), qPrintable(w.lastSummary()));
+    QCOMPARE(ended.at(0).at(0).toBool(), true);
+    for (const QString& step : TrialWorker::stepNames())
+      QVERIFY2(step_state(w, step) == "done", qPrintable(step + ": " + step_state(w, step)));
+    QVERIFY(w.executionPanel()->resultText().startsWith("SUCCESS"));
+    QVERIFY(w.executionPanel()->bannerText().isEmpty());
+
+    // What the panels show.
+    QVERIFY(w.calibrationPanel()->summary().contains("Hand-eye"));
+    QVERIFY(w.calibrationPanel()->summary().contains("usable for planning"));
+    QVERIFY(w.modelPanel()->table()->rowCount() >= 1);
+    QVERIFY(w.modelPanel()->summary().startsWith("drawer"));
+    QVERIFY(w.trajectoryPanel()->table()->rowCount() >= 5);
+    QVERIFY(w.trajectoryPanel()->feasibilityText().startsWith("Feasible"));
+    QVERIFY(w.capturePanel()->demonstrations()->count() >= 1);
+    QVERIFY(w.logConsole()->toPlainText().contains("open: done"));
+
+    // The force plot got the 500 Hz samples (several seconds of them).
+    w.forcePlot()->updateNow();
+    QVERIFY2(w.forcePlot()->receivedSamples() > 1000,
+             qPrintable(QString::number(w.forcePlot()->receivedSamples())));
+    QVERIFY(w.forcePlot()->phaseMarkerCount() >= 3);
+
+    // The 3D view: the cloud, the hypotheses and the chosen box, the robot, the plan.
+    widgets::ModelView* v = w.modelView();
+    QVERIFY(v->pointCount() > 100000);
+    QVERIFY(v->hypothesisCount() >= 1);
+    QCOMPARE(v->robotPointCount(), std::size_t{9});  // base, 7 joint frames, fingertips
+    const QImage shot = v->grabFramebuffer();
+    save_screenshot(shot, "main_window_trial_3d.png");
+    save_screenshot(w.grab().toImage(), "main_window_trial.png");
+    QVERIFY(count_near(shot, widgets::kChosenBoxColour, 40) > 50);
+    // Not blank: the cloud's colours spread over many distinct values.
+    QSet<QRgb> colours;
+    for (int y = 0; y < shot.height(); y += 4)
+      for (int x = 0; x < shot.width(); x += 4) colours.insert(shot.pixel(x, y) & 0xF0F0F0);
+    QVERIFY2(colours.size() > 100, qPrintable(QString::number(colours.size())));
+    // The image view: the frame with the front's box drawn over it.
+    QVERIFY(!w.imageView()->image().isNull());
+    save_screenshot(w.imageView()->image(), "main_window_image.png");
+
+    // Exports.
+    const QString csv = dir_.filePath("force.csv");
+    QCOMPARE(w.exportForceLog(csv), QString());
+    const robot::ForceLog log = robot::read_force_log(csv.toStdString());
+    QVERIFY(log.samples.size() > 1000);
+    QCOMPARE(w.openForceLog(csv), QString());  // a log opens in the force view
+    QVERIFY(w.forcePlot()->isShowingLog());
+    for (const char* ext : {"png", "pdf", "svg"}) {
+      const QString f = dir_.filePath(QString("plot.") + ext);
+      QCOMPARE(w.exportPlot(f), QString());
+      QVERIFY(QFileInfo(f).size() > 1000);
+    }
+    QVERIFY(!QImage(dir_.filePath("plot.png")).isNull());
+    QVERIFY(file_start(dir_.filePath("plot.pdf"), 5) == "%PDF-");
+    QVERIFY(file_start(dir_.filePath("plot.svg"), 400).contains("<svg"));
+    const QString report = dir_.filePath("report.pdf");
+    QCOMPARE(w.exportReport(report), QString());
+    QVERIFY(file_start(report, 5) == "%PDF-");
+    QVERIFY(QFileInfo(report).size() > 20000);  // text and the embedded force plot
+    const QString table = dir_.filePath("campaign.csv");
+    QCOMPARE(w.exportCampaignTable(table), QString());
+    QFile tf(table);
+    QVERIFY(tf.open(QIODevice::ReadOnly));
+    const QStringList lines = QString::fromUtf8(tf.readAll()).split('\n', Qt::SkipEmptyParts);
+    QCOMPARE(lines.size(), 3);  // header, the trial, the totals
+    QVERIFY(lines[0].startsWith("id,created_utc,folder"));
+    QVERIFY(lines[1].contains(",yes,yes,yes,yes,"));
+    QVERIFY(lines[2].contains("full success 1 (100.0 %)"));
+    // An export into a folder that does not exist names the file and writes nothing.
+    const QString bad = dir_.filePath("missing-folder/report.pdf");
+    QVERIFY(w.exportReport(bad).contains("missing-folder/report.pdf"));
+    QVERIFY(!QFile::exists(bad));
+  }
+
+  void stopEndsATrialSafelyAndKeepsTheLog() {
+    MainWindow w(dir_.filePath("ws-stop"));
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy ended(&w, &MainWindow::trialEnded);
+    QSignalSpy started(w.worker(), &TrialWorker::stepStarted);
+    w.executionPanel()->stepMode()->setChecked(false);  // auto: Run to end from the start
+    w.capturePanel()->speedup()->setValue(1.0);         // the real clock: the opening takes seconds
+    QTest::mouseClick(w.executionPanel()->newTrialButton(), Qt::LeftButton);
+    const int open = TrialWorker::stepIndex("open");
+    QTRY_VERIFY_WITH_TIMEOUT(
+        [&] {
+          for (const auto& args : started)
+            if (args.at(0).toInt() == open) return true;
+          return false;
+        }(),
+        150000);
+    QTest::qWait(200);  // into the opening, in force mode
+    QTest::mouseClick(w.executionPanel()->stopButton(), Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 1, 30000);
+    QCOMPARE(ended.at(0).at(0).toBool(), false);
+    const QJsonObject o = QJsonDocument::fromJson(w.lastSummary().toUtf8()).object();
+    QVERIFY2(o["comment"].toString().contains("stopped by the operator"),
+             qPrintable(w.lastSummary()));
+    QCOMPARE(step_state(w, "open"), QString("failed"));
+    QCOMPARE(step_state(w, "close"), QString("pending"));
+    // Every sample up to the stop is in the log.
+    const robot::ForceLog log = robot::read_force_log(o["force_log"].toString().toStdString());
+    QVERIFY(log.samples.size() > 100);
+    QVERIFY(w.executionPanel()->newTrialButton()->isEnabled());  // ready for the next one
+  }
+};
+
+QTEST_MAIN(TestMainWindow)
+#include "test_main_window.moc"
