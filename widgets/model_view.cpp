@@ -683,23 +683,6 @@ void ModelView::setPoses(const std::vector<Eigen::Matrix4d>& poses_C, double siz
   request_render();
 }
 
-void ModelView::setPath(const std::vector<Eigen::Vector3d>& points_C) {
-  Lines lines;
-  for (std::size_t i = 0; i + 1 < points_C.size(); ++i) lines.add(points_C[i], points_C[i + 1]);
-  vtkPolyDataMapper::SafeDownCast(d_->path_lines->GetMapper())->SetInputData(to_polydata(lines));
-  auto points = Ptr<vtkPoints>::New();
-  auto verts = Ptr<vtkCellArray>::New();
-  for (const auto& p : points_C) {
-    const vtkIdType id = points->InsertNextPoint(p.data());
-    verts->InsertNextCell(1, &id);
-  }
-  auto poly = Ptr<vtkPolyData>::New();
-  poly->SetPoints(points);
-  poly->SetVerts(verts);
-  vtkPolyDataMapper::SafeDownCast(d_->path_points->GetMapper())->SetInputData(poly);
-  request_render();
-}
-
 namespace {
 Ptr<vtkPolyData> vertex_polydata(const std::vector<Eigen::Vector3d>& points_C) {
   auto points = Ptr<vtkPoints>::New();
@@ -714,6 +697,15 @@ Ptr<vtkPolyData> vertex_polydata(const std::vector<Eigen::Vector3d>& points_C) {
   return poly;
 }
 }  // namespace
+
+void ModelView::setPath(const std::vector<Eigen::Vector3d>& points_C) {
+  Lines lines;
+  for (std::size_t i = 0; i + 1 < points_C.size(); ++i) lines.add(points_C[i], points_C[i + 1]);
+  vtkPolyDataMapper::SafeDownCast(d_->path_lines->GetMapper())->SetInputData(to_polydata(lines));
+  vtkPolyDataMapper::SafeDownCast(d_->path_points->GetMapper())
+      ->SetInputData(vertex_polydata(points_C));
+  request_render();
+}
 
 void ModelView::setRobot(const std::vector<Eigen::Vector3d>& chain_C) {
   Lines lines;

@@ -17,6 +17,19 @@ namespace drawerbench::session {
 
 using namespace std::chrono_literals;
 
+namespace {
+
+std::unique_ptr<robot::PrimaryClient> connect_primary(const std::string& host, std::uint16_t port) {
+  robot::PrimaryClientOptions po;
+  po.host = host;
+  po.port = port;
+  auto client = std::make_unique<robot::PrimaryClient>(po);
+  client->connect();
+  return client;
+}
+
+}  // namespace
+
 // ---------------------------------------------------------------- UrTrialRobot
 
 struct UrTrialRobot::Impl {
@@ -42,11 +55,7 @@ UrTrialRobot::UrTrialRobot(const std::string& host, std::uint16_t rtde_port,
   impl_->in = impl_->rtde->setup_inputs({"input_int_register_24"});
   impl_->rtde->send(impl_->in, {std::int32_t{0}});
   impl_->rtde->start();
-  robot::PrimaryClientOptions po;
-  po.host = host;
-  po.port = primary_port;
-  impl_->primary = std::make_unique<robot::PrimaryClient>(po);
-  impl_->primary->connect();
+  impl_->primary = connect_primary(host, primary_port);
 }
 
 UrTrialRobot::~UrTrialRobot() = default;
@@ -162,11 +171,7 @@ UrCalibrationRobot::UrCalibrationRobot(const std::string& host, std::uint16_t rt
   impl_->recipe = impl_->rtde->setup_outputs(
       {"timestamp", "actual_q", "actual_qd", "actual_TCP_pose", "safety_mode"});
   impl_->rtde->start();
-  robot::PrimaryClientOptions po;
-  po.host = host;
-  po.port = primary_port;
-  impl_->primary = std::make_unique<robot::PrimaryClient>(po);
-  impl_->primary->connect();
+  impl_->primary = connect_primary(host, primary_port);
 }
 
 UrCalibrationRobot::~UrCalibrationRobot() = default;
