@@ -21,3 +21,6 @@ endif()
 add_test(NAME repository.readme_test_command_matches_ci
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repository/check_readme_commands.sh
                  ${PROJECT_SOURCE_DIR})
+add_test(NAME repository.desktop_entry_and_metainfo_valid
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repository/check_desktop_files.sh
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_VERSION})

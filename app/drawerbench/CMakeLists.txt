@@ -14,6 +14,7 @@ target_link_libraries(drawerbench_gui PUBLIC DrawerBench::widgets DrawerBench::s
 target_compile_definitions(drawerbench_gui PUBLIC QT_NO_KEYWORDS)
 add_library(DrawerBench::gui ALIAS drawerbench_gui)
 
+include(GNUInstallDirs)
 add_executable(drawerbench main.cpp)
 target_link_libraries(drawerbench PRIVATE DrawerBench::gui drawerbench_warnings)
 target_compile_definitions(drawerbench PRIVATE DRAWERBENCH_VERSION="${PROJECT_VERSION}")
