@@ -6,7 +6,7 @@ add_library(drawerbench_gui STATIC main_window.cpp main_window.hpp panels.cpp pa
                                    trial_worker.cpp trial_worker.hpp image_view.cpp image_view.hpp
                                    report.cpp report.hpp latency_probe.cpp latency_probe.hpp)
 target_include_directories(drawerbench_gui PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(drawerbench_gui PUBLIC DrawerBench::widgets DrawerBench::session
+target_link_libraries(drawerbench_gui PUBLIC DrawerBench::widgets DrawerBench::session DrawerBench::camera
                                               DrawerBench::kinematics DrawerBench::planning
                                               Qt6::Widgets
                                       PRIVATE drawerbench_warnings)

@@ -214,6 +214,11 @@ void MainWindow::buildDocks() {
     const QString err = openDemonstration(d);
     if (!err.isEmpty()) appendLog(err);
   });
+  connect(capture_, &CapturePanel::importRequested, this,
+          [this](const QString& kind, const QString& path, const QString& cam, int frames) {
+            importRecording(kind, path, cam, frames);
+          });
+  connect(capture_, &CapturePanel::detectRequested, this, &MainWindow::detectOpenDemonstration);
   connect(model_panel_, &ModelPanel::hypothesisSelected, this,
           [this](int i) { view_->setSelectedHypothesis(i); });
   connect(model_panel_, &ModelPanel::exportPlyRequested, this, [this] {
@@ -343,11 +348,16 @@ void MainWindow::connectWorker() {
   connect(w, &TrialWorker::demonstrationReady, this, [this](const QString& dir) {
     const QString err = openDemonstration(dir);
     if (!err.isEmpty()) appendLog(err);
+    if (!trialRunning()) {
+      capture_->refresh();
+      Q_EMIT importEnded(err.isEmpty(), err.isEmpty() ? dir : err);
+    }
   });
   connect(w, &TrialWorker::detectionReady, this, [this](const vision::DetectionResult& m) {
     view_->setDetection(m);
     image_->setDetection(m);
     model_panel_->showDetection(m);
+    if (!trialRunning()) Q_EMIT importEnded(true, q(vision::to_string(m.cls)));
   });
   connect(w, &TrialWorker::cameraPose, this,
           [this](const QString& robot, const QVector<double>& c, const QVector<double>& g) {
@@ -430,6 +440,10 @@ void MainWindow::connectWorker() {
     execution_->setCurrent(tr("Trial finished: logs in %1").arg(trial_folder_));
     capture_->refresh();
     Q_EMIT trialEnded(ok);
+  });
+  connect(w, &TrialWorker::importFailed, this, [this](const QString& message) {
+    appendLog(tr("import/detect: %1").arg(message));
+    Q_EMIT importEnded(false, message);
   });
   connect(w, &TrialWorker::trialFailed, this, [this](const QString& message) {
     execution_->setResult(tr("FAILED - %1").arg(message), false);
@@ -655,6 +669,29 @@ QString MainWindow::openDemonstration(const QString& dir) {
 }
 
 QString MainWindow::openForceLog(const QString& path) { return plot_->loadForceLog(path); }
+
+QString MainWindow::importRecording(const QString& kind, const QString& path, const QString& camera,
+                                    int frames) {
+  const QString out =
+      QDir(workspace_)
+          .filePath("demonstrations/" +
+                    QDateTime::currentDateTimeUtc().toString("yyyy-MM-ddTHH-mm-ssZ") + "-" + kind);
+  QDir().mkpath(QFileInfo(out).absolutePath());
+  appendLog(tr("import: %1 %2 into %3").arg(kind, path, out));
+  QMetaObject::invokeMethod(worker_, [w = worker_, kind, path, out, camera, frames] {
+    w->importRecording(kind, path, out, camera, frames);
+  });
+  return out;
+}
+
+void MainWindow::detectOpenDemonstration() {
+  if (demo_dir_.isEmpty()) {
+    appendLog(tr("detect: no demonstration is open (File > Open demonstration, or import one)"));
+    Q_EMIT importEnded(false, tr("no demonstration is open"));
+    return;
+  }
+  QMetaObject::invokeMethod(worker_, [w = worker_, d = demo_dir_] { w->detectDemonstration(d); });
+}
 
 QString MainWindow::exportForceLog(const QString& path) const {
   if (trial_folder_.isEmpty()) return tr("Export force log: no trial has run yet");

@@ -83,6 +83,13 @@ class MainWindow : public QMainWindow {
   QString exportCampaignTable(const QString& path) const;
   QString openForceLog(const QString& path);
   QString openDemonstration(const QString& dir);
+  // Imports a recording through the worker into <workspace>/demonstrations/<time>-<kind>; the
+  // result arrives as demonstrationReady (opened in the views) or an error in the log. Returns
+  // the folder it will write.
+  QString importRecording(const QString& kind, const QString& path, const QString& camera,
+                          int frames);
+  void detectOpenDemonstration();  // the detector on the open demonstration (worker thread)
+  QString openDemonstrationDir() const { return demo_dir_; }
 
  public Q_SLOTS:
   void newTrial();
@@ -95,6 +102,7 @@ class MainWindow : public QMainWindow {
 
  Q_SIGNALS:
   void trialEnded(bool success);
+  void importEnded(bool ok, const QString& message);  // import or offline detection
 
  protected:
   void closeEvent(QCloseEvent* event) override;

@@ -11,6 +11,7 @@
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
+#include <QLineEdit>
 #include <QListWidget>
 #include <QPlainTextEdit>
 #include <QPushButton>
@@ -23,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/calibration/calibration_file.hpp"
+#include "core/camera/source_factory.hpp"
 #include "core/geometry/rotation.hpp"
 #include "core/planning/tcp_to_gripper.hpp"
 #include "core/sim/scenario.hpp"
@@ -172,6 +174,49 @@ CapturePanel::CapturePanel(QWidget* parent) : QWidget(parent) {
   pose_->setWordWrap(true);
   pose_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   v->addWidget(pose_);
+  // Recorded data from elsewhere: our demonstrations, TUM RGB-D, ROS bags and live topics.
+  auto* box = new QGroupBox(tr("Import a recording"));
+  auto* bf = new QFormLayout(box);
+  source_kind_ = new QComboBox;
+  source_kind_->setObjectName("sourceKind");
+  for (const auto& k : camera::source_kinds()) source_kind_->addItem(q(k));
+  source_kind_->setCurrentText("tum");
+  auto* path_row = new QHBoxLayout;
+  source_path_ = new QLineEdit;
+  source_path_->setPlaceholderText(tr("folder or .bag file (not for live topics)"));
+  auto* browse = new QPushButton(tr("..."));
+  path_row->addWidget(source_path_, 1);
+  path_row->addWidget(browse);
+  source_camera_ = new QLineEdit("fr1");
+  source_camera_->setToolTip(tr("TUM: camera name (fr1, fr2, fr3, ros) or an intrinsics .json"));
+  source_frames_ = new QSpinBox;
+  source_frames_->setRange(0, 10000);
+  source_frames_->setToolTip(tr("0: every frame of a recording (live topics: 30)"));
+  bf->addRow(tr("Source"), source_kind_);
+  bf->addRow(tr("Path"), path_row);
+  bf->addRow(tr("TUM camera"), source_camera_);
+  bf->addRow(tr("Frames"), source_frames_);
+  auto* brow = new QHBoxLayout;
+  import_ = new QPushButton(tr("Import"));
+  import_->setObjectName("importButton");
+  detect_ = new QPushButton(tr("Detect on the open demonstration"));
+  detect_->setObjectName("detectButton");
+  brow->addWidget(import_);
+  brow->addWidget(detect_);
+  bf->addRow(brow);
+  v->addWidget(box);
+  connect(browse, &QPushButton::clicked, this, [this] {
+    const QString kind = source_kind_->currentText();
+    const QString p =
+        kind == "rosbag" ? QFileDialog::getOpenFileName(this, tr("ROS bag"), {}, "ROS bags (*.bag)")
+                         : QFileDialog::getExistingDirectory(this, tr("Recording folder"));
+    if (!p.isEmpty()) source_path_->setText(p);
+  });
+  connect(import_, &QPushButton::clicked, this, [this] {
+    Q_EMIT importRequested(source_kind_->currentText(), source_path_->text().trimmed(),
+                           source_camera_->text().trimmed(), source_frames_->value());
+  });
+  connect(detect_, &QPushButton::clicked, this, &CapturePanel::detectRequested);
   v->addWidget(new QLabel(tr("Demonstrations in the workspace (double-click to open):")));
   list_ = new QListWidget;
   list_->setObjectName("demonstrationList");

@@ -63,8 +63,16 @@ class CapturePanel : public QWidget {
   QComboBox* scenario() const { return scenario_; }
   QComboBox* part() const { return part_; }
   QDoubleSpinBox* speedup() const { return speedup_; }
+  // The source picker (core/camera): kind, path, TUM camera or intrinsics file, frames.
+  QComboBox* sourceKind() const { return source_kind_; }
+  QLineEdit* sourcePath() const { return source_path_; }
+  QLineEdit* sourceCamera() const { return source_camera_; }
+  QPushButton* importButton() const { return import_; }
+  QPushButton* detectButton() const { return detect_; }
  Q_SIGNALS:
   void openDemonstration(const QString& dir);
+  void importRequested(const QString& kind, const QString& path, const QString& camera, int frames);
+  void detectRequested();
 
  private:
   void fillParts();
@@ -73,6 +81,10 @@ class CapturePanel : public QWidget {
   QDoubleSpinBox *opening_, *speedup_;
   QLabel* pose_;
   QListWidget* list_;
+  QComboBox* source_kind_;
+  QLineEdit *source_path_, *source_camera_;
+  QSpinBox* source_frames_;
+  QPushButton *import_, *detect_;
   QString workspace_;
 };
 

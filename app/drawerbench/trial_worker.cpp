@@ -8,6 +8,7 @@
 #include "app/session/sim_cell.hpp"
 #include "app/session/simulated_trial.hpp"
 #include "core/calibration/calibration_file.hpp"
+#include "core/camera/source_factory.hpp"
 #include "core/common/input_error.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/sim/scenario.hpp"
@@ -291,6 +292,44 @@ void TrialWorker::runTrial(const TrialSettings& s) {
     running_ = false;
     const InputError* ie = dynamic_cast<const InputError*>(&e);
     Q_EMIT trialFailed(ie ? q(ie->what()) : q(e.what()));
+  }
+}
+
+void TrialWorker::importRecording(const QString& kind, const QString& path, const QString& out_dir,
+                                  const QString& camera, int frames) {
+  try {
+    camera::SourceSpec spec;
+    spec.kind = kind.toStdString();
+    spec.path = path.toStdString();
+    if (camera.endsWith(".json"))
+      spec.intrinsics_file = camera.toStdString();
+    else
+      spec.camera = camera.toStdString();
+    if (spec.kind == "ros" && frames <= 0) frames = 30;  // a live source needs a count
+    const auto source = camera::make_source(spec);
+    camera::RecordOptions ro;
+    ro.frames = static_cast<std::size_t>(std::max(0, frames));
+    ro.scenario = source->name();
+    Q_EMIT logLine("import: recording from " + q(source->name()));
+    const camera::RecordResult r = camera::record_demonstration(*source, out_dir.toStdString(), ro);
+    Q_EMIT logLine(QString("import: %1 frames into %2").arg(r.frames).arg(out_dir));
+    Q_EMIT demonstrationReady(out_dir);
+  } catch (const std::exception& e) {
+    Q_EMIT importFailed(q(e.what()));
+  }
+}
+
+void TrialWorker::detectDemonstration(const QString& dir) {
+  try {
+    const vision::DepthSequence seq = vision::load_depth_sequence(dir.toStdString());
+    const vision::DetectionResult m = vision::detect(seq);
+    Q_EMIT logLine(QString("detect %1: %2, confidence %3 (%4)")
+                       .arg(dir, q(vision::to_string(m.cls)))
+                       .arg(m.confidence, 0, 'f', 2)
+                       .arg(q(m.reason)));
+    Q_EMIT detectionReady(m);
+  } catch (const std::exception& e) {
+    Q_EMIT importFailed(q(e.what()));
   }
 }
 

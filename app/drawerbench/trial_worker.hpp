@@ -64,6 +64,13 @@ class TrialWorker : public QObject {
  public Q_SLOTS:
   // Runs a whole trial on the calling (worker) thread. Emits the signals below as it goes.
   void runTrial(const drawerbench::app::TrialSettings& settings);
+  // Records a demonstration from a camera source (core/camera: "demonstration", "tum",
+  // "rosbag", "ros") into out_dir, then emits demonstrationReady (or trialFailed with the error).
+  // camera: a TUM camera name or an intrinsics JSON file (TUM only); frames 0 = all.
+  void importRecording(const QString& kind, const QString& path, const QString& out_dir,
+                       const QString& camera, int frames);
+  // Runs the detector on a demonstration (no robot needed) and emits detectionReady.
+  void detectDemonstration(const QString& dir);
 
  Q_SIGNALS:
   void trialStarted(const QString& folder);
@@ -86,6 +93,7 @@ class TrialWorker : public QObject {
   void connectionChanged(bool robot, bool gripper, bool sensor, bool camera);
   void trialFinished(const QString& summary_json);
   void trialFailed(const QString& message);
+  void importFailed(const QString& message);  // import or offline detection
 
  private:
   enum class Gate { kWait, kGo, kAbort };

@@ -22,5 +22,7 @@ void add_calibrate_commands(CLI::App& app, int& exit_code);
 void add_trial_plan_commands(CLI::App& app, int& exit_code);
 // demo: the main job on the embedded simulator (cmd_demo.cpp).
 void add_demo_commands(CLI::App& app, int& exit_code);
+// import: a recording from a camera source into a demonstration (cmd_import.cpp).
+void add_import_commands(CLI::App& app, int& exit_code);
 
 }  // namespace drawerbench::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   drawerbench::cli::add_calibrate_commands(app, exit_code);
   drawerbench::cli::add_trial_plan_commands(app, exit_code);
   drawerbench::cli::add_demo_commands(app, exit_code);
+  drawerbench::cli::add_import_commands(app, exit_code);
 
   try {
     app.parse(argc, argv);

@@ -21,12 +21,16 @@
 #include <QTemporaryDir>
 #include <QtTest>
 #include <filesystem>
+#include <fstream>
 
 #include "app/drawerbench/image_view.hpp"
 #include "app/drawerbench/main_window.hpp"
 #include "app/drawerbench/panels.hpp"
 #include "app/drawerbench/trial_worker.hpp"
+#include "core/recording/demonstration.hpp"
 #include "core/robot/force_log.hpp"
+#include "core/sim/scenario.hpp"
+#include "core/sim/sim_camera.hpp"
 #include "widgets/force_plot.hpp"
 #include "widgets/model_view.hpp"
 
@@ -135,6 +139,60 @@ class TestMainWindow : public QObject {
     p.spin(2)->setValue(90.0);  // yaw
     QVERIFY(p.current().linear().col(0).isApprox(Eigen::Vector3d::UnitY(), 1e-9));
     QVERIFY(p.matrixText().contains("0.280"));
+  }
+
+  void importsATumRecordingAndDetectsOnIt() {
+    namespace fs = std::filesystem;
+    // A simulated demonstration rewritten in the TUM layout (the same PNGs, listed in rgb.txt
+    // and depth.txt); TUM depth is 5000 units per metre.
+    const fs::path root = dir_.filePath("tum-import").toStdString();
+    sim::DemoOptions d;
+    d.part = "cabinet/lower";
+    d.frames = 12;
+    d.opening = 0.2;
+    sim::write_demonstration(sim::builtin_scenario("thesis_two_drawers", 1), d, root / "demo");
+    const auto meta = recording::read_demonstration_meta(root / "demo");
+    const fs::path tum = root / "rgbd_dataset_sim";
+    fs::create_directories(tum / "rgb");
+    fs::create_directories(tum / "depth");
+    std::ofstream rgb(tum / "rgb.txt"), depth(tum / "depth.txt");
+    for (const auto& f : meta.frames) {
+      const std::string name = std::to_string(f.index) + ".png";
+      fs::copy_file(root / "demo" / f.color, tum / "rgb" / name);
+      fs::copy_file(root / "demo" / f.depth, tum / "depth" / name);
+      rgb << std::fixed << 100.0 + f.timestamp_s << " rgb/" << name << "\n";
+      depth << std::fixed << 100.003 + f.timestamp_s << " depth/" << name << "\n";
+    }
+    rgb.close();
+    depth.close();
+
+    MainWindow w(dir_.filePath("ws-import"));
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy ended(&w, &MainWindow::importEnded);
+    const QString meta_json = QString::fromStdString((root / "demo" / "meta.json").string());
+    const QString out =
+        w.importRecording("tum", QString::fromStdString(tum.string()), meta_json, 0);
+    QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 1, 30000);
+    QVERIFY2(ended.at(0).at(0).toBool(), qPrintable(ended.at(0).at(1).toString()));
+    QVERIFY(QFile::exists(out + "/meta.json"));
+    QCOMPARE(w.openDemonstrationDir(), out);
+    QCOMPARE(w.modelView()->frameCount(), 12);
+    QVERIFY(w.modelView()->pointCount() > 100000);
+    QVERIFY(w.capturePanel()->demonstrations()->count() >= 1);
+    w.detectOpenDemonstration();
+    QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 2, 30000);
+    QVERIFY(ended.at(1).at(0).toBool());
+    QVERIFY2(w.modelPanel()->summary().startsWith("drawer"), qPrintable(w.modelPanel()->summary()));
+    QVERIFY(w.modelView()->hypothesisCount() >= 1);
+
+    // A folder that is not a TUM sequence: the error names what is missing, nothing is opened.
+    w.importRecording("tum", dir_.filePath("no-such-sequence"), "fr1", 0);
+    QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 3, 30000);
+    QVERIFY(!ended.at(2).at(0).toBool());
+    QVERIFY2(ended.at(2).at(1).toString().contains("no-such-sequence"),
+             qPrintable(ended.at(2).at(1).toString()));
+    QCOMPARE(w.openDemonstrationDir(), out);
   }
 
   void clickingNextDrivesAWholeTrial() {

@@ -591,6 +591,75 @@ TEST(Drawerctl, EvalDetectAndBenchDetectOnATinyDataset) {
 
 // detect and estimate-state on a recorded demonstration of the thesis cabinet, as an operator
 // would run them; and their errors.
+// A simulated demonstration rewritten in the TUM RGB-D layout (the same PNGs, listed in rgb.txt
+// and depth.txt), imported and detected. TUM depth is 5000 units per metre where ours is 4000,
+// so the imported scene is 0.8 times the size: the front's width shows the scale was applied.
+TEST(Drawerctl, ImportTumAndDemonstrationsThenDetect) {
+  namespace fs = std::filesystem;
+  const auto dir = temp_dir() / "import";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto demo = dir / "demo";
+  Result r = run("sim demo --out " + demo.string() +
+                 " --scenario thesis_two_drawers --part cabinet/lower --frames 12 --opening 0.2");
+  ASSERT_EQ(r.status, 0) << r.out;
+  nlohmann::json meta;
+  std::ifstream(demo / "meta.json") >> meta;
+  const auto tum = dir / "tum";
+  fs::create_directories(tum / "rgb");
+  fs::create_directories(tum / "depth");
+  std::ofstream rgb_txt(tum / "rgb.txt"), depth_txt(tum / "depth.txt");
+  rgb_txt << "# color images\n";
+  depth_txt << "# depth maps\n";
+  for (const auto& f : meta["frames"]) {
+    const double t = 1311868164.0 + f["timestamp_s"].get<double>();
+    const std::string name = std::to_string(f["index"].get<int>()) + ".png";
+    fs::copy_file(demo / f["color"].get<std::string>(), tum / "rgb" / name);
+    fs::copy_file(demo / f["depth"].get<std::string>(), tum / "depth" / name);
+    rgb_txt << std::fixed << t << " rgb/" << name << "\n";
+    depth_txt << std::fixed << t + 0.004 << " depth/" << name << "\n";
+  }
+  rgb_txt.close();
+  depth_txt.close();
+  std::string pose;
+  for (const auto& v : meta["frames"][0]["tcp_pose"])
+    pose += (pose.empty() ? "" : ",") + std::to_string(v.get<double>());
+  const auto imported = dir / "imported";
+  const nlohmann::json j = run_json("import --kind tum --path " + tum.string() + " --intrinsics " +
+                                    (demo / "meta.json").string() + " --capture-pose " + pose +
+                                    " --out " + imported.string() + " --json");
+  EXPECT_EQ(j["frames"], 12);
+  EXPECT_EQ(j["kind"], "tum");
+  EXPECT_DOUBLE_EQ(j["depth_scale_m"].get<double>(), 0.0002);
+  const nlohmann::json d = run_json("detect " + imported.string() +
+                                    " --json --camera-mount -0.0601,0.0601,0.06,0,0,-2.35619449");
+  EXPECT_EQ(d["class"], "drawer") << d["reason"];
+  EXPECT_NEAR(d["width_m"].get<double>(), 0.8 * 0.56, 0.01);
+  EXPECT_NEAR(d["states_m"].back().get<double>(), 0.8 * 0.2, 0.01);
+
+  const nlohmann::json again = run_json("import --kind demonstration --path " + demo.string() +
+                                        " --out " + (dir / "again").string() + " --json");
+  EXPECT_EQ(again["frames"], 12);
+
+  // Bad input: the option, the value and the fix.
+  r = run("import --kind kinect --path " + tum.string() + " --out " + (dir / "x").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--kind"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tum"), std::string::npos) << r.out;
+  r = run("import --kind tum --out " + (dir / "x").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--path"), std::string::npos) << r.out;
+  r = run("import --kind tum --path " + tum.string() + " --out " + imported.string());
+  EXPECT_EQ(r.status, 2) << r.out;  // never over a recording
+  fs::remove(tum / "rgb.txt");
+  r = run("import --kind tum --camera fr1 --path " + tum.string() + " --out " +
+          (dir / "y").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("rgb.txt"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir / "y" / "meta.json"));
+  fs::remove_all(dir);
+}
+
 TEST(Drawerctl, DetectAndEstimateStateOnADemonstration) {
   const auto dir = temp_dir() / "detect";
   std::filesystem::remove_all(dir);
