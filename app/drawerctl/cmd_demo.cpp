@@ -18,6 +18,7 @@
 
 #include "app/drawerctl/cli_args.hpp"
 #include "app/drawerctl/commands.hpp"
+#include "app/session/robot_trial.hpp"
 #include "app/session/sim_cell.hpp"
 #include "app/session/simulated_trial.hpp"
 #include "app/session/ur_ports.hpp"
@@ -189,84 +190,50 @@ struct RunOptions {
   std::uint16_t rtde_port = 30004, primary_port = 30001, gripper_port = 502;
   std::string gripper_host;  // default: the robot's host
   std::string model, calibration, demo;
+  std::string robot = "ur5";  // built-in model: ur5 (CB3) or ur5e (e-Series)
   bool step = false;
   std::string workspace = "drawerbench-runs";
   bool json = false;
 };
 
 int run_on_robot(const RunOptions& o) {
-  const vision::DetectionResult model = vision::read_model(o.model);
-  const calibration::CalibrationFile cal = calibration::read_calibration(o.calibration);
-  const auto meta = recording::read_demonstration_meta(o.demo);
-  const Eigen::Isometry3d capture =
-      geometry::to_isometry(geometry::UrPose::from_array(meta.frames.front().tcp_pose));
+  session::RobotTrialConfig c;
+  c.host = o.host;
+  c.rtde_port = o.rtde_port;
+  c.primary_port = o.primary_port;
+  c.gripper_port = o.gripper_port;
+  c.gripper_host = o.gripper_host;
+  c.robot = o.robot;
+  c.model = vision::read_model(o.model);
+  c.model_source = o.model;
+  c.calibration = calibration::read_calibration(o.calibration);
+  c.calibration_source = o.calibration;
+  c.demo_dir = o.demo;
   workflow::Workspace ws(o.workspace);
   const std::string name = ws.new_entry("trials", "-" + o.host);
-  const fs::path folder = fs::path(o.workspace) / name;
-  fs::create_directories(folder);
-  session::UrTrialRobot robot(o.host, o.rtde_port, o.primary_port);
-  session::ModbusTrialGripper gripper(o.gripper_host.empty() ? o.host : o.gripper_host,
-                                      o.gripper_port);
-  // No camera source for a real robot yet (camera sources come with core/camera): verification
-  // falls back on the robot's own travel along the axis, and the events say so.
-  session::NoTrialCamera camera;
-  // Where the robot is now: the first RTDE sample.
-  std::optional<workflow::RobotSample> now;
-  for (int i = 0; i < 200 && !now; ++i) {
-    const auto samples = robot.take_samples();
-    if (!samples.empty()) now = samples.back();
-    std::this_thread::sleep_for(10ms);
-  }
-  if (!now) throw std::runtime_error("no RTDE data from " + o.host + " within 2 s");
-  workflow::TrialPlanRequest req;
-  req.model = &model;
-  req.calibration = &cal;
-  req.capture_T_B_T = capture;
-  req.q_now = now->q;
-  const kinematics::RobotModel& robot_model = kinematics::builtin_robot_model("ur5");
-  const planning::TrialPlan plan =
-      workflow::plan_from_model(robot_model, req, o.model, o.calibration);
-  workflow::TrialOptions to;
-  to.folder = folder;
-  to.step_through = o.step;
-  to.go = [](workflow::TrialStep st) {
+  session::TrialHooks hooks;
+  hooks.step_through = o.step;
+  hooks.go = [](workflow::TrialStep st) {
     std::cerr << "next: " << workflow::to_string(st)
               << " - press Enter to go, q to abort: " << std::flush;
     std::string line;
     std::getline(std::cin, line);
     return line != "q";
   };
-  if (!o.json) to.progress = [](const std::string& st) { std::cerr << "run: " << st << "\n"; };
-  workflow::TrialRunner runner(robot, gripper, camera, robot_model, to);
-  runner.log_event("plan", plan.feasible ? "done" : "refused", plan.failure);
-  const workflow::TrialResult r = runner.run(plan, model, cal.hand_eye->T_T_C, capture);
-  workflow::Workspace::TrialRow row;
-  row.created_utc = calibration::utc_now_iso8601();
-  row.folder = name;
-  row.detection = model.cls == vision::ArticulationClass::kDrawer;
-  row.robot_protection = plan.feasible && !r.protective_stop;
-  row.open_close = r.completed;
-  row.opening_m = r.opening_achieved_m;
-  row.peak_lateral_n = r.peak_lateral_n;
-  row.rms_lateral_n = r.rms_lateral_n;
-  row.comment = r.comment;
-  ws.add_trial(row);
-  const nlohmann::json j = {{"feasible", plan.feasible},
-                            {"completed", r.completed},
-                            {"failed_step", r.failed_step},
-                            {"comment", r.comment},
-                            {"opening_achieved_m", r.opening_achieved_m},
-                            {"peak_lateral_n", r.peak_lateral_n},
-                            {"rms_lateral_n", r.rms_lateral_n},
-                            {"force_log", (folder / "force.csv").string()},
-                            {"events", (folder / "events.jsonl").string()}};
+  if (!o.json) hooks.progress = [](const std::string& st) { std::cerr << "run: " << st << "\n"; };
+  session::RobotTrial trial(c, fs::path(o.workspace) / name, name, hooks);
+  trial.connect();
+  trial.plan();
+  trial.execute();
+  const nlohmann::json j = trial.finish(ws);
+  const bool completed = j["completed"].get<bool>();
   if (o.json) {
     print_json(j);
   } else {
-    std::cout << (r.completed ? "done: " : "ended: ") << r.comment << "\nlogs: " << folder.string()
-              << "\n";
+    std::cout << (completed ? "done: " : "ended: ") << j["comment"].get<std::string>()
+              << "\nlogs: " << j["trial_folder"].get<std::string>() << "\n";
   }
-  return r.completed ? 0 : 3;
+  return completed ? 0 : 3;
 }
 
 // ---------------------------------------------------------------- campaign
@@ -540,6 +507,8 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
   rn->add_option("--model", ro->model, "detected model")->required();
   rn->add_option("--calibration", ro->calibration, "calibration file")->required();
   rn->add_option("--demo", ro->demo, "the demonstration (capture pose)")->required();
+  rn->add_option("--robot", ro->robot, "robot model: ur5 (CB3) or ur5e (e-Series)")
+      ->capture_default_str();
   rn->add_flag("--step", ro->step, "wait for Enter before each motion");
   rn->add_option("--workspace", ro->workspace, "workspace folder for the logs")
       ->capture_default_str();

@@ -3,6 +3,6 @@
 # drawerctl and the drawerbench GUI share it; core stays free of it (core does not depend on
 # the simulator).
 drawerbench_module(session
-  SOURCES sim_cell.cpp ur_ports.cpp simulated_trial.cpp
+  SOURCES sim_cell.cpp ur_ports.cpp trial_hooks.cpp simulated_trial.cpp robot_trial.cpp
   PUBLIC_DEPS DrawerBench::sim DrawerBench::workflow DrawerBench::calibration DrawerBench::vision
               DrawerBench::robot nlohmann_json::nlohmann_json)

@@ -129,38 +129,8 @@ void SimulatedTrial::start_cell() {
   m.camera = std::make_unique<SimTrialCamera>(m.scenario, *m.cell->controller,
                                               static_cast<std::uint64_t>(m.c.seed) * 31 + 7,
                                               m.c.fault == "frame-loss");
-  workflow::TrialOptions to;
-  to.folder = m.folder;
-  to.step_through = m.hooks.step_through;
-  to.stop = m.hooks.stop;
-  to.on_sample = m.hooks.on_sample;
-  to.lateral_limit_n = m.c.lateral_limit_n;
-  to.axial_limit_n = m.c.axial_limit_n;
-  auto go = m.hooks.go;
-  auto go_ready = m.hooks.go_ready;
-  auto started = m.hooks.step_started;
-  if (go_ready) {
-    to.go_ready = [go_ready, started](workflow::TrialStep s) {
-      const std::optional<bool> d = go_ready(s);
-      if (d && *d && started) started(s);
-      return d;
-    };
-  }
-  to.go = [go, started](workflow::TrialStep s) {
-    const bool ok = go ? go(s) : true;
-    if (ok && started) started(s);
-    return ok;
-  };
-  // In auto mode the runner asks nobody; go through the gate anyway so that step_started
-  // reports every step.
-  if (!to.step_through && started) {
-    to.step_through = true;
-    to.go_ready = nullptr;
-    to.go = [started](workflow::TrialStep s) {
-      started(s);
-      return true;
-    };
-  }
+  workflow::TrialOptions to =
+      trial_options(m.hooks, m.folder, m.c.lateral_limit_n, m.c.axial_limit_n);
   to.progress = [this](const std::string& s) {
     Impl& mm = *impl_;
     if (mm.hooks.progress) mm.hooks.progress(s);

@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 
+#include "app/session/trial_hooks.hpp"
 #include "core/calibration/calibration_file.hpp"
 #include "core/planning/trial_plan.hpp"
 #include "core/sim/scenario.hpp"
@@ -47,18 +48,6 @@ struct SimulatedTrialConfig {
   // scenario's gripper mount, as thesis 5.3.2 measures it).
   std::optional<Eigen::Isometry3d> tcp_to_gripper;
   double lateral_limit_n = 40.0, axial_limit_n = 80.0;  // the force watchdog (TrialOptions)
-};
-
-// How the caller follows and steers the execution (all optional).
-struct TrialHooks {
-  std::function<void(const std::string&)> progress;  // every event, as a line
-  bool step_through = false;                         // each motion waits for go
-  std::function<bool(workflow::TrialStep)> go;       // false: abort
-  // Or (see TrialOptions::go_ready): asked while the robot stays watched; nullopt: not yet.
-  std::function<std::optional<bool>(workflow::TrialStep)> go_ready;
-  const std::atomic<bool>* stop = nullptr;  // set from any thread: stop at once
-  std::function<void(const workflow::RobotSample&, const robot::ForceLogSample&)> on_sample;
-  std::function<void(workflow::TrialStep)> step_started;  // just before each execution step
 };
 
 class SimulatedTrial {
