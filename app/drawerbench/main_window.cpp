@@ -37,6 +37,7 @@
 #include "app/drawerbench/image_view.hpp"
 #include "app/drawerbench/panels.hpp"
 #include "app/drawerbench/report.hpp"
+#include "core/camera/source_factory.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/vision/ply_export.hpp"
 #include "core/workflow/workspace.hpp"
@@ -357,6 +358,7 @@ void MainWindow::connectWorker() {
     view_->setDetection(m);
     image_->setDetection(m);
     model_panel_->showDetection(m);
+    last_model_ = m;
     if (!trialRunning()) Q_EMIT importEnded(true, q(vision::to_string(m.cls)));
   });
   connect(w, &TrialWorker::cameraPose, this,
@@ -460,12 +462,48 @@ bool MainWindow::trialRunning() const { return worker_->running(); }
 void MainWindow::newTrial() {
   if (trialRunning()) return;
   if (!connection_.simulated) {
-    QMessageBox::information(
-        this, tr("New trial"),
-        tr("This build runs whole trials from the GUI on the built-in simulated cell. For the "
-           "robot at %1, plan and run with `drawerctl plan` and `drawerctl run --host %1 --step` "
-           "(the same clients and checks); switch to the simulated cell in Robot > Connection.")
-            .arg(connection_.host));
+    // A robot at an address: the open demonstration, the model shown and a calibration file.
+    QStringList missing;
+    if (demo_dir_.isEmpty())
+      missing << tr("a demonstration (File > Open demonstration, or import one)");
+    if (!last_model_)
+      missing << tr("a detected model (Capture > Detect on the open demonstration)");
+    if (calibration_->loadedFile().isEmpty())
+      missing << tr("a calibration file with T_T_C and T_T_G (Calibration > Load)");
+    if (!missing.isEmpty()) {
+      const QString msg = tr("A trial on the robot at %1 needs ").arg(connection_.host) +
+                          missing.join(tr("; ")) + ".";
+      execution_->setResult(msg, false);
+      appendLog(msg);
+      return;
+    }
+    RobotRunSettings r;
+    r.host = connection_.host;
+    r.rtde_port = connection_.rtde_port;
+    r.primary_port = connection_.primary_port;
+    r.gripper_port = connection_.gripper_port;
+    r.robot = connection_.robot;
+    r.calibration_file = calibration_->loadedFile();
+    r.demo_dir = demo_dir_;
+    r.model = *last_model_;
+    r.step_mode = execution_->stepMode()->isChecked();
+    r.workspace = workspace_;
+    for (int i = 0; i < step_names_.size(); ++i) setStepState(i, kStatePending);
+    plan_.reset();
+    have_camera_frame_ = false;
+    view_->clearOverlays();
+    view_->setRobot({});
+    execution_->showBanner({});
+    execution_->setResult({}, true);
+    execution_->setRunning(true);
+    plot_->clear();
+    plot_->setLimits(r.lateral_limit_n, r.axial_limit_n);
+    summary_.clear();
+    last_settings_ = TrialSettings{};
+    last_settings_.scenario = tr("robot at %1").arg(r.host);
+    appendLog(tr("new trial on the robot at %1 (%2), %3")
+                  .arg(r.host, r.robot, r.step_mode ? tr("step through") : tr("auto")));
+    QMetaObject::invokeMethod(worker_, [w = worker_, r] { w->runOnRobot(r); });
     return;
   }
   TrialSettings s;
@@ -609,8 +647,12 @@ void MainWindow::showConnectionDialog() {
   auto* primary = port(connection_.primary_port);
   auto* dashboard = port(connection_.dashboard_port);
   auto* gripper = port(connection_.gripper_port);
+  auto* robot_model = new QComboBox;
+  robot_model->addItems({"ur5", "ur5e"});
+  robot_model->setCurrentText(connection_.robot);
   auto* camera = new QComboBox;
-  camera->addItems({tr("simulated wrist camera"), tr("demonstration playback")});
+  camera->addItem(tr("simulated wrist camera"));
+  for (const auto& k : camera::source_kinds()) camera->addItem(q(k));
   camera->setCurrentText(connection_.camera);
   form->addRow(sim);
   form->addRow(real);
@@ -619,6 +661,7 @@ void MainWindow::showConnectionDialog() {
   form->addRow(tr("Primary port"), primary);
   form->addRow(tr("Dashboard port"), dashboard);
   form->addRow(tr("Gripper Modbus port"), gripper);
+  form->addRow(tr("Robot model"), robot_model);
   form->addRow(tr("Camera source"), camera);
   auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
   form->addRow(buttons);
@@ -633,6 +676,9 @@ void MainWindow::showConnectionDialog() {
   c.dashboard_port = dashboard->value();
   c.gripper_port = gripper->value();
   c.camera = camera->currentText();
+  c.robot = robot_model->currentText();
+  // A recorded source is what the Capture panel imports from.
+  if (c.camera != tr("simulated wrist camera")) capture_->sourceKind()->setCurrentText(c.camera);
   setConnection(c);
   saveSettings();
 }
@@ -690,7 +736,13 @@ void MainWindow::detectOpenDemonstration() {
     Q_EMIT importEnded(false, tr("no demonstration is open"));
     return;
   }
-  QMetaObject::invokeMethod(worker_, [w = worker_, d = demo_dir_] { w->detectDemonstration(d); });
+  QVector<double> T_T_C;
+  if (const auto T = calibration_->loadedT_T_C()) {
+    T_T_C.resize(16);
+    Eigen::Map<Eigen::Matrix4d>(T_T_C.data()) = T->matrix();
+  }
+  QMetaObject::invokeMethod(
+      worker_, [w = worker_, d = demo_dir_, T_T_C] { w->detectDemonstration(d, T_T_C); });
 }
 
 QString MainWindow::exportForceLog(const QString& path) const {
@@ -745,6 +797,7 @@ void MainWindow::restoreSettings() {
       s.value("connection/dashboard_port", connection_.dashboard_port).toInt();
   connection_.gripper_port = s.value("connection/gripper_port", connection_.gripper_port).toInt();
   connection_.camera = s.value("connection/camera", connection_.camera).toString();
+  connection_.robot = s.value("connection/robot", connection_.robot).toString();
 }
 
 void MainWindow::saveSettings() const {
@@ -759,6 +812,7 @@ void MainWindow::saveSettings() const {
   s.setValue("connection/dashboard_port", connection_.dashboard_port);
   s.setValue("connection/gripper_port", connection_.gripper_port);
   s.setValue("connection/camera", connection_.camera);
+  s.setValue("connection/robot", connection_.robot);
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {

@@ -43,6 +43,7 @@ struct ConnectionSettings {
   QString host = QStringLiteral("192.168.1.10");
   int rtde_port = 30004, primary_port = 30001, dashboard_port = 29999, gripper_port = 502;
   QString camera = QStringLiteral("simulated wrist camera");
+  QString robot = QStringLiteral("ur5");  // the model at the address: ur5 (CB3) or ur5e
 };
 
 class MainWindow : public QMainWindow {
@@ -145,6 +146,7 @@ class MainWindow : public QMainWindow {
   QStringList step_names_;
   QVector<QElapsedTimer> step_timers_;
   std::optional<PlanView> plan_;
+  std::optional<vision::DetectionResult> last_model_;  // what the model panel shows
   Eigen::Isometry3d T_C_B_ = Eigen::Isometry3d::Identity();
   bool have_camera_frame_ = false;
   const kinematics::RobotModel* robot_model_ = nullptr;

@@ -349,6 +349,10 @@ QString CalibrationPanel::loadFile(const QString& path) {
   try {
     const auto file = calibration::read_calibration(path.toStdString());
     showCalibration(q(calibration::calibration_to_json(file).dump()), -1.0, 0.0);
+    loaded_file_ = path;
+    loaded_T_T_C_.reset();
+    if (file.hand_eye) loaded_T_T_C_ = file.hand_eye->T_T_C;
+    text_->appendPlainText(tr("Loaded from %1; a robot at an address plans with it.").arg(path));
     return {};
   } catch (const std::exception& e) {
     return q(e.what());

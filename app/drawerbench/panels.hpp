@@ -95,12 +95,16 @@ class CalibrationPanel : public QWidget {
  public:
   explicit CalibrationPanel(QWidget* parent = nullptr);
   void showCalibration(const QString& calibration_json, double error_mm, double error_deg);
-  QString loadFile(const QString& path);  // "" or the error (naming the file)
+  QString loadFile(const QString& path);               // "" or the error (naming the file)
+  QString loadedFile() const { return loaded_file_; }  // the last file loaded, "" when none
+  std::optional<Eigen::Isometry3d> loadedT_T_C() const { return loaded_T_T_C_; }
   QString summary() const;
 
  private:
   QPlainTextEdit* text_;
   QPushButton* load_;
+  QString loaded_file_;
+  std::optional<Eigen::Isometry3d> loaded_T_T_C_;
 };
 
 // TCP-to-gripper: from the TCP pose the pendant shows while the gripper is held in the wanted

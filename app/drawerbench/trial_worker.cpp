@@ -5,11 +5,13 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "app/session/robot_trial.hpp"
 #include "app/session/sim_cell.hpp"
 #include "app/session/simulated_trial.hpp"
 #include "core/calibration/calibration_file.hpp"
 #include "core/camera/source_factory.hpp"
 #include "core/common/input_error.hpp"
+#include "core/geometry/ur_pose.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/sim/scenario.hpp"
 #include "core/sim/sim_controller.hpp"
@@ -114,6 +116,49 @@ void TrialWorker::emitRobotState(const QVector<double>& joints, int safety_mode,
   Q_EMIT robotState(joints, safety_mode, rate);
 }
 
+session::TrialHooks TrialWorker::makeHooks(
+    const std::shared_ptr<std::chrono::steady_clock::time_point>& last_emit) {
+  session::TrialHooks hooks;
+  hooks.step_through = true;  // the worker's own gate decides (step or auto)
+  hooks.stop = &stop_;
+  hooks.progress = [this](const std::string& line) {
+    Q_EMIT logLine(q(line));
+    // "<step>: done" / "<step>: failed (why)" from the runner's events.
+    const auto colon = line.find(": ");
+    if (colon == std::string::npos) return;
+    const int index = stepIndex(q(line.substr(0, colon)));
+    if (index < kFirstRunnerStep || index >= kReport) return;
+    const std::string rest = line.substr(colon + 2);
+    if (rest.rfind("done", 0) == 0) Q_EMIT stepFinished(index, true, QString());
+    if (rest.rfind("failed", 0) == 0) Q_EMIT stepFinished(index, false, q(rest.substr(6)));
+  };
+  hooks.go_ready = [this](workflow::TrialStep step) {
+    return pollGo(kFirstRunnerStep + static_cast<int>(step));
+  };
+  hooks.step_started = [this](workflow::TrialStep step) {
+    Q_EMIT stepStarted(kFirstRunnerStep + static_cast<int>(step));
+  };
+  // 500 Hz samples: forces into the plot's feed (never blocks), joints at about 30 Hz.
+  auto rate_count = std::make_shared<std::pair<int, double>>(0, 0.0);
+  auto rate = std::make_shared<double>(0.0);
+  hooks.on_sample = [this, last_emit, rate_count, rate](const workflow::RobotSample& rs,
+                                                        const robot::ForceLogSample& row) {
+    if (feed_) feed_->push(row);
+    auto& [count, since] = *rate_count;
+    if (count == 0) since = rs.host_time_s;
+    ++count;
+    if (rs.host_time_s - since >= 1.0) {
+      *rate = (count - 1) / (rs.host_time_s - since);
+      count = 0;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now - *last_emit < 33ms) return;
+    *last_emit = now;
+    emitRobotState(QVector<double>(rs.q.begin(), rs.q.end()), rs.safety_mode, *rate);
+  };
+  return hooks;
+}
+
 void TrialWorker::runTrial(const TrialSettings& s) {
   running_ = true;
   stop_ = false;
@@ -180,45 +225,8 @@ void TrialWorker::runTrial(const TrialSettings& s) {
     cfg.lateral_limit_n = s.lateral_limit_n;
     cfg.axial_limit_n = s.axial_limit_n;
 
-    session::TrialHooks hooks;
-    hooks.step_through = true;  // the worker's own gate decides (step or auto)
-    hooks.stop = &stop_;
-    hooks.progress = [this](const std::string& line) {
-      Q_EMIT logLine(q(line));
-      // "<step>: done" / "<step>: failed (why)" from the runner's events.
-      const auto colon = line.find(": ");
-      if (colon == std::string::npos) return;
-      const int index = stepIndex(q(line.substr(0, colon)));
-      if (index < kFirstRunnerStep || index >= kReport) return;
-      const std::string rest = line.substr(colon + 2);
-      if (rest.rfind("done", 0) == 0) Q_EMIT stepFinished(index, true, QString());
-      if (rest.rfind("failed", 0) == 0) Q_EMIT stepFinished(index, false, q(rest.substr(6)));
-    };
-    hooks.go_ready = [this](workflow::TrialStep step) {
-      return pollGo(kFirstRunnerStep + static_cast<int>(step));
-    };
-    hooks.step_started = [this](workflow::TrialStep step) {
-      Q_EMIT stepStarted(kFirstRunnerStep + static_cast<int>(step));
-    };
-    // 500 Hz samples: forces into the plot's feed (never blocks), joints at about 30 Hz.
     auto last_emit = std::make_shared<std::chrono::steady_clock::time_point>();
-    auto rate_count = std::make_shared<std::pair<int, double>>(0, 0.0);
-    auto rate = std::make_shared<double>(0.0);
-    hooks.on_sample = [this, last_emit, rate_count, rate](const workflow::RobotSample& rs,
-                                                          const robot::ForceLogSample& row) {
-      if (feed_) feed_->push(row);
-      auto& [count, since] = *rate_count;
-      if (count == 0) since = rs.host_time_s;
-      ++count;
-      if (rs.host_time_s - since >= 1.0) {
-        *rate = (count - 1) / (rs.host_time_s - since);
-        count = 0;
-      }
-      const auto now = std::chrono::steady_clock::now();
-      if (now - *last_emit < 33ms) return;
-      *last_emit = now;
-      emitRobotState(QVector<double>(rs.q.begin(), rs.q.end()), rs.safety_mode, *rate);
-    };
+    const session::TrialHooks hooks = makeHooks(last_emit);
     session::SimulatedTrial trial(cfg, cal, et, er, folder, name, hooks);
 
     // 2. The robot at its capture pose.
@@ -295,6 +303,110 @@ void TrialWorker::runTrial(const TrialSettings& s) {
   }
 }
 
+void TrialWorker::runOnRobot(const RobotRunSettings& s) {
+  running_ = true;
+  stop_ = false;
+  {
+    std::lock_guard lock(mutex_);
+    step_mode_ = s.step_mode;
+    go_ = false;
+    abort_ = false;
+    waiting_index_ = -1;
+  }
+  state_probe_ = nullptr;
+  int current = -1;
+  const auto begin = [&](int index) {
+    if (!waitForGo(index))
+      throw std::runtime_error("aborted by the operator before " +
+                               stepNames()[index].toStdString());
+    current = index;
+    Q_EMIT stepStarted(index);
+  };
+  const auto done = [&](int index, bool ok, const QString& detail) {
+    Q_EMIT stepFinished(index, ok, detail);
+    current = -1;
+  };
+  try {
+    const fs::path root = s.workspace.toStdString();
+    workflow::Workspace ws(root.string());
+    const std::string name = ws.new_entry("trials", "-" + s.host.toStdString());
+    const fs::path folder = root / name;
+    Q_EMIT trialStarted(q(folder.string()));
+
+    begin(kCalibrate);
+    session::RobotTrialConfig c;
+    c.host = s.host.toStdString();
+    c.rtde_port = static_cast<std::uint16_t>(s.rtde_port);
+    c.primary_port = static_cast<std::uint16_t>(s.primary_port);
+    c.gripper_port = static_cast<std::uint16_t>(s.gripper_port);
+    c.robot = s.robot.toStdString();
+    c.model = s.model;
+    c.model_source = "the model shown (detected on " + s.demo_dir.toStdString() + ")";
+    c.calibration = calibration::read_calibration(s.calibration_file.toStdString());
+    c.calibration_source = s.calibration_file.toStdString();
+    c.demo_dir = s.demo_dir.toStdString();
+    c.lateral_limit_n = s.lateral_limit_n;
+    c.axial_limit_n = s.axial_limit_n;
+    {
+      calibration::CalibrationFile shown = c.calibration;
+      shown.tcp_to_gripper.reset();
+      Q_EMIT calibrationReady(q(calibration::calibration_to_json(shown).dump(2)), -1.0, 0.0);
+    }
+    done(kCalibrate, true, "loaded " + s.calibration_file);
+
+    auto last_emit = std::make_shared<std::chrono::steady_clock::time_point>();
+    session::RobotTrial trial(c, folder, name, makeHooks(last_emit));
+    begin(kCapturePose);
+    trial.connect();
+    Q_EMIT connectionChanged(true, true, true, false);
+    done(kCapturePose, true, "the demonstration's capture pose; robot connected");
+    begin(kRecord);
+    done(kRecord, true, "the open demonstration " + s.demo_dir);
+    begin(kDetect);
+    {
+      const Eigen::Isometry3d T_C_B =
+          (trial.capture_T_B_T() * c.calibration.hand_eye->T_T_C).inverse();
+      QVector<double> cm(16), gm(16);
+      Eigen::Map<Eigen::Matrix4d>(cm.data()) = T_C_B.matrix();
+      Eigen::Map<Eigen::Matrix4d>(gm.data()) = c.calibration.tcp_to_gripper
+                                                   ? c.calibration.tcp_to_gripper->T_T_G.matrix()
+                                                   : Eigen::Matrix4d::Identity();
+      Q_EMIT cameraPose(s.robot, cm, gm);
+      const auto q0 = *trial.q_now();
+      emitRobotState(QVector<double>(q0.begin(), q0.end()), -1, 0.0);
+    }
+    done(kDetect, true,
+         QString("%1, confidence %2 (the model shown)")
+             .arg(q(vision::to_string(s.model.cls)))
+             .arg(s.model.confidence, 0, 'f', 2));
+    begin(kPlan);
+    trial.plan();
+    PlanView view;
+    view.plan = *trial.trial_plan();
+    view.T_C_B = (trial.capture_T_B_T() * c.calibration.hand_eye->T_T_C).inverse();
+    view.refusal = q(trial.plan_refusal());
+    Q_EMIT planReady(view);
+    done(kPlan, view.plan.feasible, view.plan.feasible ? "feasible" : view.refusal);
+    trial.execute();
+    const auto& r = *trial.result();
+    if (!r.failed_step.empty()) {
+      const int failed = stepIndex(q(r.failed_step));
+      if (failed >= 0) Q_EMIT stepFinished(failed, false, q(r.comment));
+    }
+    Q_EMIT stepStarted(kReport);
+    const nlohmann::json summary = trial.finish(ws);
+    Q_EMIT stepFinished(kReport, summary["success"].get<bool>(), q(summary["comment"]));
+    Q_EMIT connectionChanged(false, false, false, false);
+    running_ = false;
+    Q_EMIT trialFinished(q(summary.dump()));
+  } catch (const std::exception& e) {
+    if (current >= 0) Q_EMIT stepFinished(current, false, q(e.what()));
+    Q_EMIT connectionChanged(false, false, false, false);
+    running_ = false;
+    Q_EMIT trialFailed(q(e.what()));
+  }
+}
+
 void TrialWorker::importRecording(const QString& kind, const QString& path, const QString& out_dir,
                                   const QString& camera, int frames) {
   try {
@@ -319,10 +431,18 @@ void TrialWorker::importRecording(const QString& kind, const QString& path, cons
   }
 }
 
-void TrialWorker::detectDemonstration(const QString& dir) {
+void TrialWorker::detectDemonstration(const QString& dir, const QVector<double>& T_T_C) {
   try {
     const vision::DepthSequence seq = vision::load_depth_sequence(dir.toStdString());
-    const vision::DetectionResult m = vision::detect(seq);
+    vision::DetectorOptions dopt;
+    if (T_T_C.size() == 16 && !seq.tcp_poses.empty()) {
+      Eigen::Isometry3d T;
+      T.matrix() = Eigen::Map<const Eigen::Matrix4d>(T_T_C.data());
+      const Eigen::Isometry3d capture =
+          geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
+      dopt.up_in_camera = (capture * T).linear().transpose() * Eigen::Vector3d::UnitZ();
+    }
+    const vision::DetectionResult m = vision::detect(seq, dopt);
     Q_EMIT logLine(QString("detect %1: %2, confidence %3 (%4)")
                        .arg(dir, q(vision::to_string(m.cls)))
                        .arg(m.confidence, 0, 'f', 2)

@@ -9,11 +9,13 @@
 #include <QStringList>
 #include <QVector>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <optional>
 
+#include "app/session/trial_hooks.hpp"
 #include "core/planning/trial_plan.hpp"
 #include "core/vision/detector.hpp"
 #include "widgets/force_plot.hpp"
@@ -32,6 +34,19 @@ struct TrialSettings {
   QString workspace;      // folder; created when missing
   double lateral_limit_n = 40.0, axial_limit_n = 80.0;  // the force watchdog
   std::optional<Eigen::Isometry3d> tcp_to_gripper;      // entered; default measured
+};
+
+// A trial on a robot at an address (session::RobotTrial): the open demonstration, the model
+// detected on it and a calibration file.
+struct RobotRunSettings {
+  QString host;
+  int rtde_port = 30004, primary_port = 30001, gripper_port = 502;
+  QString robot = QStringLiteral("ur5");  // ur5 (CB3) or ur5e
+  QString calibration_file, demo_dir;
+  vision::DetectionResult model;
+  bool step_mode = true;
+  QString workspace;
+  double lateral_limit_n = 40.0, axial_limit_n = 80.0;
 };
 
 // A plan as the GUI shows it: every pose in the base frame and in the demonstration's camera
@@ -64,13 +79,17 @@ class TrialWorker : public QObject {
  public Q_SLOTS:
   // Runs a whole trial on the calling (worker) thread. Emits the signals below as it goes.
   void runTrial(const drawerbench::app::TrialSettings& settings);
+  // The same steps against a robot at an address (calibrate = the calibration file, capture
+  // pose and record = the open demonstration, detect = its model). Emits the same signals.
+  void runOnRobot(const drawerbench::app::RobotRunSettings& settings);
   // Records a demonstration from a camera source (core/camera: "demonstration", "tum",
   // "rosbag", "ros") into out_dir, then emits demonstrationReady (or trialFailed with the error).
   // camera: a TUM camera name or an intrinsics JSON file (TUM only); frames 0 = all.
   void importRecording(const QString& kind, const QString& path, const QString& out_dir,
                        const QString& camera, int frames);
-  // Runs the detector on a demonstration (no robot needed) and emits detectionReady.
-  void detectDemonstration(const QString& dir);
+  // Runs the detector on a demonstration (no robot needed) and emits detectionReady. T_T_C
+  // (column-major 4x4, empty: none): with the capture pose it tells the detector where up is.
+  void detectDemonstration(const QString& dir, const QVector<double>& T_T_C = {});
 
  Q_SIGNALS:
   void trialStarted(const QString& folder);
@@ -101,6 +120,9 @@ class TrialWorker : public QObject {
   bool waitForGo(int index);
   std::optional<bool> pollGo(int index);  // the runner's gate: never blocks
   void emitRobotState(const QVector<double>& q, int safety_mode, double rate);
+  // The trial's hooks: events to the log and the sidebar, the gate, live samples.
+  session::TrialHooks makeHooks(
+      const std::shared_ptr<std::chrono::steady_clock::time_point>& last_emit);
 
   std::shared_ptr<widgets::ForcePlot::Feed> feed_;
   std::mutex mutex_;
@@ -117,5 +139,6 @@ class TrialWorker : public QObject {
 }  // namespace drawerbench::app
 
 Q_DECLARE_METATYPE(drawerbench::app::TrialSettings)
+Q_DECLARE_METATYPE(drawerbench::app::RobotRunSettings)
 Q_DECLARE_METATYPE(drawerbench::app::PlanView)
 Q_DECLARE_METATYPE(drawerbench::vision::DetectionResult)

@@ -27,6 +27,8 @@
 #include "app/drawerbench/main_window.hpp"
 #include "app/drawerbench/panels.hpp"
 #include "app/drawerbench/trial_worker.hpp"
+#include "app/session/sim_cell.hpp"
+#include "core/calibration/calibration_file.hpp"
 #include "core/recording/demonstration.hpp"
 #include "core/robot/force_log.hpp"
 #include "core/sim/scenario.hpp"
@@ -193,6 +195,65 @@ class TestMainWindow : public QObject {
     QVERIFY2(ended.at(2).at(1).toString().contains("no-such-sequence"),
              qPrintable(ended.at(2).at(1).toString()));
     QCOMPARE(w.openDemonstrationDir(), out);
+  }
+
+  // The GUI's real-robot mode against the simulator served on loopback as if it were a robot:
+  // the open demonstration, the model detected on it and a calibration file plan the trial;
+  // RTDE, the primary interface and the gripper's Modbus execute it.
+  void runsATrialOnARobotAtAnAddress() {
+    namespace fs = std::filesystem;
+    const fs::path root = dir_.filePath("robot").toStdString();
+    sim::Scenario scenario = sim::builtin_scenario("thesis_two_drawers", 1);
+    scenario.initial_q = scenario.recording_q;
+    sim::DemoOptions d;
+    d.part = "cabinet/lower";
+    d.frames = 20;
+    d.opening = 0.25;
+    d.close_again = true;
+    sim::write_demonstration(scenario, d, root / "demo");
+    double et = 0, er = 0;
+    calibration::CalibrationFile cal =
+        session::simulated_calibration("thesis_two_drawers", 1, 10.0, &et, &er);
+    cal.tcp_to_gripper =
+        calibration::CalibrationFile::TcpToGripper{scenario.tool.gripper_mount, "measured"};
+    calibration::write_calibration(cal, root / "calibration.json");
+    session::SimCellServers cell(scenario, 5.0, true);
+
+    MainWindow w(dir_.filePath("ws-robot"));
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    app::ConnectionSettings c;
+    c.simulated = false;
+    c.host = "127.0.0.1";
+    c.rtde_port = cell.rtde->port();
+    c.primary_port = cell.primary->primary_port();
+    c.gripper_port = cell.gripper->port();
+    w.setConnection(c);
+    QVERIFY(w.statusText().contains("127.0.0.1"));
+    // Without a demonstration, a model and a calibration: it says what is missing.
+    QSignalSpy ended(&w, &MainWindow::trialEnded);
+    w.newTrial();
+    QVERIFY(!w.trialRunning());
+    QVERIFY2(w.executionPanel()->resultText().contains("needs a demonstration"),
+             qPrintable(w.executionPanel()->resultText()));
+    QCOMPARE(w.openDemonstration(QString::fromStdString((root / "demo").string())), QString());
+    QCOMPARE(w.calibrationPanel()->loadFile(
+                 QString::fromStdString((root / "calibration.json").string())),
+             QString());
+    QSignalSpy detected(&w, &MainWindow::importEnded);
+    w.detectOpenDemonstration();
+    QTRY_COMPARE_WITH_TIMEOUT(detected.count(), 1, 30000);
+    QVERIFY(w.modelPanel()->summary().startsWith("drawer"));
+    w.executionPanel()->stepMode()->setChecked(false);
+    QTest::mouseClick(w.executionPanel()->newTrialButton(), Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 1, 150000);
+    const QJsonObject o = QJsonDocument::fromJson(w.lastSummary().toUtf8()).object();
+    QVERIFY2(o["completed"].toBool(), qPrintable(w.lastSummary()));
+    QVERIFY(o["opening_achieved_m"].toDouble() > 0.15);
+    QCOMPARE(step_state(w, "retreat"), QString("done"));
+    w.forcePlot()->updateNow();
+    QVERIFY(w.forcePlot()->receivedSamples() > 1000);
+    QCOMPARE(w.modelView()->robotPointCount(), std::size_t{9});
   }
 
   void clickingNextDrivesAWholeTrial() {
