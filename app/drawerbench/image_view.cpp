@@ -85,11 +85,22 @@ void ImageView::setMotionMaskVisible(bool visible) {
   rebuild();
 }
 
+void ImageView::showEvent(QShowEvent* event) {
+  QWidget::showEvent(event);
+  if (stale_) rebuild();
+}
+
 void ImageView::rebuild() {
   if (!meta_) return;
+  // Hidden (another tab in front): decode when shown, not on every new frame or model.
+  if (!isVisible()) {
+    stale_ = true;
+    return;
+  }
+  stale_ = false;
   recording::Frame f;
   try {
-    f = recording::read_frame(dir_.toStdString(), *meta_, frame_);
+    f = frame_ == 0 ? *first_ : recording::read_frame(dir_.toStdString(), *meta_, frame_);
   } catch (const std::exception& e) {
     label_->setText(QString::fromStdString(e.what()));
     return;

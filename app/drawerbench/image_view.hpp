@@ -27,11 +27,15 @@ class ImageView : public QWidget {
   void setFrame(int index);
   void setMode(Mode mode);
   void setMotionMaskVisible(bool visible);
-  QImage image() const { return image_; }  // what is shown (tests, exports)
+  QImage image() const { return image_; }  // what is shown (built when visible)
   int movingPixels() const { return moving_; }
+
+ protected:
+  void showEvent(QShowEvent* event) override;
 
  private:
   void rebuild();
+  bool stale_ = false;
   QLabel* label_;
   QComboBox* mode_;
   QCheckBox* mask_;

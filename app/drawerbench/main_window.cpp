@@ -32,6 +32,7 @@
 #include <QTextStream>
 #include <QToolBar>
 #include <QVBoxLayout>
+#include <cmath>
 #include <filesystem>
 
 #include "app/drawerbench/image_view.hpp"
@@ -578,15 +579,23 @@ void MainWindow::updateRobot(const QVector<double>& qv, int safety_mode, double 
                                   "robot emergency stop",
                                   "violation",
                                   "fault"};
-    mode_label_->setText(
-        tr("safety: %1").arg(safety_mode >= 1 && safety_mode <= 9 ? modes[safety_mode] : "-"));
-    if (safety_mode == 3)
-      mode_label_->setStyleSheet("QLabel { background: #ffcc80; color: black; }");
-    else
-      mode_label_->setStyleSheet({});
+    // 30 updates a second: touch the labels only when their text changes (each change
+    // repaints the status bar, and a style sheet change re-polishes it).
+    const QString text =
+        tr("safety: %1").arg(safety_mode >= 1 && safety_mode <= 9 ? modes[safety_mode] : "-");
+    if (mode_label_->text() != text) {
+      mode_label_->setText(text);
+      mode_label_->setStyleSheet(
+          safety_mode == 3 ? QStringLiteral("QLabel { background: #ffcc80; color: black; }")
+                           : QString());
+    }
   }
-  if (rate >= 0.0)
-    rate_label_->setText(rate > 0 ? tr("RTDE %1 Hz").arg(rate, 0, 'f', 0) : tr("RTDE -"));
+  if (rate >= 0.0) {
+    // Rounded to 10 Hz so that jitter does not repaint the label every update.
+    const QString text =
+        rate > 0 ? tr("RTDE %1 Hz").arg(std::round(rate / 10.0) * 10.0, 0, 'f', 0) : tr("RTDE -");
+    if (rate_label_->text() != text) rate_label_->setText(text);
+  }
   if (qv.size() != 6) return;
   for (int i = 0; i < 6; ++i) robot_q_[static_cast<std::size_t>(i)] = qv[i];
   robot_q_new_ = true;

@@ -322,8 +322,11 @@ class TestMainWindow : public QObject {
       for (int x = 0; x < shot.width(); x += 4) colours.insert(shot.pixel(x, y) & 0xF0F0F0);
     QVERIFY2(colours.size() > 100, qPrintable(QString::number(colours.size())));
     // The image view: the frame with the front's box drawn over it.
-    QVERIFY(!w.imageView()->image().isNull());
+    w.showCentralTab(1);  // decoded when shown
+    QTRY_VERIFY(!w.imageView()->image().isNull());
     save_screenshot(w.imageView()->image(), "main_window_image.png");
+    QVERIFY(count_near(w.imageView()->image(), {0, 230, 255}, 30) > 200);  // the front's box
+    w.showCentralTab(0);
 
     // Exports.
     const QString csv = dir_.filePath("force.csv");
