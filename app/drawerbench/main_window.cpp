@@ -174,6 +174,7 @@ void MainWindow::buildDocks() {
   };
   sidebar_ = new QListWidget;
   sidebar_->setObjectName("workflowSidebar");
+  sidebar_->setMinimumWidth(190);  // the longest step name and its time
   dock(sidebar_, tr("Workflow"), "workflowDock", Qt::LeftDockWidgetArea);
 
   execution_ = new ExecutionPanel;
@@ -221,6 +222,8 @@ void MainWindow::buildDocks() {
             importRecording(kind, path, cam, frames);
           });
   connect(capture_, &CapturePanel::detectRequested, this, &MainWindow::detectOpenDemonstration);
+  connect(calibration_, &CalibrationPanel::calibrateRequested, this,
+          [this](int n) { calibrateInCell(n); });
   connect(model_panel_, &ModelPanel::hypothesisSelected, this,
           [this](int i) { view_->setSelectedHypothesis(i); });
   connect(model_panel_, &ModelPanel::exportPlyRequested, this, [this] {
@@ -443,6 +446,22 @@ void MainWindow::connectWorker() {
     execution_->setCurrent(tr("Trial finished: logs in %1").arg(trial_folder_));
     capture_->refresh();
     Q_EMIT trialEnded(ok);
+  });
+  connect(w, &TrialWorker::calibrationProgress, calibration_, &CalibrationPanel::appendProgress);
+  connect(
+      w, &TrialWorker::calibrationSaved, this, [this](const QString& file, const QString& hint) {
+        calibration_->setCalibrating(false);
+        const QString err = calibration_->loadFile(file);
+        if (!hint.isEmpty()) calibration_->appendProgress(tr("diversity hint: %1").arg(hint));
+        calibration_->appendProgress(tr("written to %1; loaded for trials on a robot").arg(file));
+        appendLog(err.isEmpty() ? tr("calibration written to %1 and loaded").arg(file) : err);
+        Q_EMIT calibrationEnded(err.isEmpty(), err.isEmpty() ? file : err);
+      });
+  connect(w, &TrialWorker::calibrationFailed, this, [this](const QString& message) {
+    calibration_->setCalibrating(false);
+    calibration_->appendProgress(tr("failed: %1").arg(message));
+    appendLog(tr("calibration failed: %1").arg(message));
+    Q_EMIT calibrationEnded(false, message);
   });
   connect(w, &TrialWorker::importFailed, this, [this](const QString& message) {
     appendLog(tr("import/detect: %1").arg(message));
@@ -735,6 +754,25 @@ QString MainWindow::importRecording(const QString& kind, const QString& path, co
   appendLog(tr("import: %1 %2 into %3").arg(kind, path, out));
   QMetaObject::invokeMethod(worker_, [w = worker_, kind, path, out, camera, frames] {
     w->importRecording(kind, path, out, camera, frames);
+  });
+  return out;
+}
+
+QString MainWindow::calibrateInCell(int samples) {
+  TrialSettings s;
+  capture_->fill(s);
+  const QString out =
+      QDir(workspace_)
+          .filePath("calibration/" +
+                    QDateTime::currentDateTimeUtc().toString("yyyy-MM-ddTHH-mm-ssZ") + "-sim.json");
+  QDir().mkpath(QFileInfo(out).absolutePath());
+  calibration_->setCalibrating(true);
+  appendLog(tr("calibrating in the simulated cell (%1, seed %2, %3 samples)")
+                .arg(s.scenario)
+                .arg(s.seed)
+                .arg(samples));
+  QMetaObject::invokeMethod(worker_, [w = worker_, sc = s.scenario, seed = s.seed, samples, out] {
+    w->calibrateInCell(sc, seed, samples, out);
   });
   return out;
 }

@@ -90,6 +90,9 @@ class MainWindow : public QMainWindow {
   QString importRecording(const QString& kind, const QString& path, const QString& camera,
                           int frames);
   void detectOpenDemonstration();  // the detector on the open demonstration (worker thread)
+  // Hand-eye calibration in the simulated cell (the Capture panel's scenario and seed) on the
+  // worker; the file lands in <workspace>/calibration/ and is loaded. Returns its path.
+  QString calibrateInCell(int samples);
   QString openDemonstrationDir() const { return demo_dir_; }
 
  public Q_SLOTS:
@@ -104,6 +107,7 @@ class MainWindow : public QMainWindow {
  Q_SIGNALS:
   void trialEnded(bool success);
   void importEnded(bool ok, const QString& message);  // import or offline detection
+  void calibrationEnded(bool ok, const QString& file_or_error);
 
  protected:
   void closeEvent(QCloseEvent* event) override;

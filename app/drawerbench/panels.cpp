@@ -299,6 +299,28 @@ CalibrationPanel::CalibrationPanel(QWidget* parent) : QWidget(parent) {
          "viewpoints around a ChArUco board, OpenCV's hand-eye methods and a joint refinement "
          "(drawerctl calibrate handeye --sim does the same from the command line)."));
   v->addWidget(text_, 1);
+  // The wizard on the simulated cell: automatic viewpoints planned around the board (IK,
+  // limits, collisions), the robot driven through them, OpenCV's methods and the refinement.
+  auto* row = new QHBoxLayout;
+  calibrate_ = new QPushButton(tr("Calibrate in the simulated cell"));
+  calibrate_->setObjectName("calibrateButton");
+  samples_ = new QSpinBox;
+  samples_->setRange(8, 40);
+  samples_->setValue(15);
+  samples_->setSuffix(tr(" samples"));
+  row->addWidget(calibrate_, 1);
+  row->addWidget(samples_);
+  v->addLayout(row);
+  progress_ = new QPlainTextEdit;
+  progress_->setObjectName("calibrationProgress");
+  progress_->setReadOnly(true);
+  progress_->setMaximumBlockCount(500);
+  progress_->setPlaceholderText(tr("Viewpoints, accepted and rejected samples, the solve."));
+  v->addWidget(progress_, 1);
+  connect(calibrate_, &QPushButton::clicked, this, [this] {
+    progress_->clear();
+    Q_EMIT calibrateRequested(samples_->value());
+  });
   load_ = new QPushButton(tr("Load calibration file..."));
   v->addWidget(load_);
   connect(load_, &QPushButton::clicked, this, [this] {
@@ -360,6 +382,12 @@ QString CalibrationPanel::loadFile(const QString& path) {
 }
 
 QString CalibrationPanel::summary() const { return text_->toPlainText(); }
+void CalibrationPanel::appendProgress(const QString& line) { progress_->appendPlainText(line); }
+QString CalibrationPanel::progressText() const { return progress_->toPlainText(); }
+void CalibrationPanel::setCalibrating(bool busy) {
+  calibrate_->setEnabled(!busy);
+  calibrate_->setText(busy ? tr("Calibrating...") : tr("Calibrate in the simulated cell"));
+}
 
 // ---------------------------------------------------------------- TcpGripperPanel
 

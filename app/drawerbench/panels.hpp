@@ -99,10 +99,20 @@ class CalibrationPanel : public QWidget {
   QString loadedFile() const { return loaded_file_; }  // the last file loaded, "" when none
   std::optional<Eigen::Isometry3d> loadedT_T_C() const { return loaded_T_T_C_; }
   QString summary() const;
+  void appendProgress(const QString& line);
+  QString progressText() const;
+  QPushButton* calibrateButton() const { return calibrate_; }
+  void setCalibrating(bool busy);
+ Q_SIGNALS:
+  // Calibrate in the simulated cell with this many samples (automatic viewpoints).
+  void calibrateRequested(int samples);
 
  private:
   QPlainTextEdit* text_;
+  QPlainTextEdit* progress_;
   QPushButton* load_;
+  QPushButton* calibrate_;
+  QSpinBox* samples_;
   QString loaded_file_;
   std::optional<Eigen::Isometry3d> loaded_T_T_C_;
 };

@@ -9,6 +9,7 @@
 #include "app/session/sim_cell.hpp"
 #include "app/session/simulated_trial.hpp"
 #include "core/calibration/calibration_file.hpp"
+#include "core/calibration/hand_eye.hpp"
 #include "core/camera/source_factory.hpp"
 #include "core/common/input_error.hpp"
 #include "core/geometry/ur_pose.hpp"
@@ -404,6 +405,44 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
     Q_EMIT connectionChanged(false, false, false, false);
     running_ = false;
     Q_EMIT trialFailed(q(e.what()));
+  }
+}
+
+void TrialWorker::calibrateInCell(const QString& scenario, qint64 seed, int samples,
+                                  const QString& out_file) {
+  try {
+    const calibration::BoardConfig board;
+    const session::SimHandEye he = session::simulated_hand_eye(
+        scenario.toStdString(), static_cast<std::uint64_t>(seed),
+        static_cast<std::size_t>(std::max(8, samples)), 10.0, board,
+        [this](const std::string& line) { Q_EMIT calibrationProgress(q(line)); });
+    calibration::CalibrationFile f;
+    f.robot =
+        sim::builtin_scenario(scenario.toStdString(), static_cast<std::uint64_t>(seed)).robot.name;
+    f.camera = he.intrinsics;
+    f.board = board;
+    f.hand_eye = calibration::hand_eye_entry(he.run.result);
+    f.tcp_to_gripper = calibration::CalibrationFile::TcpToGripper{
+        sim::builtin_scenario(scenario.toStdString(), static_cast<std::uint64_t>(seed))
+            .tool.gripper_mount,
+        "measured"};
+    calibration::write_calibration(f, out_file.toStdString());
+    for (const auto& r : he.run.rejected) Q_EMIT calibrationProgress("rejected: " + q(r));
+    const double et = calibration::translation_difference_m(he.run.result.T_T_C, he.truth);
+    const double er = calibration::rotation_difference_deg(he.run.result.T_T_C, he.truth);
+    Q_EMIT calibrationProgress(QString("solved in %1 s: %2 samples, %3, reprojection %4 px")
+                                   .arg(he.seconds, 0, 'f', 1)
+                                   .arg(he.run.samples.size())
+                                   .arg(q(he.run.result.method))
+                                   .arg(he.run.result.reprojection_px, 0, 'f', 3));
+    calibration::CalibrationFile shown = f;
+    shown.tcp_to_gripper.reset();
+    // Saved (the window loads the file) first, then the result with its error against the
+    // simulator's truth, which only the cell knows.
+    Q_EMIT calibrationSaved(out_file, q(he.run.result.diversity.hint));
+    Q_EMIT calibrationReady(q(calibration::calibration_to_json(shown).dump(2)), et * 1000.0, er);
+  } catch (const std::exception& e) {
+    Q_EMIT calibrationFailed(q(e.what()));
   }
 }
 

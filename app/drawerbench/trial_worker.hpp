@@ -87,6 +87,10 @@ class TrialWorker : public QObject {
   // camera: a TUM camera name or an intrinsics JSON file (TUM only); frames 0 = all.
   void importRecording(const QString& kind, const QString& path, const QString& out_dir,
                        const QString& camera, int frames);
+  // Hand-eye calibration in the simulated cell (automatic viewpoints around a ChArUco board,
+  // driven through RTDE + primary): progress lines, then the file written to out_file (camera,
+  // board, T_T_C, and T_T_G as measured in the cell) and calibrationSaved.
+  void calibrateInCell(const QString& scenario, qint64 seed, int samples, const QString& out_file);
   // Runs the detector on a demonstration (no robot needed) and emits detectionReady. T_T_C
   // (column-major 4x4, empty: none): with the capture pose it tells the detector where up is.
   void detectDemonstration(const QString& dir, const QVector<double>& T_T_C = {});
@@ -113,6 +117,10 @@ class TrialWorker : public QObject {
   void trialFinished(const QString& summary_json);
   void trialFailed(const QString& message);
   void importFailed(const QString& message);  // import or offline detection
+  void calibrationProgress(const QString& line);
+  // The file written, its diversity hint ("" when the poses were varied enough).
+  void calibrationSaved(const QString& file, const QString& diversity_hint);
+  void calibrationFailed(const QString& message);
 
  private:
   enum class Gate { kWait, kGo, kAbort };

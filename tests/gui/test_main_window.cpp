@@ -256,6 +256,32 @@ class TestMainWindow : public QObject {
     QCOMPARE(w.modelView()->robotPointCount(), std::size_t{9});
   }
 
+  void calibratesInTheSimulatedCellFromThePanel() {
+    MainWindow w(dir_.filePath("ws-cal"));
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy ended(&w, &MainWindow::calibrationEnded);
+    QTest::mouseClick(w.calibrationPanel()->calibrateButton(), Qt::LeftButton);
+    QVERIFY(!w.calibrationPanel()->calibrateButton()->isEnabled());  // busy
+    QTRY_COMPARE_WITH_TIMEOUT(ended.count(), 1, 120000);
+    QVERIFY2(ended.at(0).at(0).toBool(), qPrintable(ended.at(0).at(1).toString()));
+    const QString file = ended.at(0).at(1).toString();
+    QVERIFY(file.startsWith(w.workspace() + "/calibration/"));
+    QCOMPARE(w.calibrationPanel()->loadedFile(), file);
+    // The file is a usable calibration with T_T_G; the panel shows the solve and the error.
+    const auto f = calibration::read_calibration(file.toStdString());
+    QVERIFY(f.hand_eye.has_value() && f.tcp_to_gripper.has_value());
+    QVERIFY(calibration::calibration_problems(&f, {}).empty());
+    QVERIFY(w.calibrationPanel()->summary().contains("usable for planning"));
+    QVERIFY(w.calibrationPanel()->summary().contains("simulator's truth"));
+    QVERIFY2(w.calibrationPanel()->progressText().contains("solved in"),
+             qPrintable(w.calibrationPanel()->progressText()));
+    QVERIFY(w.calibrationPanel()->calibrateButton()->isEnabled());
+    w.findChild<QDockWidget*>("calibrationDock")->raise();
+    QTest::qWait(50);
+    save_screenshot(w.grab().toImage(), "main_window_calibration.png");
+  }
+
   void clickingNextDrivesAWholeTrial() {
     const QString ws = dir_.filePath("ws-next");
     MainWindow w(ws);
@@ -294,6 +320,7 @@ class TestMainWindow : public QObject {
     // What the panels show.
     QVERIFY(w.calibrationPanel()->summary().contains("Hand-eye"));
     QVERIFY(w.calibrationPanel()->summary().contains("usable for planning"));
+    QVERIFY(w.calibrationPanel()->summary().contains("simulator's truth"));
     QVERIFY(w.modelPanel()->table()->rowCount() >= 1);
     QVERIFY(w.modelPanel()->summary().startsWith("drawer"));
     QVERIFY(w.trajectoryPanel()->table()->rowCount() >= 5);
