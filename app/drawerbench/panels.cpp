@@ -23,6 +23,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "app/session/simulated_trial.hpp"
 #include "core/calibration/calibration_file.hpp"
 #include "core/camera/source_factory.hpp"
 #include "core/geometry/rotation.hpp"
@@ -148,7 +149,7 @@ CapturePanel::CapturePanel(QWidget* parent) : QWidget(parent) {
   seed_->setRange(0, 1000000);
   seed_->setValue(1);
   fault_ = new QComboBox;
-  fault_->addItems({"none", "grasp-miss", "stuck", "connection-drop", "frame-loss"});
+  for (const auto& f : session::simulated_faults()) fault_->addItem(q(f));
   fault_->setToolTip(tr("Inject a fault (safety drills and training)"));
   frames_ = new QSpinBox;
   frames_->setRange(5, 200);

@@ -59,7 +59,7 @@ struct DemoOptions {
   // Injected faults (safety tests and training): none, grasp-miss (the detected handle 3 cm too
   // low), stuck (the drawer's friction 400 N), connection-drop (the controller's RTDE and
   // primary servers vanish 0.5 s into the opening), frame-loss (the verification camera
-  // delivers no frame).
+  // delivers no frame), gripper-fault (the gripper reports an activation fault, never moves).
   std::string fault = "none";
 };
 
@@ -100,7 +100,7 @@ int run_demo_main(const DemoOptions& o) {
   const std::vector<std::string>& faults = session::simulated_faults();
   if (std::find(faults.begin(), faults.end(), o.fault) == faults.end()) {
     throw InputError("--fault", "", "\"" + o.fault + "\"",
-                     "use none, grasp-miss, stuck, connection-drop or frame-loss");
+                     "use none, grasp-miss, stuck, connection-drop, frame-loss or gripper-fault");
   }
   const auto seed = static_cast<std::uint64_t>(o.seed);
   const auto t0 = std::chrono::steady_clock::now();
@@ -488,7 +488,8 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   d->add_flag("--step", o->step, "wait for Enter before each motion");
   d->add_option("--fault", o->fault,
-                "inject a fault: none, grasp-miss, stuck, connection-drop, frame-loss")
+                "inject a fault: none, grasp-miss, stuck, connection-drop, frame-loss, "
+                "gripper-fault")
       ->capture_default_str();
   d->add_flag("--json", o->json, "print JSON");
   d->callback([o, &exit_code] { exit_code = run_demo_main(*o); });

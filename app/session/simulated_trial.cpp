@@ -19,8 +19,8 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 const std::vector<std::string>& simulated_faults() {
-  static const std::vector<std::string> faults = {"none", "grasp-miss", "stuck", "connection-drop",
-                                                  "frame-loss"};
+  static const std::vector<std::string> faults = {
+      "none", "grasp-miss", "stuck", "connection-drop", "frame-loss", "gripper-fault"};
   return faults;
 }
 
@@ -83,7 +83,7 @@ SimulatedTrial::SimulatedTrial(SimulatedTrialConfig config, calibration::Calibra
   const auto& faults = simulated_faults();
   if (std::find(faults.begin(), faults.end(), m.c.fault) == faults.end()) {
     throw InputError("fault", "", "\"" + m.c.fault + "\"",
-                     "use none, grasp-miss, stuck, connection-drop or frame-loss");
+                     "use none, grasp-miss, stuck, connection-drop, frame-loss or gripper-fault");
   }
   m.scenario = m.c.scenario;
   if (m.c.demo.q)
@@ -126,6 +126,8 @@ void SimulatedTrial::start_cell() {
   m.robot = std::make_unique<UrTrialRobot>("127.0.0.1", m.cell->rtde->port(),
                                            m.cell->primary->primary_port());
   m.gripper = std::make_unique<ModbusTrialGripper>("127.0.0.1", m.cell->gripper->port());
+  // The gripper's activation fault (gFLT 0x0D): it reports it and never moves.
+  if (m.c.fault == "gripper-fault") m.cell->controller->gripper().inject_fault(0x0D);
   m.camera = std::make_unique<SimTrialCamera>(m.scenario, *m.cell->controller,
                                               static_cast<std::uint64_t>(m.c.seed) * 31 + 7,
                                               m.c.fault == "frame-loss");

@@ -33,7 +33,8 @@ namespace drawerbench::session {
 // The faults a simulated trial can inject (safety tests and training): none, grasp-miss (the
 // detected handle 3 cm too low), stuck (the drawer's friction 400 N, a door's 150 N m),
 // connection-drop (the controller's RTDE and primary servers vanish 0.5 s into the opening),
-// frame-loss (the verification camera delivers no frame).
+// frame-loss (the verification camera delivers no frame), gripper-fault (the gripper reports an
+// activation fault and does not move).
 const std::vector<std::string>& simulated_faults();
 
 struct SimulatedTrialConfig {

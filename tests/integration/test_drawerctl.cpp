@@ -960,7 +960,8 @@ TEST(Drawerctl, DemoFaultsEndInASafeStopWithTheReasonAndTheLog) {
   };
   for (const Case& c : {Case{"stuck", "open", "force watchdog"},
                         Case{"connection-drop", "open", "lost the connection"},
-                        Case{"grasp-miss", "verify grip", "grasp missed"}}) {
+                        Case{"grasp-miss", "verify grip", "grasp missed"},
+                        Case{"gripper-fault", "pre-grasp", "activation fault"}}) {
     const Result r =
         run(std::string("demo --seed 1 --json --fault ") + c.fault + " --workspace " + ws.string());
     EXPECT_EQ(r.status, 3) << c.fault << ": " << r.out;

@@ -283,6 +283,7 @@ void RobotiqGripper::step(double dt, const std::array<std::optional<double>, 3>&
   }
 
   std::lock_guard lock(mutex_);
+  if (injected_fault_ != kFaultNone) return;  // a faulted gripper holds still
   process_requests_locked();
   const auto before = fingers_;
   const double scissor_before = scissor_;
@@ -419,7 +420,9 @@ std::array<std::uint8_t, RobotiqGripper::kByteCount> RobotiqGripper::input_bytes
       (detection(finger_axis_[2]) << 4) | (detection(scissor_axis_) << 6));
 
   std::uint8_t fault = kFaultNone;
-  if (phase_ == Phase::kAutoRelease) {
+  if (injected_fault_ != kFaultNone) {
+    fault = injected_fault_;
+  } else if (phase_ == Phase::kAutoRelease) {
     fault = kFaultAutoReleaseInProgress;
   } else if (phase_ == Phase::kAutoReleaseDone) {
     fault = kFaultAutoReleaseCompleted;
@@ -497,6 +500,11 @@ double RobotiqGripper::grip_force_n() const {
 std::uint8_t RobotiqGripper::fault() const {
   std::lock_guard lock(mutex_);
   return input_bytes_locked()[kFaultStatus];
+}
+
+void RobotiqGripper::inject_fault(std::uint8_t code) {
+  std::lock_guard lock(mutex_);
+  injected_fault_ = code;
 }
 
 void RobotiqGripper::release_object() {

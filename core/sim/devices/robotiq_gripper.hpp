@@ -62,6 +62,10 @@ class RobotiqGripper {
   // Forces the fingers open and clears any "object" state (the object slipped out). The fingers
   // then follow their request again from the open position on the next step().
   void release_object();
+  // Fault injection (safety drills, tests): the gripper reports `code` as its fault status
+  // (gFLT) and stops moving, as a real one does after an activation or interference fault,
+  // until inject_fault(kFaultNone). E.g. 0x0D, the manual's "activation fault".
+  void inject_fault(std::uint8_t code);
 
   // Fault codes (gFLT) this model raises.
   static constexpr std::uint8_t kFaultNone = 0x00;
@@ -114,6 +118,7 @@ class RobotiqGripper {
   std::array<bool, 3> finger_moved_{};  // moved in the last step (for the current reading)
   bool scissor_moved_ = false;
   std::uint8_t latched_fault_ = kFaultNone;  // 0x07, 0x0F
+  std::uint8_t injected_fault_ = kFaultNone;
 };
 
 }  // namespace drawerbench::sim

@@ -578,3 +578,22 @@ TEST(RobotiqGripper, BadOptionsThrow) {
   o.max_force_n = 0.0;
   EXPECT_THROW(RobotiqGripper{o}, std::invalid_argument);
 }
+
+TEST(RobotiqGripper, AnInjectedFaultIsReportedAndTheFingersHoldStill) {
+  RobotiqGripper g(fast());
+  activate(g);
+  const auto before = g.input_bytes();
+  const auto fingers = g.finger_positions();
+  g.inject_fault(0x0D);  // the manual's "activation fault"
+  close_all(g, 255, 255, 100);
+  run(g, 100);
+  EXPECT_EQ(g.fault(), 0x0D);
+  const auto after = g.input_bytes();
+  for (int i : {4, 7, 10, 13}) EXPECT_EQ(after[i], before[i]) << "position byte " << i;
+  EXPECT_EQ(g.finger_positions(), fingers);
+  // Cleared: the request goes through again.
+  g.inject_fault(RobotiqGripper::kFaultNone);
+  run(g, 200);
+  EXPECT_EQ(g.fault(), RobotiqGripper::kFaultNone);
+  EXPECT_GT(g.finger_positions()[0], fingers[0] + 100.0);  // finger A closed
+}
