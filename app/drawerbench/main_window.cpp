@@ -752,8 +752,11 @@ QString MainWindow::importRecording(const QString& kind, const QString& path, co
                     QDateTime::currentDateTimeUtc().toString("yyyy-MM-ddTHH-mm-ssZ") + "-" + kind);
   QDir().mkpath(QFileInfo(out).absolutePath());
   appendLog(tr("import: %1 %2 into %3").arg(kind, path, out));
-  QMetaObject::invokeMethod(worker_, [w = worker_, kind, path, out, camera, frames] {
-    w->importRecording(kind, path, out, camera, frames);
+  // Connected to a robot: each frame's capture pose is the robot's, as it records.
+  const QString host = connection_.simulated ? QString() : connection_.host;
+  const int port = connection_.rtde_port;
+  QMetaObject::invokeMethod(worker_, [w = worker_, kind, path, out, camera, frames, host, port] {
+    w->importRecording(kind, path, out, camera, frames, host, port);
   });
   return out;
 }

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "app/session/camera_sources.hpp"
 #include "app/session/robot_trial.hpp"
 #include "app/session/sim_cell.hpp"
 #include "app/session/simulated_trial.hpp"
@@ -447,7 +448,8 @@ void TrialWorker::calibrateInCell(const QString& scenario, qint64 seed, int samp
 }
 
 void TrialWorker::importRecording(const QString& kind, const QString& path, const QString& out_dir,
-                                  const QString& camera, int frames) {
+                                  const QString& camera, int frames, const QString& robot_host,
+                                  int rtde_port) {
   try {
     camera::SourceSpec spec;
     spec.kind = kind.toStdString();
@@ -461,6 +463,11 @@ void TrialWorker::importRecording(const QString& kind, const QString& path, cons
     camera::RecordOptions ro;
     ro.frames = static_cast<std::size_t>(std::max(0, frames));
     ro.scenario = source->name();
+    if (!robot_host.isEmpty()) {
+      ro.capture_pose = session::robot_capture_pose(robot_host.toStdString(),
+                                                    static_cast<std::uint16_t>(rtde_port));
+      Q_EMIT logLine("import: capture poses from the robot at " + robot_host);
+    }
     Q_EMIT logLine("import: recording from " + q(source->name()));
     const camera::RecordResult r = camera::record_demonstration(*source, out_dir.toStdString(), ro);
     Q_EMIT logLine(QString("import: %1 frames into %2").arg(r.frames).arg(out_dir));

@@ -85,8 +85,10 @@ class TrialWorker : public QObject {
   // Records a demonstration from a camera source (core/camera: "demonstration", "tum",
   // "rosbag", "ros") into out_dir, then emits demonstrationReady (or trialFailed with the error).
   // camera: a TUM camera name or an intrinsics JSON file (TUM only); frames 0 = all.
+  // robot_host: when set, each frame's capture pose is the robot's (RTDE at rtde_port).
   void importRecording(const QString& kind, const QString& path, const QString& out_dir,
-                       const QString& camera, int frames);
+                       const QString& camera, int frames, const QString& robot_host = {},
+                       int rtde_port = 30004);
   // Hand-eye calibration in the simulated cell (automatic viewpoints around a ChArUco board,
   // driven through RTDE + primary): progress lines, then the file written to out_file (camera,
   // board, T_T_C, and T_T_G as measured in the cell) and calibrationSaved.

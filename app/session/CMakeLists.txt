@@ -4,5 +4,6 @@
 # the simulator).
 drawerbench_module(session
   SOURCES sim_cell.cpp ur_ports.cpp trial_hooks.cpp simulated_trial.cpp robot_trial.cpp
-  PUBLIC_DEPS DrawerBench::sim DrawerBench::workflow DrawerBench::calibration DrawerBench::vision
+          camera_sources.cpp
+  PUBLIC_DEPS DrawerBench::sim DrawerBench::camera DrawerBench::workflow DrawerBench::calibration DrawerBench::vision
               DrawerBench::robot nlohmann_json::nlohmann_json)

@@ -236,7 +236,17 @@ class TestMainWindow : public QObject {
     QVERIFY(!w.trialRunning());
     QVERIFY2(w.executionPanel()->resultText().contains("needs a demonstration"),
              qPrintable(w.executionPanel()->resultText()));
-    QCOMPARE(w.openDemonstration(QString::fromStdString((root / "demo").string())), QString());
+    // Imported with the robot connected: each frame's capture pose is the robot's.
+    QSignalSpy imported(&w, &MainWindow::importEnded);
+    const QString demo_in =
+        w.importRecording("demonstration", QString::fromStdString((root / "demo").string()), "", 0);
+    QTRY_COMPARE_WITH_TIMEOUT(imported.count(), 1, 30000);
+    QVERIFY2(imported.at(0).at(0).toBool(), qPrintable(imported.at(0).at(1).toString()));
+    QCOMPARE(w.openDemonstrationDir(), demo_in);
+    const auto meta_in = recording::read_demonstration_meta(demo_in.toStdString());
+    const auto tcp = cell.controller->state().actual_tcp_pose.to_array();
+    for (std::size_t i = 0; i < 6; ++i)
+      QVERIFY(std::abs(meta_in.frames[5].tcp_pose[i] - tcp[i]) < 1e-6);
     QCOMPARE(w.calibrationPanel()->loadFile(
                  QString::fromStdString((root / "calibration.json").string())),
              QString());

@@ -46,3 +46,6 @@ drawerbench_test(test_calibration
 drawerbench_test(test_workflow SOURCES workflow/test_trial_setup.cpp workflow/test_door_runner.cpp
   LIBS DrawerBench::workflow DrawerBench::sim)
 add_subdirectory(camera)
+# app/session: the simulated wrist camera as a camera source, capture poses from RTDE.
+drawerbench_test(test_session SOURCES session/test_camera_sources.cpp
+  LIBS DrawerBench::session DrawerBench::camera DrawerBench::vision)
