@@ -39,6 +39,7 @@
 #include "app/drawerbench/panels.hpp"
 #include "app/drawerbench/report.hpp"
 #include "core/camera/source_factory.hpp"
+#include "core/geometry/rotation.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/vision/ply_export.hpp"
 #include "core/workflow/workspace.hpp"
@@ -222,6 +223,16 @@ void MainWindow::buildDocks() {
             importRecording(kind, path, cam, frames);
           });
   connect(capture_, &CapturePanel::detectRequested, this, &MainWindow::detectOpenDemonstration);
+  connect(tcp_gripper_, &TcpGripperPanel::readTcpRequested, this, [this] {
+    if (connection_.simulated) {
+      appendLog(
+          tr("TCP pose: connect to a robot first (Robot > Connection); on the simulated "
+             "cell the gripper is measured in the cell"));
+      return;
+    }
+    QMetaObject::invokeMethod(worker_, [w = worker_, h = connection_.host,
+                                        p = connection_.rtde_port] { w->readTcpPose(h, p); });
+  });
   connect(calibration_, &CalibrationPanel::calibrateRequested, this,
           [this](int n) { calibrateInCell(n); });
   connect(model_panel_, &ModelPanel::hypothesisSelected, this,
@@ -446,6 +457,22 @@ void MainWindow::connectWorker() {
     execution_->setCurrent(tr("Trial finished: logs in %1").arg(trial_folder_));
     capture_->refresh();
     Q_EMIT trialEnded(ok);
+  });
+  connect(w, &TrialWorker::tcpPoseRead, this, [this](const QVector<double>& p) {
+    const geometry::Rpy rpy = geometry::rotvec_to_rpy(Eigen::Vector3d(p[3], p[4], p[5]));
+    tcp_gripper_->setMeasuredTcpRpy(rpy.roll, rpy.pitch, rpy.yaw);
+    appendLog(tr("TCP pose read: [%1, %2, %3, %4, %5, %6]")
+                  .arg(p[0], 0, 'f', 4)
+                  .arg(p[1], 0, 'f', 4)
+                  .arg(p[2], 0, 'f', 4)
+                  .arg(p[3], 0, 'f', 4)
+                  .arg(p[4], 0, 'f', 4)
+                  .arg(p[5], 0, 'f', 4));
+    Q_EMIT tcpPoseEnded(true, {});
+  });
+  connect(w, &TrialWorker::tcpPoseFailed, this, [this](const QString& m) {
+    appendLog(tr("TCP pose: %1").arg(m));
+    Q_EMIT tcpPoseEnded(false, m);
   });
   connect(w, &TrialWorker::calibrationProgress, calibration_, &CalibrationPanel::appendProgress);
   connect(

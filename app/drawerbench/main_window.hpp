@@ -108,6 +108,7 @@ class MainWindow : public QMainWindow {
   void trialEnded(bool success);
   void importEnded(bool ok, const QString& message);  // import or offline detection
   void calibrationEnded(bool ok, const QString& file_or_error);
+  void tcpPoseEnded(bool ok, const QString& error);
 
  protected:
   void closeEvent(QCloseEvent* event) override;

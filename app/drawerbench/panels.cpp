@@ -413,6 +413,11 @@ TcpGripperPanel::TcpGripperPanel(QWidget* parent) : QWidget(parent) {
   spins_[0]->setValue(-90.0);
   spins_[5]->setValue(0.28);
   v->addLayout(form);
+  read_tcp_ = new QPushButton(tr("Read the TCP pose from the robot"));
+  read_tcp_->setObjectName("readTcpButton");
+  read_tcp_->setToolTip(tr("Hold the gripper in the wanted orientation (freedrive), then read"));
+  v->addWidget(read_tcp_);
+  connect(read_tcp_, &QPushButton::clicked, this, &TcpGripperPanel::readTcpRequested);
   use_ = new QCheckBox(tr("Use for the next trials (default: measured in the cell)"));
   v->addWidget(use_);
   matrix_ = new QLabel;
@@ -450,6 +455,14 @@ void TcpGripperPanel::recompute() {
     valid_ = false;
     error_->setText(q(e.what()));
   }
+}
+
+void TcpGripperPanel::setMeasuredTcpRpy(double roll, double pitch, double yaw) {
+  measured_->setChecked(true);
+  spins_[0]->setValue(roll / kDeg);
+  spins_[1]->setValue(pitch / kDeg);
+  spins_[2]->setValue(yaw / kDeg);
+  recompute();
 }
 
 std::optional<Eigen::Isometry3d> TcpGripperPanel::override() const {

@@ -129,12 +129,19 @@ class TcpGripperPanel : public QWidget {
   QDoubleSpinBox* spin(int i) const { return spins_[i]; }  // roll pitch yaw (deg), x y z (m)
   QRadioButton* directMode() const { return direct_; }
   QCheckBox* useForTrials() const { return use_; }
+  QPushButton* readTcpButton() const { return read_tcp_; }
+  // The TCP's orientation as the robot reports it (thesis 5.3.2: the gripper held in the wanted
+  // orientation): measured mode, these RPY angles (radians).
+  void setMeasuredTcpRpy(double roll, double pitch, double yaw);
+ Q_SIGNALS:
+  void readTcpRequested();  // read the TCP pose from the connected robot
 
  private:
   void recompute();
   QRadioButton *measured_, *direct_;
   QDoubleSpinBox* spins_[6];
   QCheckBox* use_;
+  QPushButton* read_tcp_;
   QLabel* matrix_ = nullptr;  // made after the spin boxes, whose signals recompute()
   QLabel* error_ = nullptr;
   Eigen::Isometry3d T_T_G_ = Eigen::Isometry3d::Identity();

@@ -409,6 +409,17 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
   }
 }
 
+void TrialWorker::readTcpPose(const QString& host, int rtde_port) {
+  try {
+    const auto read =
+        session::robot_capture_pose(host.toStdString(), static_cast<std::uint16_t>(rtde_port));
+    const camera::CapturePose p = read(camera::CameraFrame{});
+    Q_EMIT tcpPoseRead(QVector<double>(p.tcp_pose.begin(), p.tcp_pose.end()));
+  } catch (const std::exception& e) {
+    Q_EMIT tcpPoseFailed(q(e.what()));
+  }
+}
+
 void TrialWorker::calibrateInCell(const QString& scenario, qint64 seed, int samples,
                                   const QString& out_file) {
   try {

@@ -93,6 +93,8 @@ class TrialWorker : public QObject {
   // driven through RTDE + primary): progress lines, then the file written to out_file (camera,
   // board, T_T_C, and T_T_G as measured in the cell) and calibrationSaved.
   void calibrateInCell(const QString& scenario, qint64 seed, int samples, const QString& out_file);
+  // The robot's TCP pose now (RTDE actual_TCP_pose): tcpPoseRead or tcpPoseFailed.
+  void readTcpPose(const QString& host, int rtde_port);
   // Runs the detector on a demonstration (no robot needed) and emits detectionReady. T_T_C
   // (column-major 4x4, empty: none): with the capture pose it tells the detector where up is.
   void detectDemonstration(const QString& dir, const QVector<double>& T_T_C = {});
@@ -118,7 +120,9 @@ class TrialWorker : public QObject {
   void connectionChanged(bool robot, bool gripper, bool sensor, bool camera);
   void trialFinished(const QString& summary_json);
   void trialFailed(const QString& message);
-  void importFailed(const QString& message);  // import or offline detection
+  void importFailed(const QString& message);      // import or offline detection
+  void tcpPoseRead(const QVector<double>& pose);  // x, y, z, rx, ry, rz (UR pose)
+  void tcpPoseFailed(const QString& message);
   void calibrationProgress(const QString& line);
   // The file written, its diversity hint ("" when the poses were varied enough).
   void calibrationSaved(const QString& file, const QString& diversity_hint);

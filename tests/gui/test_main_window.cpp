@@ -29,6 +29,7 @@
 #include "app/drawerbench/trial_worker.hpp"
 #include "app/session/sim_cell.hpp"
 #include "core/calibration/calibration_file.hpp"
+#include "core/geometry/rotation.hpp"
 #include "core/recording/demonstration.hpp"
 #include "core/robot/force_log.hpp"
 #include "core/sim/scenario.hpp"
@@ -236,6 +237,17 @@ class TestMainWindow : public QObject {
     QVERIFY(!w.trialRunning());
     QVERIFY2(w.executionPanel()->resultText().contains("needs a demonstration"),
              qPrintable(w.executionPanel()->resultText()));
+    // TCP-to-gripper from the robot's TCP pose (thesis 5.3.2), read over RTDE.
+    QSignalSpy tcp_read(&w, &MainWindow::tcpPoseEnded);
+    QTest::mouseClick(w.tcpGripperPanel()->readTcpButton(), Qt::LeftButton);
+    QTRY_COMPARE_WITH_TIMEOUT(tcp_read.count(), 1, 10000);
+    QVERIFY2(tcp_read.at(0).at(0).toBool(), qPrintable(tcp_read.at(0).at(1).toString()));
+    {
+      const auto p = cell.controller->state().actual_tcp_pose.to_array();
+      const geometry::Rpy rpy = geometry::rotvec_to_rpy(Eigen::Vector3d(p[3], p[4], p[5]));
+      QVERIFY(std::abs(w.tcpGripperPanel()->spin(0)->value() - rpy.roll * 180.0 / M_PI) < 0.01);
+      QVERIFY(std::abs(w.tcpGripperPanel()->spin(2)->value() - rpy.yaw * 180.0 / M_PI) < 0.01);
+    }
     // Imported with the robot connected: each frame's capture pose is the robot's.
     QSignalSpy imported(&w, &MainWindow::importEnded);
     const QString demo_in =
