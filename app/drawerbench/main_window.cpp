@@ -131,8 +131,8 @@ MainWindow::MainWindow(const QString& workspace, QWidget* parent) : QMainWindow(
 
   // Status bar: connections, modes, the live RTDE rate.
   auto* sb = statusBar();
-  for (QLabel** l : {&robot_label_, &gripper_label_, &sensor_label_, &camera_label_, &mode_label_,
-                     &rate_label_}) {
+  for (QLabel** l : {&robot_label_, &gripper_label_, &sensor_label_, &camera_label_,
+                     &robot_mode_label_, &mode_label_, &rate_label_}) {
     *l = new QLabel;
     (*l)->setFrameShape(QFrame::StyledPanel);
     sb->addPermanentWidget(*l);
@@ -613,7 +613,15 @@ void MainWindow::appendLog(const QString& line) {
   log_->appendPlainText(QDateTime::currentDateTime().toString("HH:mm:ss.zzz") + "  " + line);
 }
 
-void MainWindow::updateRobot(const QVector<double>& qv, int safety_mode, double rate) {
+void MainWindow::updateRobot(const QVector<double>& qv, int safety_mode, double rate,
+                             int robot_mode) {
+  if (robot_mode >= -1 && robot_mode <= 8 && safety_mode >= 0) {
+    static const char* robot_modes[] = {
+        "no controller", "disconnected", "confirm safety", "booting", "power off",
+        "power on",      "idle",         "backdrive",      "running", "updating firmware"};
+    const QString text = tr("robot mode: %1").arg(robot_modes[robot_mode + 1]);
+    if (robot_mode_label_->text() != text) robot_mode_label_->setText(text);
+  }
   if (safety_mode >= 0) {
     static const char* modes[] = {"?",
                                   "normal",
@@ -667,8 +675,8 @@ void MainWindow::drawRobot() {
 
 QString MainWindow::statusText() const {
   QStringList parts;
-  for (QLabel* l :
-       {robot_label_, gripper_label_, sensor_label_, camera_label_, mode_label_, rate_label_})
+  for (QLabel* l : {robot_label_, gripper_label_, sensor_label_, camera_label_, robot_mode_label_,
+                    mode_label_, rate_label_})
     parts << l->text();
   return parts.join(" | ");
 }

@@ -119,7 +119,7 @@ class MainWindow : public QMainWindow {
   void connectWorker();
   void setStepState(int index, const QString& state, const QString& detail = {});
   void appendLog(const QString& line);
-  void updateRobot(const QVector<double>& q, int safety_mode, double rate);
+  void updateRobot(const QVector<double>& q, int safety_mode, double rate, int robot_mode = -1);
   void restoreSettings();
   void saveSettings() const;
 
@@ -142,7 +142,8 @@ class MainWindow : public QMainWindow {
   ModelPanel* model_panel_ = nullptr;
   TrajectoryPanel* trajectory_ = nullptr;
   QLabel *robot_label_ = nullptr, *gripper_label_ = nullptr, *sensor_label_ = nullptr,
-         *camera_label_ = nullptr, *mode_label_ = nullptr, *rate_label_ = nullptr;
+         *camera_label_ = nullptr, *robot_mode_label_ = nullptr, *mode_label_ = nullptr,
+         *rate_label_ = nullptr;
   QAction* stop_action_ = nullptr;
 
   QThread thread_;

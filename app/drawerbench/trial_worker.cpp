@@ -114,8 +114,9 @@ bool TrialWorker::waitForGo(int index) {
   }
 }
 
-void TrialWorker::emitRobotState(const QVector<double>& joints, int safety_mode, double rate) {
-  Q_EMIT robotState(joints, safety_mode, rate);
+void TrialWorker::emitRobotState(const QVector<double>& joints, int safety_mode, double rate,
+                                 int robot_mode) {
+  Q_EMIT robotState(joints, safety_mode, rate, robot_mode);
 }
 
 session::TrialHooks TrialWorker::makeHooks(
@@ -156,7 +157,7 @@ session::TrialHooks TrialWorker::makeHooks(
     const auto now = std::chrono::steady_clock::now();
     if (now - *last_emit < 33ms) return;
     *last_emit = now;
-    emitRobotState(QVector<double>(rs.q.begin(), rs.q.end()), rs.safety_mode, *rate);
+    emitRobotState(QVector<double>(rs.q.begin(), rs.q.end()), rs.safety_mode, *rate, rs.robot_mode);
   };
   return hooks;
 }
@@ -241,7 +242,7 @@ void TrialWorker::runTrial(const TrialSettings& s) {
       *last_emit = now;
       const sim::ControllerState st = trial.controller()->state();
       emitRobotState(QVector<double>(st.actual_q.begin(), st.actual_q.end()),
-                     static_cast<int>(st.safety_mode), 0.0);
+                     static_cast<int>(st.safety_mode), 0.0, static_cast<int>(st.robot_mode));
     };
     state_probe_();
     done(kCapturePose, true, "robot at the recording pose");

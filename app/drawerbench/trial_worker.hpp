@@ -113,8 +113,10 @@ class TrialWorker : public QObject {
   void cameraPose(const QString& robot_model, const QVector<double>& T_C_B,
                   const QVector<double>& T_T_G);
   void planReady(const drawerbench::app::PlanView& plan);
-  // Live robot state (about 30 Hz): joints, safety mode, the RTDE sample rate (0 when unknown).
-  void robotState(const QVector<double>& q, int safety_mode, double rtde_rate_hz);
+  // Live robot state (about 30 Hz): joints, safety mode, the RTDE sample rate (0 when unknown),
+  // the robot mode (-1 unknown).
+  void robotState(const QVector<double>& q, int safety_mode, double rtde_rate_hz,
+                  int robot_mode = -1);
   // The calibration the trial uses (calibration_to_json) and its error against the truth.
   void calibrationReady(const QString& calibration_json, double error_mm, double error_deg);
   void connectionChanged(bool robot, bool gripper, bool sensor, bool camera);
@@ -133,7 +135,7 @@ class TrialWorker : public QObject {
   // Blocks (pre-execution steps) until the operator decides; emits robot state meanwhile.
   bool waitForGo(int index);
   std::optional<bool> pollGo(int index);  // the runner's gate: never blocks
-  void emitRobotState(const QVector<double>& q, int safety_mode, double rate);
+  void emitRobotState(const QVector<double>& q, int safety_mode, double rate, int robot_mode = -1);
   // The trial's hooks: events to the log and the sidebar, the gate, live samples.
   session::TrialHooks makeHooks(
       const std::shared_ptr<std::chrono::steady_clock::time_point>& last_emit);

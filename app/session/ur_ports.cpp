@@ -51,7 +51,7 @@ UrTrialRobot::UrTrialRobot(const std::string& host, std::uint16_t rtde_port,
   impl_->rtde->connect();
   impl_->out =
       impl_->rtde->setup_outputs({"timestamp", "actual_q", "actual_TCP_pose", "actual_TCP_force",
-                                  "safety_mode", "output_int_register_24"});
+                                  "safety_mode", "robot_mode", "output_int_register_24"});
   impl_->in = impl_->rtde->setup_inputs({"input_int_register_24"});
   impl_->rtde->send(impl_->in, {std::int32_t{0}});
   impl_->rtde->start();
@@ -73,6 +73,7 @@ std::vector<workflow::RobotSample> UrTrialRobot::take_samples() {
         geometry::UrPose::from_array(p.get<std::array<double, 6>>(r, "actual_TCP_pose")));
     s.tcp_force = p.get<std::array<double, 6>>(r, "actual_TCP_force");
     s.safety_mode = p.get<std::int32_t>(r, "safety_mode");
+    s.robot_mode = p.get<std::int32_t>(r, "robot_mode");
     s.output_register = p.get<std::int32_t>(r, "output_int_register_24");
     out.push_back(s);
   }

@@ -27,6 +27,7 @@ struct RobotSample {
   Eigen::Isometry3d T_B_T = Eigen::Isometry3d::Identity();
   std::array<double, 6> tcp_force{};  // base frame at the TCP (actual_TCP_force)
   int safety_mode = 1;                // 1 normal, 3 protective stop, ...
+  int robot_mode = -1;                // UR robot mode (7 running, 5 idle, ...); -1 unknown
   int output_register = 0;            // output_int_register_24: the program's progress
 };
 

@@ -337,6 +337,7 @@ class TestMainWindow : public QObject {
     for (const QString& step : TrialWorker::stepNames())
       QVERIFY2(step_state(w, step) == "done", qPrintable(step + ": " + step_state(w, step)));
     QVERIFY(w.executionPanel()->resultText().startsWith("SUCCESS"));
+    QVERIFY2(w.statusText().contains("robot mode: running"), qPrintable(w.statusText()));
     QVERIFY(w.executionPanel()->bannerText().isEmpty());
 
     // What the panels show.
