@@ -400,22 +400,21 @@ ModelView::~ModelView() = default;
 // --- the cloud
 
 QString ModelView::setDemonstration(const QString& dir) {
-  auto& d = *d_;
-  const std::filesystem::path path = dir.toStdString();
   try {
-    recording::DemonstrationMeta meta = recording::read_demonstration_meta(path);
-    if (meta.frames.empty()) return QString("%1: the demonstration has no frames").arg(dir);
-    const recording::Frame frame = recording::read_frame(path, meta, 0);
-    Cloud cloud;
-    frame_to_cloud(frame, meta.intrinsics, meta.depth_scale_m, cloud);
-    d.demo_dir = path;
-    d.intrinsics = meta.intrinsics;
-    d.meta = std::move(meta);
-    d.cloud = std::move(cloud);
+    setDemonstration(prepare_demonstration(dir.toStdString()));
   } catch (const std::exception& e) {
-    d.error = QString::fromStdString(e.what());
-    return d.error;
+    d_->error = QString::fromStdString(e.what());
+    return d_->error;
   }
+  return {};
+}
+
+void ModelView::setDemonstration(PreparedDemonstration prepared) {
+  auto& d = *d_;
+  d.demo_dir = prepared.dir;
+  d.intrinsics = prepared.meta.intrinsics;
+  d.meta = std::move(prepared.meta);
+  d.cloud = std::move(prepared.cloud);
   d.frame = 0;
   d.error.clear();
   d.upload_cloud();
@@ -423,7 +422,6 @@ QString ModelView::setDemonstration(const QString& dir) {
   updateChosen();
   resetCamera();
   Q_EMIT frameChanged(0);
-  return {};
 }
 
 int ModelView::frameCount() const {

@@ -57,6 +57,9 @@ class ModelView : public VtkView {
   // Reads the demonstration's meta.json (core/recording) and shows frame 0 from the camera.
   // Returns "" or the error (InputError's text naming the file); the view is unchanged then.
   QString setDemonstration(const QString& dir);
+  // The same from a demonstration prepared elsewhere (prepare_demonstration on a worker): only
+  // the upload happens here.
+  void setDemonstration(PreparedDemonstration prepared);
   int frameCount() const;
   int currentFrame() const;  // -1 when no demonstration is shown
   // A frame that did not come from a demonstration directory (a live camera); frame index -1.

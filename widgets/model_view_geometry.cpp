@@ -276,4 +276,16 @@ void frame_to_cloud(const recording::Frame& frame, const recording::CameraIntrin
   out.rgb.resize(3 * count);
 }
 
+PreparedDemonstration prepare_demonstration(const std::filesystem::path& dir) {
+  PreparedDemonstration p;
+  p.dir = dir;
+  p.meta = recording::read_demonstration_meta(dir);
+  if (p.meta.frames.empty()) {
+    throw std::runtime_error(dir.string() + ": the demonstration has no frames");
+  }
+  p.first = recording::read_frame(dir, p.meta, 0);
+  frame_to_cloud(p.first, p.meta.intrinsics, p.meta.depth_scale_m, p.cloud);
+  return p;
+}
+
 }  // namespace drawerbench::widgets

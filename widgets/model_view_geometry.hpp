@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -114,5 +115,16 @@ struct Cloud {
 // match the intrinsics.
 void frame_to_cloud(const recording::Frame& frame, const recording::CameraIntrinsics& in,
                     double depth_scale_m, Cloud& out);
+
+// A demonstration's meta.json and its first frame, read and deprojected (any thread: a worker
+// does this so that the GUI thread only uploads the cloud). InputError / std::exception naming
+// the file on bad input, as ModelView::setDemonstration reports it.
+struct PreparedDemonstration {
+  std::filesystem::path dir;
+  recording::DemonstrationMeta meta;
+  recording::Frame first;
+  Cloud cloud;
+};
+PreparedDemonstration prepare_demonstration(const std::filesystem::path& dir);
 
 }  // namespace drawerbench::widgets

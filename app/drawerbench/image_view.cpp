@@ -62,6 +62,16 @@ QString ImageView::setDemonstration(const QString& dir) {
   }
 }
 
+void ImageView::setDemonstration(const QString& dir, const recording::DemonstrationMeta& meta,
+                                 const recording::Frame& first) {
+  meta_ = meta;
+  first_ = first;
+  dir_ = dir;
+  frame_ = 0;
+  model_.reset();
+  rebuild();
+}
+
 void ImageView::setDetection(const vision::DetectionResult& model) {
   model_ = model;
   rebuild();

@@ -23,6 +23,9 @@ class ImageView : public QWidget {
   explicit ImageView(QWidget* parent = nullptr);
   // "" or the error naming the file.
   QString setDemonstration(const QString& dir);
+  // Already read (the first frame decoded elsewhere); nothing is read here until shown.
+  void setDemonstration(const QString& dir, const recording::DemonstrationMeta& meta,
+                        const recording::Frame& first);
   void setDetection(const vision::DetectionResult& model);
   void setFrame(int index);
   void setMode(Mode mode);

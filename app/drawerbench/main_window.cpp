@@ -84,6 +84,7 @@ MainWindow::MainWindow(const QString& workspace, QWidget* parent) : QMainWindow(
   qRegisterMetaType<TrialSettings>();
   qRegisterMetaType<PlanView>();
   qRegisterMetaType<vision::DetectionResult>();
+  qRegisterMetaType<std::shared_ptr<const widgets::PreparedDemonstration>>();
   step_names_ = TrialWorker::stepNames();
   step_timers_.resize(step_names_.size());
 
@@ -361,14 +362,17 @@ void MainWindow::connectWorker() {
   });
   connect(w, &TrialWorker::logLine, this, &MainWindow::appendLog);
   connect(w, &TrialWorker::calibrationReady, calibration_, &CalibrationPanel::showCalibration);
-  connect(w, &TrialWorker::demonstrationReady, this, [this](const QString& dir) {
-    const QString err = openDemonstration(dir);
-    if (!err.isEmpty()) appendLog(err);
-    if (!trialRunning()) {
-      capture_->refresh();
-      Q_EMIT importEnded(err.isEmpty(), err.isEmpty() ? dir : err);
-    }
-  });
+  connect(w, &TrialWorker::demonstrationReady, this,
+          [this](const QString& dir,
+                 const std::shared_ptr<const widgets::PreparedDemonstration>& prepared) {
+            // Read and deprojected on the worker: only the upload happens on this thread.
+            const QString err = prepared ? openDemonstration(*prepared) : openDemonstration(dir);
+            if (!err.isEmpty()) appendLog(err);
+            if (!trialRunning()) {
+              capture_->refresh();
+              Q_EMIT importEnded(err.isEmpty(), err.isEmpty() ? dir : err);
+            }
+          });
   connect(w, &TrialWorker::detectionReady, this, [this](const vision::DetectionResult& m) {
     view_->setDetection(m);
     image_->setDetection(m);
@@ -751,28 +755,31 @@ void MainWindow::showCentralTab(int index) { centre_->setCurrentIndex(index); }
 // ---------------------------------------------------------------- files
 
 QString MainWindow::openDemonstration(const QString& dir) {
-  const QString err = view_->setDemonstration(dir);
-  if (!err.isEmpty()) return err;
-  const QString err2 = image_->setDemonstration(dir);
-  if (!err2.isEmpty()) return err2;
+  try {
+    // Read here (File > Open): the user asked for it and waits for it.
+    return openDemonstration(widgets::prepare_demonstration(dir.toStdString()));
+  } catch (const std::exception& e) {
+    return q(e.what());
+  }
+}
+
+QString MainWindow::openDemonstration(widgets::PreparedDemonstration prepared) {
+  const QString dir = QString::fromStdString(prepared.dir.string());
+  const auto& p = prepared.meta.frames.front().tcp_pose;
+  capture_->setCapturePose(QString("[%1, %2, %3, %4, %5, %6] (%7 frames)")
+                               .arg(p[0], 0, 'f', 4)
+                               .arg(p[1], 0, 'f', 4)
+                               .arg(p[2], 0, 'f', 4)
+                               .arg(p[3], 0, 'f', 4)
+                               .arg(p[4], 0, 'f', 4)
+                               .arg(p[5], 0, 'f', 4)
+                               .arg(prepared.meta.frames.size()));
+  image_->setDemonstration(dir, prepared.meta, prepared.first);
+  view_->setDemonstration(std::move(prepared));
   demo_dir_ = dir;
   frame_slider_->setRange(0, std::max(0, view_->frameCount() - 1));
   frame_slider_->setValue(0);
   frame_slider_->setEnabled(view_->frameCount() > 1);
-  try {
-    const auto meta = recording::read_demonstration_meta(dir.toStdString());
-    const auto& p = meta.frames.front().tcp_pose;
-    capture_->setCapturePose(QString("[%1, %2, %3, %4, %5, %6] (%7 frames)")
-                                 .arg(p[0], 0, 'f', 4)
-                                 .arg(p[1], 0, 'f', 4)
-                                 .arg(p[2], 0, 'f', 4)
-                                 .arg(p[3], 0, 'f', 4)
-                                 .arg(p[4], 0, 'f', 4)
-                                 .arg(p[5], 0, 'f', 4)
-                                 .arg(meta.frames.size()));
-  } catch (const std::exception& e) {
-    return q(e.what());
-  }
   appendLog(tr("demonstration %1: %2 frames").arg(dir).arg(view_->frameCount()));
   return {};
 }

@@ -14,6 +14,7 @@
 
 #include "app/drawerbench/trial_worker.hpp"
 #include "core/kinematics/robot_model.hpp"
+#include "widgets/model_view_geometry.hpp"
 
 class QAction;
 class QLabel;
@@ -84,6 +85,7 @@ class MainWindow : public QMainWindow {
   QString exportCampaignTable(const QString& path) const;
   QString openForceLog(const QString& path);
   QString openDemonstration(const QString& dir);
+  QString openDemonstration(widgets::PreparedDemonstration prepared);  // read elsewhere
   // Imports a recording through the worker into <workspace>/demonstrations/<time>-<kind>; the
   // result arrives as demonstrationReady (opened in the views) or an error in the log. Returns
   // the folder it will write.

@@ -26,6 +26,16 @@ using namespace std::chrono_literals;
 
 namespace {
 
+// The demonstration's first frame read and deprojected here, off the GUI thread.
+std::shared_ptr<const widgets::PreparedDemonstration> prepare(const fs::path& dir) {
+  try {
+    return std::make_shared<const widgets::PreparedDemonstration>(
+        widgets::prepare_demonstration(dir));
+  } catch (const std::exception&) {
+    return nullptr;  // the window reads it itself and shows the error
+  }
+}
+
 // The steps before execution, then the runner's (workflow::TrialStep order), then the report.
 constexpr int kCalibrate = 0, kCapturePose = 1, kRecord = 2, kDetect = 3, kPlan = 4;
 constexpr int kFirstRunnerStep = 5;
@@ -250,7 +260,7 @@ void TrialWorker::runTrial(const TrialSettings& s) {
     // 3. The demonstration through the robot's camera.
     if (!begin(kRecord)) throw std::runtime_error("aborted by the operator before recording");
     trial.record();
-    Q_EMIT demonstrationReady(q(trial.demo_dir().string()));
+    Q_EMIT demonstrationReady(q(trial.demo_dir().string()), prepare(trial.demo_dir()));
     done(kRecord, true, QString("%1 frames").arg(s.frames));
 
     // 4. Detection.
@@ -483,7 +493,7 @@ void TrialWorker::importRecording(const QString& kind, const QString& path, cons
     Q_EMIT logLine("import: recording from " + q(source->name()));
     const camera::RecordResult r = camera::record_demonstration(*source, out_dir.toStdString(), ro);
     Q_EMIT logLine(QString("import: %1 frames into %2").arg(r.frames).arg(out_dir));
-    Q_EMIT demonstrationReady(out_dir);
+    Q_EMIT demonstrationReady(out_dir, prepare(out_dir.toStdString()));
   } catch (const std::exception& e) {
     Q_EMIT importFailed(q(e.what()));
   }

@@ -19,6 +19,7 @@
 #include "core/planning/trial_plan.hpp"
 #include "core/vision/detector.hpp"
 #include "widgets/force_plot.hpp"
+#include "widgets/model_view_geometry.hpp"
 
 namespace drawerbench::app {
 
@@ -105,7 +106,10 @@ class TrialWorker : public QObject {
   void stepStarted(int index);
   void stepFinished(int index, bool ok, const QString& detail);
   void logLine(const QString& line);
-  void demonstrationReady(const QString& dir);
+  // A new demonstration, read and deprojected on the worker (prepared: null when that failed;
+  // the window then reads it itself and reports the error).
+  void demonstrationReady(const QString& dir,
+                          const std::shared_ptr<const widgets::PreparedDemonstration>& prepared);
   void detectionReady(const drawerbench::vision::DetectionResult& model);
   // Where the demonstration's camera sits in the robot's base (T_C_B, column-major 4x4), the
   // robot model's name and the TCP-to-gripper transform (column-major): the 3D view draws the
@@ -158,3 +162,4 @@ Q_DECLARE_METATYPE(drawerbench::app::TrialSettings)
 Q_DECLARE_METATYPE(drawerbench::app::RobotRunSettings)
 Q_DECLARE_METATYPE(drawerbench::app::PlanView)
 Q_DECLARE_METATYPE(drawerbench::vision::DetectionResult)
+Q_DECLARE_METATYPE(std::shared_ptr<const drawerbench::widgets::PreparedDemonstration>)
