@@ -5,19 +5,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/common/statistics.hpp"
+
 namespace drawerbench::app {
 
 namespace {
 constexpr int kTickMs = 5;
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
-}
 }  // namespace
 
 LatencyProbe::LatencyProbe(QObject* parent) : QObject(parent) {

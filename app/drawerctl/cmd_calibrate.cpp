@@ -25,6 +25,7 @@
 #include "core/common/file_io.hpp"
 #include "core/common/input_error.hpp"
 #include "core/common/json_fields.hpp"
+#include "core/common/statistics.hpp"
 #include "core/geometry/pose_json.hpp"
 #include "core/geometry/rotation.hpp"
 #include "core/geometry/ur_pose.hpp"
@@ -457,12 +458,7 @@ struct BenchHandEyeOptions {
   bool json = false;
 };
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
 
 int bench_handeye(const BenchHandEyeOptions& o) {
   std::vector<double> et, er, bt, br, secs, px;

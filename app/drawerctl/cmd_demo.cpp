@@ -25,6 +25,7 @@
 #include "core/calibration/calibration_file.hpp"
 #include "core/common/file_io.hpp"
 #include "core/common/input_error.hpp"
+#include "core/common/statistics.hpp"
 #include "core/geometry/ur_pose.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/recording/demonstration.hpp"
@@ -247,15 +248,6 @@ struct CampaignOptions {
   bool json = false;
   int first_sample = 0;
 };
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
-}
 
 // A campaign's cell is set up as a lab sets one up: the robot reaches the part. The sample's
 // true model (its ground truth, from a two-frame recording) goes to the planner with the

@@ -1,4 +1,5 @@
-drawerbench_test(test_common SOURCES common/test_json_fields.cpp LIBS DrawerBench::common)
+drawerbench_test(test_common SOURCES common/test_json_fields.cpp common/test_statistics.cpp
+  LIBS DrawerBench::common)
 drawerbench_test(test_geometry
   SOURCES geometry/test_rotation.cpp geometry/test_pose_ops.cpp geometry/test_pose_json.cpp
           geometry/test_frames.cpp
