@@ -249,6 +249,11 @@ void MainWindow::buildDocks() {
       appendLog(q(e.what()));
     }
   });
+  connect(trajectory_, &TrajectoryPanel::adjustmentsChanged, this, [this] {
+    worker_->setPlanAdjustments(
+        trajectory_->openingSpin()->value(), trajectory_->stepSpin()->value(),
+        trajectory_->doorAngleSpin()->value(), trajectory_->doorStepSpin()->value());
+  });
   connect(trajectory_, &TrajectoryPanel::animateFrame, this, [this](const kinematics::Joints& j) {
     updateRobot(QVector<double>(j.begin(), j.end()), -1, -1.0);
   });
@@ -539,6 +544,7 @@ void MainWindow::newTrial() {
     r.model = *last_model_;
     r.step_mode = execution_->stepMode()->isChecked();
     r.workspace = workspace_;
+    r.waypoint_speed_m_s = trajectory_->speedSpin()->value();
     for (int i = 0; i < step_names_.size(); ++i) setStepState(i, kStatePending);
     plan_.reset();
     have_camera_frame_ = false;
@@ -562,6 +568,7 @@ void MainWindow::newTrial() {
   s.step_mode = execution_->stepMode()->isChecked();
   s.workspace = workspace_;
   s.tcp_to_gripper = tcp_gripper_->override();
+  s.waypoint_speed_m_s = trajectory_->speedSpin()->value();
   last_settings_ = s;
   for (int i = 0; i < step_names_.size(); ++i) setStepState(i, kStatePending);
   plan_.reset();

@@ -541,6 +541,37 @@ QString ModelPanel::summary() const { return summary_->text(); }
 
 TrajectoryPanel::TrajectoryPanel(QWidget* parent) : QWidget(parent) {
   auto* v = new QVBoxLayout(this);
+  // The plan's settings, read when the plan step runs (edit them while the trial waits there).
+  auto* form = new QFormLayout;
+  const auto spin = [this](double lo, double hi, double value, int decimals, double step,
+                           const QString& suffix, const QString& tip) {
+    auto* b = new QDoubleSpinBox;
+    b->setRange(lo, hi);
+    b->setDecimals(decimals);
+    b->setSingleStep(step);
+    b->setValue(value);
+    b->setSuffix(suffix);
+    b->setToolTip(tip);
+    connect(b, &QDoubleSpinBox::valueChanged, this, &TrajectoryPanel::adjustmentsChanged);
+    return b;
+  };
+  opening_ = spin(0.0, 0.6, 0.0, 3, 0.01, " m", tr("0: what the demonstration showed, minus 3 cm"));
+  opening_->setSpecialValueText(tr("from the demonstration"));
+  step_ =
+      spin(0.01, 0.2, 0.05, 3, 0.01, " m", tr("waypoints at most this far apart (thesis: 5 cm)"));
+  door_angle_ = spin(0.0, 90.0, 0.0, 1, 5.0, " deg",
+                     tr("0: the demonstration's largest angle minus 5 deg, at most 60"));
+  door_angle_->setSpecialValueText(tr("from the demonstration"));
+  door_step_ = spin(1.0, 10.0, 5.0, 1, 1.0, " deg", tr("arc waypoints at most this far apart"));
+  speed_ = spin(0.01, 0.5, 0.2, 2, 0.05, " m/s",
+                tr("between the waypoints, in force mode (thesis: a = 1.4, v = 0.2); used from "
+                   "the next trial"));
+  form->addRow(tr("Opening length"), opening_);
+  form->addRow(tr("Step"), step_);
+  form->addRow(tr("Door angle"), door_angle_);
+  form->addRow(tr("Door step"), door_step_);
+  form->addRow(tr("Speed"), speed_);
+  v->addLayout(form);
   params_ = new QLabel(tr("No plan yet."));
   params_->setWordWrap(true);
   v->addWidget(params_);

@@ -178,12 +178,20 @@ class TrajectoryPanel : public QWidget {
   QTableWidget* table() const { return table_; }
   QPushButton* animateButton() const { return animate_; }
   QString feasibilityText() const;
+  // What the next plan uses (0 opening or angle: the demonstration's, minus the margin).
+  QDoubleSpinBox* openingSpin() const { return opening_; }
+  QDoubleSpinBox* stepSpin() const { return step_; }
+  QDoubleSpinBox* doorAngleSpin() const { return door_angle_; }
+  QDoubleSpinBox* doorStepSpin() const { return door_step_; }
+  QDoubleSpinBox* speedSpin() const { return speed_; }
  Q_SIGNALS:
+  void adjustmentsChanged();                       // opening, step, angle or angle step edited
   void animateFrame(const kinematics::Joints& q);  // one pose of the animation
   void rowSelected(int row);
 
  private:
   QLabel *params_, *feasibility_;
+  QDoubleSpinBox *opening_, *step_, *door_angle_, *door_step_, *speed_;
   QTableWidget* table_;
   QPushButton* animate_;
   QTimer* timer_;

@@ -2,6 +2,7 @@
 
 #include <QDir>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -86,6 +87,16 @@ void TrialWorker::abort() {
   std::lock_guard lock(mutex_);
   abort_ = true;
   cv_.notify_all();
+}
+
+void TrialWorker::setPlanAdjustments(double opening_m, double step_m, double door_angle_deg,
+                                     double door_step_deg) {
+  std::lock_guard lock(mutex_);
+  adjust_.opening_m = opening_m > 0.0 ? std::optional<double>(opening_m) : std::nullopt;
+  adjust_.step_m = step_m;
+  adjust_.door_opening_rad =
+      door_angle_deg > 0.0 ? std::optional<double>(door_angle_deg * M_PI / 180.0) : std::nullopt;
+  adjust_.door_step_rad = door_step_deg * M_PI / 180.0;
 }
 
 void TrialWorker::stop() {
@@ -237,6 +248,7 @@ void TrialWorker::runTrial(const TrialSettings& s) {
     cfg.tcp_to_gripper = s.tcp_to_gripper;
     cfg.lateral_limit_n = s.lateral_limit_n;
     cfg.axial_limit_n = s.axial_limit_n;
+    cfg.waypoint_speed_m_s = s.waypoint_speed_m_s;
 
     auto last_emit = std::make_shared<std::chrono::steady_clock::time_point>();
     const session::TrialHooks hooks = makeHooks(last_emit);
@@ -283,6 +295,10 @@ void TrialWorker::runTrial(const TrialSettings& s) {
 
     // 5. Plan, with the feasibility checks.
     if (!begin(kPlan)) throw std::runtime_error("aborted by the operator before planning");
+    {
+      std::lock_guard lock(mutex_);
+      trial.set_plan_adjustments(adjust_);
+    }
     trial.plan();
     PlanView view;
     view.plan = *trial.trial_plan();
@@ -360,6 +376,7 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
     c.demo_dir = s.demo_dir.toStdString();
     c.lateral_limit_n = s.lateral_limit_n;
     c.axial_limit_n = s.axial_limit_n;
+    c.waypoint_speed_m_s = s.waypoint_speed_m_s;
     {
       calibration::CalibrationFile shown = c.calibration;
       shown.tcp_to_gripper.reset();
@@ -393,6 +410,10 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
              .arg(q(vision::to_string(s.model.cls)))
              .arg(s.model.confidence, 0, 'f', 2));
     begin(kPlan);
+    {
+      std::lock_guard lock(mutex_);
+      trial.set_plan_adjustments(adjust_);
+    }
     trial.plan();
     PlanView view;
     view.plan = *trial.trial_plan();

@@ -34,6 +34,7 @@ struct TrialSettings {
   bool step_mode = true;  // each step waits for Next
   QString workspace;      // folder; created when missing
   double lateral_limit_n = 40.0, axial_limit_n = 80.0;  // the force watchdog
+  double waypoint_speed_m_s = 0.2;                      // the Trajectory panel's speed
   std::optional<Eigen::Isometry3d> tcp_to_gripper;      // entered; default measured
 };
 
@@ -48,6 +49,7 @@ struct RobotRunSettings {
   bool step_mode = true;
   QString workspace;
   double lateral_limit_n = 40.0, axial_limit_n = 80.0;
+  double waypoint_speed_m_s = 0.2;
 };
 
 // A plan as the GUI shows it: every pose in the base frame and in the demonstration's camera
@@ -75,6 +77,10 @@ class TrialWorker : public QObject {
   void pause();     // step mode from here on: hold before the next step
   void abort();     // end the trial at the next step boundary (robot stopped, log kept)
   void stop();      // STOP: the robot stops now, force mode ends, the trial ends
+  // The Trajectory panel's opening and step: read when the plan step runs (so they can change
+  // while the trial waits before it). Non-positive opening or angle: the demonstration's.
+  void setPlanAdjustments(double opening_m, double step_m, double door_angle_deg,
+                          double door_step_deg);
   bool running() const { return running_.load(); }
 
  public Q_SLOTS:
@@ -152,6 +158,7 @@ class TrialWorker : public QObject {
   bool abort_ = false;
   int waiting_index_ = -1;
   std::atomic<bool> stop_{false};
+  session::PlanAdjustments adjust_;  // under mutex_
   std::atomic<bool> running_{false};
   std::function<void()> state_probe_;  // emits the cell's state while waiting
 };

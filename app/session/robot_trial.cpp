@@ -27,6 +27,7 @@ struct RobotTrial::Impl {
   NoTrialCamera camera;
   std::unique_ptr<workflow::TrialRunner> runner;
   std::optional<kinematics::Joints> q_now;
+  PlanAdjustments adjust;
   std::optional<planning::TrialPlan> plan;
   std::string refusal;
   std::optional<workflow::TrialResult> result;
@@ -71,6 +72,11 @@ void RobotTrial::connect() {
   if (!m.q_now) throw std::runtime_error("no RTDE data from " + m.c.host + " within 2 s");
   workflow::TrialOptions to =
       trial_options(m.hooks, m.folder, m.c.lateral_limit_n, m.c.axial_limit_n);
+  if (!(m.c.waypoint_speed_m_s > 0.0 && m.c.waypoint_speed_m_s <= 0.5)) {
+    throw InputError("waypoint speed", "", std::to_string(m.c.waypoint_speed_m_s) + " m/s",
+                     "use a speed above 0 and at most 0.5 m/s (thesis: 0.2)");
+  }
+  to.waypoints.v = m.c.waypoint_speed_m_s;
   to.progress = m.hooks.progress;
   m.runner =
       std::make_unique<workflow::TrialRunner>(*m.robot, *m.gripper, m.camera, *m.robot_model, to);
@@ -91,6 +97,10 @@ void RobotTrial::plan() {
   req.calibration = &m.c.calibration;
   req.capture_T_B_T = m.capture;
   req.q_now = m.q_now;
+  req.options.opening_m = m.adjust.opening_m;
+  req.options.step_m = m.adjust.step_m;
+  req.options.door_opening_rad = m.adjust.door_opening_rad;
+  req.options.door_step_rad = m.adjust.door_step_rad;
   planning::TrialPlan plan;
   try {
     plan = workflow::plan_from_model(*m.robot_model, req, m.c.model_source, m.c.calibration_source);
@@ -159,6 +169,7 @@ nlohmann::json RobotTrial::finish(workflow::Workspace& ws) {
           {"seconds", row.duration_s}};
 }
 
+void RobotTrial::set_plan_adjustments(const PlanAdjustments& a) { impl_->adjust = a; }
 const std::optional<planning::TrialPlan>& RobotTrial::trial_plan() const { return impl_->plan; }
 const std::string& RobotTrial::plan_refusal() const { return impl_->refusal; }
 const std::optional<workflow::TrialResult>& RobotTrial::result() const { return impl_->result; }

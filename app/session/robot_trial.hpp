@@ -33,6 +33,7 @@ struct RobotTrialConfig {
   std::string calibration_source = "calibration";
   std::filesystem::path demo_dir;  // the demonstration: its first frame's capture pose
   double lateral_limit_n = 40.0, axial_limit_n = 80.0;
+  double waypoint_speed_m_s = 0.2;  // between the opening and closing waypoints (thesis: v = 0.2)
 };
 
 class RobotTrial {
@@ -48,6 +49,8 @@ class RobotTrial {
   void connect();
   // plan_from_model from the robot's joints now: an infeasible plan is kept as the refusal;
   // InputError (no calibration, unusable quality, an unknown or unplannable model) is thrown.
+  // The opening and step the next plan() uses (defaults: the demonstration's, 5 cm / 5 deg).
+  void set_plan_adjustments(const PlanAdjustments& adjustments);
   void plan();
   void execute();  // TrialRunner::run when the plan is feasible
   // Adds the trial to the workspace; JSON: feasible, completed, failed_step, comment, opening,

@@ -59,6 +59,7 @@ struct SimulatedTrial::Impl {
   Eigen::Isometry3d capture = Eigen::Isometry3d::Identity();
   bool detection_ok = false;
   double centre_error = 0.0;
+  PlanAdjustments adjust;
   std::optional<planning::TrialPlan> plan;
   std::string plan_refusal;
   std::optional<workflow::TrialResult> result;
@@ -133,6 +134,11 @@ void SimulatedTrial::start_cell() {
                                               m.c.fault == "frame-loss");
   workflow::TrialOptions to =
       trial_options(m.hooks, m.folder, m.c.lateral_limit_n, m.c.axial_limit_n);
+  if (!(m.c.waypoint_speed_m_s > 0.0 && m.c.waypoint_speed_m_s <= 0.5)) {
+    throw InputError("waypoint speed", "", std::to_string(m.c.waypoint_speed_m_s) + " m/s",
+                     "use a speed above 0 and at most 0.5 m/s (thesis: 0.2)");
+  }
+  to.waypoints.v = m.c.waypoint_speed_m_s;
   to.progress = [this](const std::string& s) {
     Impl& mm = *impl_;
     if (mm.hooks.progress) mm.hooks.progress(s);
@@ -201,6 +207,10 @@ void SimulatedTrial::plan() {
     req.calibration = &m.cal;
     req.capture_T_B_T = m.capture;
     req.q_now = m.cell->controller->state().actual_q;
+    req.options.opening_m = m.adjust.opening_m;
+    req.options.step_m = m.adjust.step_m;
+    req.options.door_opening_rad = m.adjust.door_opening_rad;
+    req.options.door_step_rad = m.adjust.door_step_rad;
     try {
       plan = workflow::plan_from_model(m.scenario.robot, req, (m.folder / "model.json").string(),
                                        (m.folder / "calibration.json").string());
@@ -295,6 +305,7 @@ nlohmann::json SimulatedTrial::finish(workflow::Workspace& ws) {
           {"seconds", seconds}};
 }
 
+void SimulatedTrial::set_plan_adjustments(const PlanAdjustments& a) { impl_->adjust = a; }
 const sim::Scenario& SimulatedTrial::scenario() const { return impl_->scenario; }
 const calibration::CalibrationFile& SimulatedTrial::calibration() const { return impl_->cal; }
 const sim::SimController* SimulatedTrial::controller() const {

@@ -49,6 +49,7 @@ struct SimulatedTrialConfig {
   // scenario's gripper mount, as thesis 5.3.2 measures it).
   std::optional<Eigen::Isometry3d> tcp_to_gripper;
   double lateral_limit_n = 40.0, axial_limit_n = 80.0;  // the force watchdog (TrialOptions)
+  double waypoint_speed_m_s = 0.2;  // between the opening and closing waypoints (thesis: v = 0.2)
 };
 
 class SimulatedTrial {
@@ -66,8 +67,10 @@ class SimulatedTrial {
   void start_cell();  // "go to capture pose": the cell up, the robot at its recording pose
   void record();      // the simulated person opens (and closes) the part
   void detect();      // the detector on the recording; judged against the ground truth
-  void plan();        // plan_from_model; a refusal is kept, not thrown
-  void execute();     // TrialRunner::run when the plan is feasible
+  // The opening and step the next plan() uses (defaults: the demonstration's, 5 cm / 5 deg).
+  void set_plan_adjustments(const PlanAdjustments& adjustments);
+  void plan();     // plan_from_model; a refusal is kept, not thrown
+  void execute();  // TrialRunner::run when the plan is feasible
   // Judges the three phases, adds the trial to the workspace and returns drawerctl demo's JSON.
   nlohmann::json finish(workflow::Workspace& workspace);
 

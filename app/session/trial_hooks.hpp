@@ -24,6 +24,16 @@ struct TrialHooks {
   std::function<void(workflow::TrialStep)> step_started;  // just before each execution step
 };
 
+// What the operator may change before the plan step (the Trajectory panel, drawerctl plan's
+// options): the opening length (default: the demonstration's largest opening minus a margin)
+// and the waypoint step, for drawers; the door's angle and angle step for doors.
+struct PlanAdjustments {
+  std::optional<double> opening_m;
+  double step_m = 0.05;
+  std::optional<double> door_opening_rad;
+  double door_step_rad = 5.0 * 3.14159265358979323846 / 180.0;
+};
+
 // The runner's options: the hooks (step_started reported in auto mode too), the trial folder,
 // the watchdog's limits. progress is left to the caller (it may add to the hooks' own).
 workflow::TrialOptions trial_options(const TrialHooks& hooks, const std::filesystem::path& folder,

@@ -324,6 +324,11 @@ class TestMainWindow : public QObject {
         QTRY_COMPARE_WITH_TIMEOUT(w.sidebar()->item(index)->data(Qt::UserRole).toString(),
                                   QString("waiting"), 5000);
         QVERIFY(w.executionPanel()->nextButton()->isEnabled());
+        if (index == TrialWorker::stepIndex("plan")) {
+          // Edited while the trial waits before planning: the plan takes them.
+          w.trajectoryPanel()->openingSpin()->setValue(0.15);
+          w.trajectoryPanel()->stepSpin()->setValue(0.03);
+        }
         QTest::mouseClick(w.executionPanel()->nextButton(), Qt::LeftButton);
         ++clicks;
       }
@@ -337,6 +342,8 @@ class TestMainWindow : public QObject {
     for (const QString& step : TrialWorker::stepNames())
       QVERIFY2(step_state(w, step) == "done", qPrintable(step + ": " + step_state(w, step)));
     QVERIFY(w.executionPanel()->resultText().startsWith("SUCCESS"));
+    QCOMPARE(o["opening_planned_m"].toDouble(), 0.15);
+    QVERIFY(o["opening_achieved_m"].toDouble() > 0.13);
     QVERIFY2(w.statusText().contains("robot mode: running"), qPrintable(w.statusText()));
     QVERIFY(w.executionPanel()->bannerText().isEmpty());
 
@@ -346,7 +353,9 @@ class TestMainWindow : public QObject {
     QVERIFY(w.calibrationPanel()->summary().contains("simulator's truth"));
     QVERIFY(w.modelPanel()->table()->rowCount() >= 1);
     QVERIFY(w.modelPanel()->summary().startsWith("drawer"));
-    QVERIFY(w.trajectoryPanel()->table()->rowCount() >= 5);
+    // Pre-grasp, grasp, 5 opening waypoints of 3 cm, the closing ones, retreat.
+    QVERIFY2(w.trajectoryPanel()->table()->rowCount() >= 12,
+             qPrintable(QString::number(w.trajectoryPanel()->table()->rowCount())));
     QVERIFY(w.trajectoryPanel()->feasibilityText().startsWith("Feasible"));
     QVERIFY(w.capturePanel()->demonstrations()->count() >= 1);
     QVERIFY(w.logConsole()->toPlainText().contains("open: done"));
