@@ -183,28 +183,79 @@ session::TrialHooks TrialWorker::makeHooks(
   return hooks;
 }
 
-void TrialWorker::runTrial(const TrialSettings& s) {
+void TrialWorker::startRun(bool step_mode) {
   running_ = true;
   stop_ = false;
   {
     std::lock_guard lock(mutex_);
-    step_mode_ = s.step_mode;
+    step_mode_ = step_mode;
     go_ = false;
     abort_ = false;
     waiting_index_ = -1;
   }
   state_probe_ = nullptr;
-  int current = -1;
-  const auto begin = [&](int index) {
-    if (!waitForGo(index)) return false;
-    current = index;
-    Q_EMIT stepStarted(index);
-    return true;
-  };
-  const auto done = [&](int index, bool ok, const QString& detail) {
-    Q_EMIT stepFinished(index, ok, detail);
-    current = -1;
-  };
+  current_step_ = -1;
+}
+
+void TrialWorker::beginStep(int index) {
+  if (!waitForGo(index)) {
+    throw std::runtime_error("aborted by the operator before " + stepNames()[index].toStdString());
+  }
+  current_step_ = index;
+  Q_EMIT stepStarted(index);
+}
+
+void TrialWorker::endStep(int index, bool ok, const QString& detail) {
+  Q_EMIT stepFinished(index, ok, detail);
+  current_step_ = -1;
+}
+
+template <class Trial>
+void TrialWorker::planStep(Trial& trial, const Eigen::Isometry3d& T_T_C) {
+  beginStep(kPlan);
+  {
+    std::lock_guard lock(mutex_);
+    trial.set_plan_adjustments(adjust_);
+  }
+  trial.plan();
+  PlanView view;
+  view.plan = *trial.trial_plan();
+  view.T_C_B = (trial.capture_T_B_T() * T_T_C).inverse();
+  view.refusal = q(trial.plan_refusal());
+  Q_EMIT planReady(view);
+  endStep(kPlan, view.plan.feasible, view.plan.feasible ? "feasible" : view.refusal);
+}
+
+template <class Trial>
+void TrialWorker::executeAndReport(Trial& trial, workflow::Workspace& ws) {
+  // The runner's own steps report themselves (progress lines); a failed one is marked here.
+  trial.execute();
+  if (state_probe_) state_probe_();
+  const auto& r = *trial.result();
+  if (!r.failed_step.empty()) {
+    const int failed = stepIndex(q(r.failed_step));
+    if (failed >= 0) Q_EMIT stepFinished(failed, false, q(r.comment));
+  }
+  Q_EMIT stepStarted(kReport);
+  const nlohmann::json summary = trial.finish(ws);
+  Q_EMIT stepFinished(kReport, summary["success"].get<bool>(), q(summary["comment"]));
+  state_probe_ = nullptr;
+  Q_EMIT connectionChanged(false, false, false, false);
+  running_ = false;
+  Q_EMIT trialFinished(q(summary.dump()));
+}
+
+void TrialWorker::failRun(const std::exception& e) {
+  state_probe_ = nullptr;
+  if (current_step_ >= 0) Q_EMIT stepFinished(current_step_, false, q(e.what()));
+  current_step_ = -1;
+  Q_EMIT connectionChanged(false, false, false, false);
+  running_ = false;
+  Q_EMIT trialFailed(q(e.what()));
+}
+
+void TrialWorker::runTrial(const TrialSettings& s) {
+  startRun(s.step_mode);
   try {
     const fs::path root = s.workspace.isEmpty() ? fs::path("drawerbench-workspace")
                                                 : fs::path(s.workspace.toStdString());
@@ -216,7 +267,7 @@ void TrialWorker::runTrial(const TrialSettings& s) {
     Q_EMIT logLine("trial folder: " + q(folder.string()));
 
     // 1. Calibration: hand-eye in the simulated cell, automatic viewpoints around a board.
-    if (!begin(kCalibrate)) throw std::runtime_error("aborted by the operator before calibrate");
+    beginStep(kCalibrate);
     double et = 0.0, er = 0.0;
     const auto t0 = std::chrono::steady_clock::now();
     calibration::CalibrationFile cal = session::simulated_calibration(
@@ -228,10 +279,10 @@ void TrialWorker::runTrial(const TrialSettings& s) {
       shown.tcp_to_gripper.reset();
       Q_EMIT calibrationReady(q(calibration::calibration_to_json(shown).dump(2)), et * 1000.0, er);
     }
-    done(kCalibrate, true,
-         QString("T_T_C %1 mm, %2 deg from the truth")
-             .arg(et * 1000.0, 0, 'f', 2)
-             .arg(er, 0, 'f', 3));
+    endStep(kCalibrate, true,
+            QString("T_T_C %1 mm, %2 deg from the truth")
+                .arg(et * 1000.0, 0, 'f', 2)
+                .arg(er, 0, 'f', 3));
 
     session::SimulatedTrialConfig cfg;
     cfg.scenario =
@@ -255,7 +306,7 @@ void TrialWorker::runTrial(const TrialSettings& s) {
     session::SimulatedTrial trial(cfg, cal, et, er, folder, name, hooks);
 
     // 2. The robot at its capture pose.
-    if (!begin(kCapturePose)) throw std::runtime_error("aborted by the operator before capture");
+    beginStep(kCapturePose);
     trial.start_cell();
     Q_EMIT connectionChanged(true, true, true, true);
     state_probe_ = [this, &trial, last_emit] {
@@ -267,16 +318,16 @@ void TrialWorker::runTrial(const TrialSettings& s) {
                      static_cast<int>(st.safety_mode), 0.0, static_cast<int>(st.robot_mode));
     };
     state_probe_();
-    done(kCapturePose, true, "robot at the recording pose");
+    endStep(kCapturePose, true, "robot at the recording pose");
 
     // 3. The demonstration through the robot's camera.
-    if (!begin(kRecord)) throw std::runtime_error("aborted by the operator before recording");
+    beginStep(kRecord);
     trial.record();
     Q_EMIT demonstrationReady(q(trial.demo_dir().string()), prepare(trial.demo_dir()));
-    done(kRecord, true, QString("%1 frames").arg(s.frames));
+    endStep(kRecord, true, QString("%1 frames").arg(s.frames));
 
     // 4. Detection.
-    if (!begin(kDetect)) throw std::runtime_error("aborted by the operator before detection");
+    beginStep(kDetect);
     trial.detect();
     Q_EMIT detectionReady(*trial.model());
     {
@@ -287,74 +338,22 @@ void TrialWorker::runTrial(const TrialSettings& s) {
       Eigen::Map<Eigen::Matrix4d>(g.data()) = trial.calibration().tcp_to_gripper->T_T_G.matrix();
       Q_EMIT cameraPose(q(trial.scenario().robot.name), c, g);
     }
-    done(kDetect, trial.detection_ok(),
-         QString("%1, confidence %2, centre %3 mm from the truth")
-             .arg(q(vision::to_string(trial.model()->cls)))
-             .arg(trial.model()->confidence, 0, 'f', 2)
-             .arg(trial.centre_error_m() * 1000.0, 0, 'f', 1));
+    endStep(kDetect, trial.detection_ok(),
+            QString("%1, confidence %2, centre %3 mm from the truth")
+                .arg(q(vision::to_string(trial.model()->cls)))
+                .arg(trial.model()->confidence, 0, 'f', 2)
+                .arg(trial.centre_error_m() * 1000.0, 0, 'f', 1));
 
     // 5. Plan, with the feasibility checks.
-    if (!begin(kPlan)) throw std::runtime_error("aborted by the operator before planning");
-    {
-      std::lock_guard lock(mutex_);
-      trial.set_plan_adjustments(adjust_);
-    }
-    trial.plan();
-    PlanView view;
-    view.plan = *trial.trial_plan();
-    view.T_C_B = (trial.capture_T_B_T() * trial.calibration().hand_eye->T_T_C).inverse();
-    view.refusal = q(trial.plan_refusal());
-    Q_EMIT planReady(view);
-    done(kPlan, view.plan.feasible, view.plan.feasible ? "feasible" : view.refusal);
-
-    // 6. Execution (the runner's own steps report themselves).
-    trial.execute();
-    state_probe_();
-    const auto& r = *trial.result();
-    if (!r.failed_step.empty()) {
-      const int failed = stepIndex(q(r.failed_step));
-      if (failed >= 0) Q_EMIT stepFinished(failed, false, q(r.comment));
-    }
-    Q_EMIT stepStarted(kReport);
-    const nlohmann::json summary = trial.finish(ws);
-    Q_EMIT stepFinished(kReport, summary["success"].get<bool>(), q(summary["comment"]));
-    state_probe_ = nullptr;
-    Q_EMIT connectionChanged(false, false, false, false);
-    running_ = false;
-    Q_EMIT trialFinished(q(summary.dump()));
+    planStep(trial, trial.calibration().hand_eye->T_T_C);
+    executeAndReport(trial, ws);
   } catch (const std::exception& e) {
-    state_probe_ = nullptr;
-    if (current >= 0) Q_EMIT stepFinished(current, false, q(e.what()));
-    Q_EMIT connectionChanged(false, false, false, false);
-    running_ = false;
-    const InputError* ie = dynamic_cast<const InputError*>(&e);
-    Q_EMIT trialFailed(ie ? q(ie->what()) : q(e.what()));
+    failRun(e);
   }
 }
 
 void TrialWorker::runOnRobot(const RobotRunSettings& s) {
-  running_ = true;
-  stop_ = false;
-  {
-    std::lock_guard lock(mutex_);
-    step_mode_ = s.step_mode;
-    go_ = false;
-    abort_ = false;
-    waiting_index_ = -1;
-  }
-  state_probe_ = nullptr;
-  int current = -1;
-  const auto begin = [&](int index) {
-    if (!waitForGo(index))
-      throw std::runtime_error("aborted by the operator before " +
-                               stepNames()[index].toStdString());
-    current = index;
-    Q_EMIT stepStarted(index);
-  };
-  const auto done = [&](int index, bool ok, const QString& detail) {
-    Q_EMIT stepFinished(index, ok, detail);
-    current = -1;
-  };
+  startRun(s.step_mode);
   try {
     const fs::path root = s.workspace.toStdString();
     workflow::Workspace ws(root.string());
@@ -362,7 +361,7 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
     const fs::path folder = root / name;
     Q_EMIT trialStarted(q(folder.string()));
 
-    begin(kCalibrate);
+    beginStep(kCalibrate);
     session::RobotTrialConfig c;
     c.host = s.host.toStdString();
     c.rtde_port = static_cast<std::uint16_t>(s.rtde_port);
@@ -382,17 +381,17 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
       shown.tcp_to_gripper.reset();
       Q_EMIT calibrationReady(q(calibration::calibration_to_json(shown).dump(2)), -1.0, 0.0);
     }
-    done(kCalibrate, true, "loaded " + s.calibration_file);
+    endStep(kCalibrate, true, "loaded " + s.calibration_file);
 
     auto last_emit = std::make_shared<std::chrono::steady_clock::time_point>();
     session::RobotTrial trial(c, folder, name, makeHooks(last_emit));
-    begin(kCapturePose);
+    beginStep(kCapturePose);
     trial.connect();
     Q_EMIT connectionChanged(true, true, true, false);
-    done(kCapturePose, true, "the demonstration's capture pose; robot connected");
-    begin(kRecord);
-    done(kRecord, true, "the open demonstration " + s.demo_dir);
-    begin(kDetect);
+    endStep(kCapturePose, true, "the demonstration's capture pose; robot connected");
+    beginStep(kRecord);
+    endStep(kRecord, true, "the open demonstration " + s.demo_dir);
+    beginStep(kDetect);
     {
       const Eigen::Isometry3d T_C_B =
           (trial.capture_T_B_T() * c.calibration.hand_eye->T_T_C).inverse();
@@ -405,39 +404,14 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
       const auto q0 = *trial.q_now();
       emitRobotState(QVector<double>(q0.begin(), q0.end()), -1, 0.0);
     }
-    done(kDetect, true,
-         QString("%1, confidence %2 (the model shown)")
-             .arg(q(vision::to_string(s.model.cls)))
-             .arg(s.model.confidence, 0, 'f', 2));
-    begin(kPlan);
-    {
-      std::lock_guard lock(mutex_);
-      trial.set_plan_adjustments(adjust_);
-    }
-    trial.plan();
-    PlanView view;
-    view.plan = *trial.trial_plan();
-    view.T_C_B = (trial.capture_T_B_T() * c.calibration.hand_eye->T_T_C).inverse();
-    view.refusal = q(trial.plan_refusal());
-    Q_EMIT planReady(view);
-    done(kPlan, view.plan.feasible, view.plan.feasible ? "feasible" : view.refusal);
-    trial.execute();
-    const auto& r = *trial.result();
-    if (!r.failed_step.empty()) {
-      const int failed = stepIndex(q(r.failed_step));
-      if (failed >= 0) Q_EMIT stepFinished(failed, false, q(r.comment));
-    }
-    Q_EMIT stepStarted(kReport);
-    const nlohmann::json summary = trial.finish(ws);
-    Q_EMIT stepFinished(kReport, summary["success"].get<bool>(), q(summary["comment"]));
-    Q_EMIT connectionChanged(false, false, false, false);
-    running_ = false;
-    Q_EMIT trialFinished(q(summary.dump()));
+    endStep(kDetect, true,
+            QString("%1, confidence %2 (the model shown)")
+                .arg(q(vision::to_string(s.model.cls)))
+                .arg(s.model.confidence, 0, 'f', 2));
+    planStep(trial, c.calibration.hand_eye->T_T_C);
+    executeAndReport(trial, ws);
   } catch (const std::exception& e) {
-    if (current >= 0) Q_EMIT stepFinished(current, false, q(e.what()));
-    Q_EMIT connectionChanged(false, false, false, false);
-    running_ = false;
-    Q_EMIT trialFailed(q(e.what()));
+    failRun(e);
   }
 }
 

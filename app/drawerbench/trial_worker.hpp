@@ -18,6 +18,7 @@
 #include "app/session/trial_hooks.hpp"
 #include "core/planning/trial_plan.hpp"
 #include "core/vision/detector.hpp"
+#include "core/workflow/workspace.hpp"
 #include "widgets/force_plot.hpp"
 #include "widgets/model_view_geometry.hpp"
 
@@ -146,6 +147,18 @@ class TrialWorker : public QObject {
   bool waitForGo(int index);
   std::optional<bool> pollGo(int index);  // the runner's gate: never blocks
   void emitRobotState(const QVector<double>& q, int safety_mode, double rate, int robot_mode = -1);
+  // The steps both trial kinds share: the gate reset, a step's start (throws when the operator
+  // aborts before it) and end, the plan step, the execution with the report, a failure.
+  void startRun(bool step_mode);
+  void beginStep(int index);
+  void endStep(int index, bool ok, const QString& detail);
+  template <class Trial>
+  void planStep(Trial& trial, const Eigen::Isometry3d& T_T_C);
+  template <class Trial>
+  void executeAndReport(Trial& trial, workflow::Workspace& workspace);
+  void failRun(const std::exception& e);
+  int current_step_ = -1;  // worker thread only
+
   // The trial's hooks: events to the log and the sidebar, the gate, live samples.
   session::TrialHooks makeHooks(
       const std::shared_ptr<std::chrono::steady_clock::time_point>& last_emit);

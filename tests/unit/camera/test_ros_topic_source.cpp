@@ -231,7 +231,15 @@ TEST_F(CameraRosTopicSource, UnsynchronisedStreams) {
   source.open();
   const std::string e = input_error([&] { source.next(); });
   EXPECT_TRUE(contains(e, "colour and depth are not synchronised")) << e;
-  EXPECT_TRUE(contains(e, "0.03")) << e;  // how far apart they were
+  // How far apart they were: depth is stamped 33 ms after colour, so the nearest colour image is
+  // about 33 ms away (less when the publisher's period jitters, as it does under load), always
+  // beyond the 20 ms tolerance.
+  const std::string key = "the closest were ";
+  const auto at = e.find(key);
+  ASSERT_NE(at, std::string::npos) << e;
+  const double closest = std::stod(e.substr(at + key.size()));
+  EXPECT_GT(closest, 0.02) << e;
+  EXPECT_LT(closest, 0.05) << e;
 }
 
 TEST_F(CameraRosTopicSource, NothingPublished) {
