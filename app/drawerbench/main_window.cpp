@@ -185,7 +185,7 @@ void MainWindow::buildDocks() {
   tcp_gripper_ = new TcpGripperPanel;
   model_panel_ = new ModelPanel;
   trajectory_ = new TrajectoryPanel;
-  auto* de = dock(execution_, tr("Execution"), "executionDock", Qt::RightDockWidgetArea);
+  dock(execution_, tr("Execution"), "executionDock", Qt::RightDockWidgetArea);
   auto* dc = dock(capture_, tr("Capture"), "captureDock", Qt::RightDockWidgetArea);
   auto* dk = dock(calibration_, tr("Calibration"), "calibrationDock", Qt::RightDockWidgetArea);
   auto* dg = dock(tcp_gripper_, tr("TCP to gripper"), "tcpGripperDock", Qt::RightDockWidgetArea);
@@ -196,7 +196,6 @@ void MainWindow::buildDocks() {
   tabifyDockWidget(dg, dm);
   tabifyDockWidget(dm, dt);
   dc->raise();
-  (void)de;
 
   plot_ = new widgets::ForcePlot;
   plot_->setObjectName("forcePlot");
