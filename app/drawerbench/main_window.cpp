@@ -514,6 +514,22 @@ void MainWindow::connectWorker() {
 
 bool MainWindow::trialRunning() const { return worker_->running(); }
 
+void MainWindow::resetForTrial(double lateral_limit_n, double axial_limit_n, bool clear_detection) {
+  for (int i = 0; i < step_names_.size(); ++i) setStepState(i, kStatePending);
+  plan_.reset();
+  have_camera_frame_ = false;
+  view_->clearOverlays();
+  view_->setRobot({});
+  // A robot trial plans on the model shown; a simulated one records and detects anew.
+  if (clear_detection) view_->clearDetection();
+  execution_->showBanner({});
+  execution_->setResult({}, true);
+  execution_->setRunning(true);
+  plot_->clear();
+  plot_->setLimits(lateral_limit_n, axial_limit_n);
+  summary_.clear();
+}
+
 void MainWindow::newTrial() {
   if (trialRunning()) return;
   if (!connection_.simulated) {
@@ -544,17 +560,7 @@ void MainWindow::newTrial() {
     r.step_mode = execution_->stepMode()->isChecked();
     r.workspace = workspace_;
     r.waypoint_speed_m_s = trajectory_->speedSpin()->value();
-    for (int i = 0; i < step_names_.size(); ++i) setStepState(i, kStatePending);
-    plan_.reset();
-    have_camera_frame_ = false;
-    view_->clearOverlays();
-    view_->setRobot({});
-    execution_->showBanner({});
-    execution_->setResult({}, true);
-    execution_->setRunning(true);
-    plot_->clear();
-    plot_->setLimits(r.lateral_limit_n, r.axial_limit_n);
-    summary_.clear();
+    resetForTrial(r.lateral_limit_n, r.axial_limit_n, false);
     last_settings_ = TrialSettings{};
     last_settings_.scenario = tr("robot at %1").arg(r.host);
     appendLog(tr("new trial on the robot at %1 (%2), %3")
@@ -569,18 +575,7 @@ void MainWindow::newTrial() {
   s.tcp_to_gripper = tcp_gripper_->override();
   s.waypoint_speed_m_s = trajectory_->speedSpin()->value();
   last_settings_ = s;
-  for (int i = 0; i < step_names_.size(); ++i) setStepState(i, kStatePending);
-  plan_.reset();
-  have_camera_frame_ = false;
-  view_->clearOverlays();
-  view_->setRobot({});
-  view_->clearDetection();
-  execution_->showBanner({});
-  execution_->setResult({}, true);
-  execution_->setRunning(true);
-  plot_->clear();
-  plot_->setLimits(s.lateral_limit_n, s.axial_limit_n);
-  summary_.clear();
+  resetForTrial(s.lateral_limit_n, s.axial_limit_n, true);
   appendLog(tr("new trial: %1, %2, seed %3, fault %4, %5")
                 .arg(s.scenario, s.part)
                 .arg(s.seed)

@@ -119,6 +119,8 @@ class MainWindow : public QMainWindow {
   void buildActions();
   void buildDocks();
   void connectWorker();
+  // The sidebar, the views, the execution panel and the plot made ready for a new trial.
+  void resetForTrial(double lateral_limit_n, double axial_limit_n, bool clear_detection);
   void setStepState(int index, const QString& state, const QString& detail = {});
   void appendLog(const QString& line);
   void updateRobot(const QVector<double>& q, int safety_mode, double rate, int robot_mode = -1);
