@@ -7,6 +7,7 @@
 
 #include "app/drawerctl/cli_args.hpp"
 #include "app/drawerctl/commands.hpp"
+#include "app/session/camera_sources.hpp"
 #include "core/camera/source_factory.hpp"
 #include "core/common/input_error.hpp"
 
@@ -21,6 +22,8 @@ struct ImportOptions {
   std::string associations, intrinsics, camera_name;
   std::string color_topic, depth_topic, info_topic;
   std::string capture_pose;  // x,y,z,rx,ry,rz for every frame (the robot's, at capture)
+  std::string robot_host;    // or: each frame's pose from this robot's RTDE as it is recorded
+  std::uint16_t robot_rtde_port = 30004;
   bool json = false;
 };
 
@@ -48,6 +51,13 @@ int run_import(const ImportOptions& o) {
   camera::RecordOptions ro;
   ro.frames = o.frames;
   ro.scenario = source->name();
+  if (!o.capture_pose.empty() && !o.robot_host.empty()) {
+    throw InputError("--capture-pose", "", "given together with --robot-host",
+                     "give one: a fixed pose, or the robot to read each frame's pose from");
+  }
+  if (!o.robot_host.empty()) {
+    ro.capture_pose = session::robot_capture_pose(o.robot_host, o.robot_rtde_port);
+  }
   if (!o.capture_pose.empty()) {
     const auto pose = parse_array<6>(o.capture_pose, "--capture-pose", "0.1,-0.4,0.5,2.2,-2.2,0");
     ro.capture_pose = [pose](const camera::CameraFrame&) {
@@ -99,6 +109,10 @@ void add_import_commands(CLI::App& app, int& exit_code) {
   c->add_option("--capture-pose", o->capture_pose,
                 "the robot's TCP pose at capture, x,y,z,rx,ry,rz (default: the recording's, "
                 "else zeros)");
+  c->add_option("--robot-host", o->robot_host,
+                "read each frame's capture pose from this robot's RTDE as it is recorded");
+  c->add_option("--robot-rtde-port", o->robot_rtde_port, "the robot's RTDE port")
+      ->capture_default_str();
   c->add_flag("--json", o->json, "print JSON");
   c->callback([o, &exit_code] { exit_code = run_import(*o); });
 }

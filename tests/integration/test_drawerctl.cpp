@@ -641,6 +641,35 @@ TEST(Drawerctl, ImportTumAndDemonstrationsThenDetect) {
                                         " --out " + (dir / "again").string() + " --json");
   EXPECT_EQ(again["frames"], 12);
 
+  // With a robot connected (the simulator served on loopback, standing at its default pose),
+  // each frame's capture pose is the robot's, not the recording's.
+  {
+    FILE* pipe = popen((std::string(DRAWERCTL_PATH) +
+                        " sim serve --rtde-port 0 --dashboard-port 0 --primary-port 0 "
+                        "--secondary-port 0 --realtime-port 0 --duration 15 2>&1")
+                           .c_str(),
+                       "r");
+    ASSERT_NE(pipe, nullptr);
+    char line[1024] = {};
+    ASSERT_NE(fgets(line, sizeof line, pipe), nullptr);
+    const int rtde = port_after(line, "RTDE on 127.0.0.1:");
+    const auto robot_posed = dir / "robot_posed";
+    const nlohmann::json rp = run_json(
+        "import --kind demonstration --path " + demo.string() + " --out " + robot_posed.string() +
+        " --robot-host 127.0.0.1 --robot-rtde-port " + std::to_string(rtde) + " --json");
+    EXPECT_EQ(rp["frames"], 12);
+    nlohmann::json m2;
+    std::ifstream(robot_posed / "meta.json") >> m2;
+    EXPECT_EQ(m2["frames"][0]["tcp_pose"], m2["frames"][11]["tcp_pose"]);  // it stood still
+    EXPECT_NE(m2["frames"][0]["tcp_pose"], meta["frames"][0]["tcp_pose"]);
+    const Result both =
+        run("import --kind demonstration --path " + demo.string() + " --out " +
+            (dir / "both").string() + " --robot-host 127.0.0.1 --capture-pose " + pose);
+    EXPECT_EQ(both.status, 2) << both.out;
+    EXPECT_NE(both.out.find("--robot-host"), std::string::npos) << both.out;
+    pclose(pipe);
+  }
+
   // Bad input: the option, the value and the fix.
   r = run("import --kind kinect --path " + tum.string() + " --out " + (dir / "x").string());
   EXPECT_EQ(r.status, 2) << r.out;
