@@ -7,8 +7,11 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
+
+#include "core/common/input_error.hpp"
 
 namespace drawerbench::camera::test {
 
@@ -56,6 +59,21 @@ inline std::vector<std::uint16_t> pattern_depth(int width, int height, int frame
   }
   depth.back() = 0;
   return depth;
+}
+
+// The InputError's text a call throws ("(no InputError)" when it throws none), and a substring
+// test, for the error-message checks.
+inline std::string input_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
 }
 
 }  // namespace drawerbench::camera::test

@@ -22,7 +22,9 @@
 namespace drawerbench::camera {
 namespace {
 
+using test::contains;
 using test::fresh_dir;
+using test::input_error;
 using test::pattern_depth;
 using test::pattern_rgb;
 namespace fs = std::filesystem;
@@ -114,19 +116,6 @@ fs::path write_bag(const std::string& name, const BagSpec& spec = {}) {
   bag.write(kColor, ros::Time(late), color_image(99, late, spec.color_encoding, spec.color_width));
   bag.close();
   return path;
-}
-
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
 }
 
 TEST(CameraBagSource, ImportsTheDefaultTopics) {

@@ -15,6 +15,7 @@ namespace drawerbench::camera {
 namespace {
 
 using test::fresh_dir;
+using test::input_error;
 using test::pattern_depth;
 using test::pattern_rgb;
 namespace fs = std::filesystem;
@@ -71,15 +72,6 @@ CameraFrame camera_frame(int k, int width = kW) {
   f.intrinsics = {width, kH, 5.0, 5.0, 3.0, 2.0};
   f.timestamp_s = k;
   return f;
-}
-
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
 }
 
 TEST(CameraDemonstrationSource, PlaysBackFramesWithTheirPoses) {

@@ -27,7 +27,9 @@ extern char** environ;
 namespace drawerbench::camera {
 namespace {
 
+using test::contains;
 using test::fresh_dir;
+using test::input_error;
 namespace fs = std::filesystem;
 
 // A child process (rosmaster, the publisher) with its output in a log file, stopped with
@@ -95,19 +97,6 @@ bool port_open(std::uint16_t port) {
   const bool ok = ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
   ::close(fd);
   return ok;
-}
-
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
 }
 
 class CameraRosTopicSource : public ::testing::Test {

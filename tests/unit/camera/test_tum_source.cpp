@@ -15,7 +15,9 @@
 namespace drawerbench::camera {
 namespace {
 
+using test::contains;
 using test::fresh_dir;
+using test::input_error;
 using test::pattern_depth;
 using test::pattern_rgb;
 namespace fs = std::filesystem;
@@ -66,21 +68,6 @@ fs::path write_sequence(const std::string& name) {
   write_text(dir / "rgb.txt", rgb_txt);
   write_text(dir / "depth.txt", depth_txt);
   return dir;
-}
-
-// What the error says, for EXPECT_THAT-free checks.
-template <typename F>
-std::string input_error(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
-
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
 }
 
 TEST(CameraTumSource, ImportsAnAssociatedSequence) {
