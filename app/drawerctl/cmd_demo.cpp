@@ -98,11 +98,7 @@ int run_demo_main(const DemoOptions& o) {
   if (!(o.speedup >= 1.0 && o.speedup <= 20.0)) {
     throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
   }
-  const std::vector<std::string>& faults = session::simulated_faults();
-  if (std::find(faults.begin(), faults.end(), o.fault) == faults.end()) {
-    throw InputError("--fault", "", "\"" + o.fault + "\"",
-                     "use none, grasp-miss, stuck, connection-drop, frame-loss or gripper-fault");
-  }
+  session::check_simulated_fault(o.fault, "--fault");
   const auto seed = static_cast<std::uint64_t>(o.seed);
   const auto t0 = std::chrono::steady_clock::now();
   const auto say = [&o](const std::string& s) {
@@ -479,9 +475,7 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
   d->add_option("--workspace", o->workspace, "workspace folder for the logs")
       ->capture_default_str();
   d->add_flag("--step", o->step, "wait for Enter before each motion");
-  d->add_option("--fault", o->fault,
-                "inject a fault: none, grasp-miss, stuck, connection-drop, frame-loss, "
-                "gripper-fault")
+  d->add_option("--fault", o->fault, "inject a fault: " + session::simulated_fault_list())
       ->capture_default_str();
   d->add_flag("--json", o->json, "print JSON");
   d->callback([o, &exit_code] { exit_code = run_demo_main(*o); });

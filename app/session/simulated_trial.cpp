@@ -1,5 +1,6 @@
 #include "app/session/simulated_trial.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <iomanip>
 #include <sstream>
@@ -22,6 +23,22 @@ const std::vector<std::string>& simulated_faults() {
   static const std::vector<std::string> faults = {
       "none", "grasp-miss", "stuck", "connection-drop", "frame-loss", "gripper-fault"};
   return faults;
+}
+
+std::string simulated_fault_list() {
+  const auto& faults = simulated_faults();
+  std::string list;
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    list += (i == 0 ? "" : i + 1 == faults.size() ? " or " : ", ") + faults[i];
+  }
+  return list;
+}
+
+void check_simulated_fault(const std::string& fault, const std::string& field) {
+  const auto& faults = simulated_faults();
+  if (std::find(faults.begin(), faults.end(), fault) == faults.end()) {
+    throw InputError(field, "", "\"" + fault + "\"", "use " + simulated_fault_list());
+  }
 }
 
 namespace {
@@ -81,11 +98,7 @@ SimulatedTrial::SimulatedTrial(SimulatedTrialConfig config, calibration::Calibra
   m.folder = std::move(folder);
   m.folder_name = std::move(folder_name);
   m.hooks = std::move(hooks);
-  const auto& faults = simulated_faults();
-  if (std::find(faults.begin(), faults.end(), m.c.fault) == faults.end()) {
-    throw InputError("fault", "", "\"" + m.c.fault + "\"",
-                     "use none, grasp-miss, stuck, connection-drop, frame-loss or gripper-fault");
-  }
+  check_simulated_fault(m.c.fault, "fault");
   m.scenario = m.c.scenario;
   if (m.c.demo.q)
     m.scenario.initial_q = m.c.demo.q;

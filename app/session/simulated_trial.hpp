@@ -36,6 +36,10 @@ namespace drawerbench::session {
 // frame-loss (the verification camera delivers no frame), gripper-fault (the gripper reports an
 // activation fault and does not move).
 const std::vector<std::string>& simulated_faults();
+// "none, grasp-miss, ... or gripper-fault", for help texts and errors.
+std::string simulated_fault_list();
+// InputError naming `field` (e.g. "--fault") and listing the faults when `fault` is not one.
+void check_simulated_fault(const std::string& fault, const std::string& field);
 
 struct SimulatedTrialConfig {
   sim::Scenario scenario;
