@@ -1,6 +1,6 @@
 # core/vision: the drawer/door detector and its evaluation. PCL is used only by the baseline in
 # baseline/ (its own target), so PCL headers stay out of everything else.
-set(vision_detector_sources depth_sequence.cpp detector.cpp state_estimation.cpp ply_export.cpp
+set(vision_detector_sources depth_sequence.cpp detector.cpp dark_front.cpp state_estimation.cpp ply_export.cpp
                             model_json.cpp)
 set(vision_eval_sources evaluation.cpp)
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <optional>
 #include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/vision/detector.hpp"
@@ -44,5 +46,45 @@ std::optional<double> vote(const std::vector<double>& values, double lo, double 
 // in-plane direction `closed_dir` (unit, orthogonal to a), positive towards `open_side`.
 double door_angle(const Eigen::Vector3d& p, const Eigen::Vector3d& h, const Eigen::Vector3d& a,
                   const Eigen::Vector3d& closed_dir, const Eigen::Vector3d& open_side);
+
+// The detector's sampling grid: every `step`-th pixel, `cols` x `rows` cells.
+struct Grid {
+  int step = 2;
+  int cols = 0, rows = 0;
+  int index(int gu, int gv) const { return gv * cols + gu; }
+};
+
+// 4-connected regions of `mask` on the grid.
+std::vector<std::vector<int>> components(const std::vector<char>& mask, const Grid& g);
+
+// The q-quantile (0..1) of v (nearest rank); 0 for an empty v.
+double percentile(std::vector<double> v, double q);
+
+// The extent (low, high) of a front along one axis from its points' coordinates `along` it and
+// `across` it: per 2 cm stretch across, the outermost points, then the 75th percentile of those
+// outwards (something hiding part of a side shortens only the stretches it hides).
+std::pair<double, double> side_extent(const std::vector<double>& along,
+                                      const std::vector<double>& across);
+
+// A drawer whose front returns no depth (dark to the sensor), found from the hole it leaves in
+// the depth image, the cabinet's face around it and its handle moving inside it (dark_front.cpp).
+struct DarkFront {
+  bool looked = false;  // a dark region with something standing out of it was there
+  bool found = false;
+  std::string why;  // when not found
+  Eigen::Vector3d x_A = Eigen::Vector3d::UnitZ(), y_A = Eigen::Vector3d::UnitX(),
+                  z_A = Eigen::Vector3d::UnitY();
+  Eigen::Vector3d centre0 = Eigen::Vector3d::Zero();  // the front's outer face, first state
+  double width_m = 0.0, height_m = 0.0, travel_m = 0.0;
+  std::vector<double> states;  // opening per frame
+  std::optional<Eigen::Vector3d> handle_C;
+  std::vector<char> region;  // grid cells of the closed front's outline
+  bool cut = false;          // a side runs out of the image
+  bool hidden = false;       // a side is hidden behind something nearer the camera
+  int handle_cells = 0;
+};
+DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& reference,
+                          const Grid& g, const Eigen::Vector3d& up, const DetectorOptions& o,
+                          std::mt19937& rng);
 
 }  // namespace drawerbench::vision::detail

@@ -123,43 +123,6 @@ double door_angle(const Eigen::Vector3d& p, const Eigen::Vector3d& h, const Eige
   return std::atan2(y, x);
 }
 
-}  // namespace detail
-
-namespace {
-
-using detail::Plane;
-using Clock = std::chrono::steady_clock;
-
-struct Grid {
-  int step = 2;
-  int cols = 0, rows = 0;
-  int index(int gu, int gv) const { return gv * cols + gu; }
-};
-
-std::vector<std::vector<int>> components(const std::vector<char>& mask, const Grid& g);
-
-// Largest 4-connected region of `mask` on the grid.
-std::vector<int> largest_component(const std::vector<char>& mask, const Grid& g) {
-  std::vector<int> best;
-  for (auto& c : components(mask, g)) {
-    if (c.size() > best.size()) best = std::move(c);
-  }
-  return best;
-}
-
-// The largest region together with the other regions of at least a tenth of its size: a front
-// the demonstrator's arm cuts in two is still one front (its pieces are inliers of one plane).
-std::vector<int> main_regions(const std::vector<char>& mask, const Grid& g) {
-  auto all = components(mask, g);
-  std::size_t largest = 0;
-  for (const auto& c : all) largest = std::max(largest, c.size());
-  std::vector<int> out;
-  for (const auto& c : all) {
-    if (c.size() * 10 >= largest && c.size() >= 20) out.insert(out.end(), c.begin(), c.end());
-  }
-  return out;
-}
-
 // 4-connected regions of `mask` on the grid.
 std::vector<std::vector<int>> components(const std::vector<char>& mask, const Grid& g) {
   std::vector<std::vector<int>> all;
@@ -227,6 +190,40 @@ std::pair<double, double> side_extent(const std::vector<double>& along,
   }
   if (low.size() < 3) return {lo, hi};
   return {percentile(low, 0.25), percentile(high, 0.75)};
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::Plane;
+using Clock = std::chrono::steady_clock;
+
+using detail::components;
+using detail::Grid;
+using detail::percentile;
+using detail::side_extent;
+
+// Largest 4-connected region of `mask` on the grid.
+std::vector<int> largest_component(const std::vector<char>& mask, const Grid& g) {
+  std::vector<int> best;
+  for (auto& c : components(mask, g)) {
+    if (c.size() > best.size()) best = std::move(c);
+  }
+  return best;
+}
+
+// The largest region together with the other regions of at least a tenth of its size: a front
+// the demonstrator's arm cuts in two is still one front (its pieces are inliers of one plane).
+std::vector<int> main_regions(const std::vector<char>& mask, const Grid& g) {
+  auto all = components(mask, g);
+  std::size_t largest = 0;
+  for (const auto& c : all) largest = std::max(largest, c.size());
+  std::vector<int> out;
+  for (const auto& c : all) {
+    if (c.size() * 10 >= largest && c.size() >= 20) out.insert(out.end(), c.begin(), c.end());
+  }
+  return out;
 }
 
 // A person pulls a drawer at up to about 1 m/s; followed faster than this, the "front" is
@@ -321,6 +318,10 @@ class Detector {
   DetectionResult run();
 
  private:
+  DetectionResult run_lit();
+  // The lit result, or a dark front's (detail::find_dark_front) where the lit path found
+  // nothing or only something in front of the dark front.
+  void consider_dark_front(DetectionResult& r);
   // The reference scene's point at a grid cell.
   std::optional<Eigen::Vector3d> ref_at(int cell) const {
     const int u = (cell % g_.cols) * g_.step, v = (cell / g_.cols) * g_.step;
@@ -363,6 +364,7 @@ class Detector {
   std::vector<SeenPlane> seen_;  // every frame's moving planes
   mutable std::vector<std::vector<char>> moved_cache_;
   std::vector<char> blank_;  // per frame: (almost) no depth at all
+  bool camera_moved_ = false;
 };
 
 const std::vector<char>& Detector::moved_mask(int k) const {
@@ -1278,11 +1280,112 @@ void Detector::evaluate(Candidate& c) const {
 }
 
 DetectionResult Detector::run() {
+  const auto t0 = Clock::now();
+  DetectionResult r = run_lit();
+  if (!camera_moved_) consider_dark_front(r);
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+void Detector::consider_dark_front(DetectionResult& r) {
+  const auto t0 = Clock::now();
+  detail::DarkFront dark = detail::find_dark_front(s_, reference_, g_, up_, o_, rng_);
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr, "dark front search: %.3f s\n",
+                 std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  if (!dark.looked) return;  // no dark region with anything standing out of it
+  Hypothesis h;
+  h.cls = dark.found ? ArticulationClass::kDrawer : ArticulationClass::kUnknown;
+  h.moving_points = dark.handle_cells;
+  h.travel_m = dark.travel_m;
+  h.width_m = dark.width_m;
+  h.height_m = dark.height_m;
+  h.centre_C = dark.centre0;
+  h.normal_C = dark.x_A;
+  bool take = false;
+  if (dark.found) {
+    take = r.cls == ArticulationClass::kUnknown;
+    if (!take) {
+      // The lit path's front inside the dark front's outline is something in front of it (the
+      // demonstrator's arm and hand).
+      const Eigen::Vector3d c = r.T_C_A.block<3, 1>(0, 3);
+      const auto& in = s_.intrinsics;
+      const int u = static_cast<int>(std::lround(in.fx * c.x() / c.z() + in.cx)) / g_.step;
+      const int v = static_cast<int>(std::lround(in.fy * c.y() / c.z() + in.cy)) / g_.step;
+      take = c.z() > 0 && u >= 0 && v >= 0 && u < g_.cols && v < g_.rows &&
+             dark.region[static_cast<std::size_t>(g_.index(u, v))];
+      if (take) {
+        for (auto& other : r.hypotheses) {
+          if (other.verdict == "chosen") {
+            other.verdict =
+                "lies inside the outline of a dark front whose handle opened: something in "
+                "front of it";
+          }
+        }
+      }
+    }
+  }
+  h.verdict =
+      take ? "chosen"
+           : (dark.found ? "a dark front opened, but a lit front elsewhere was chosen" : dark.why);
+  r.hypotheses.insert(r.hypotheses.begin(), h);
+  if (!take) {
+    if (r.cls == ArticulationClass::kUnknown && !dark.why.empty()) r.reason += "; " + dark.why;
+    return;
+  }
+  r.cls = ArticulationClass::kDrawer;
+  r.width_m = dark.width_m;
+  r.height_m = dark.height_m;
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.block<3, 1>(0, 0) = dark.x_A;
+  T.block<3, 1>(0, 1) = dark.y_A;
+  T.block<3, 1>(0, 2) = dark.z_A;
+  T.block<3, 1>(0, 3) = dark.centre0;
+  r.T_C_A = T;
+  r.opening_direction_C = -dark.x_A;
+  r.states_m = dark.states;
+  r.states_rad.clear();
+  r.hinge_point_C.reset();
+  r.hinge_axis_C.reset();
+  r.handle_C = dark.handle_C;
+  r.reason = "a front without depth (dark to the sensor) whose handle moved " +
+             std::to_string(dark.travel_m) +
+             " m along the normal of the cabinet's face around it: prismatic (outline from the "
+             "hole it leaves in the depth image)";
+  r.confidence = 0.85;
+  const double view_deg =
+      std::acos(std::clamp(dark.x_A.dot(dark.centre0.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+  if (view_deg > 35.0) {
+    r.confidence *= std::max(0.2, 1.0 - 0.035 * (view_deg - 35.0));
+    r.reason += "; seen " + std::to_string(static_cast<int>(std::lround(view_deg))) +
+                " deg off its normal, so its size is less certain: record from more in front";
+  }
+  if (!r.handle_C) {
+    r.confidence *= 0.5;
+    r.reason += "; its handle is not inside the outline";
+  }
+  if (dark.hidden && !dark.cut) {
+    r.confidence *= 0.45;
+    r.reason +=
+        "; a side of the front was hidden behind something nearer the camera, so its size is a "
+        "lower bound";
+  }
+  if (dark.cut) {
+    r.confidence *= 0.3;
+    r.reason +=
+        "; the front runs out of the image, so its width, height and centre are lower "
+        "bounds: record from farther away";
+  }
+}
+
+DetectionResult Detector::run_lit() {
   DetectionResult r;
   const auto t0 = Clock::now();
   const int frames = static_cast<int>(s_.depth_m.size());
   std::string why;
   if (camera_moved(s_, why)) {
+    camera_moved_ = true;
     r.reason = why;
     return r;
   }
@@ -1307,6 +1410,7 @@ DetectionResult Detector::run() {
     if (changed_any > total_valid * 85 / 100) total_valid = -total_valid;  // camera moved
   }
   if (total_valid < 0) {
+    camera_moved_ = true;
     r.reason =
         "camera moved: most of the image changed depth between the first and the last "
         "frame although the capture pose did not change";

@@ -72,7 +72,10 @@ struct DetectorOptions {
   double min_travel_m = 0.03;         // a drawer must open at least this much
   double min_angle_rad = 0.20;        // a door at least this much (about 11 degrees)
   int min_moving_points = 150;        // on the sampling grid
-  unsigned seed = 1;                  // RANSAC's sampling
+  // Fronts without depth (dark to the sensor) are sized from their outline on the cabinet's
+  // face and on their own face this far in front of it: overlay fronts are boards of 16-22 mm.
+  double dark_front_thickness_m = 0.018;
+  unsigned seed = 1;  // RANSAC's sampling
 };
 
 DetectionResult detect(const DepthSequence& sequence, const DetectorOptions& options = {});

@@ -297,6 +297,102 @@ TEST(Detector, BridgesAFrameWithoutDepth) {
   fs::remove_all(rec.dir);
 }
 
+namespace {
+
+double handle_error(const vision::DetectionResult& m, const Truth& t) {
+  if (!m.handle_C) return 1e9;
+  const Eigen::Vector3d h(t.json["handle_C"][0], t.json["handle_C"][1], t.json["handle_C"][2]);
+  return (*m.handle_C - h).norm();
+}
+
+}  // namespace
+
+TEST(Detector, MeasuresADrawerWhoseFrontReturnsNoDepth) {
+  // Seed 2026, sample 39: one dark drawer front (IR reflectivity 0.05) seen from the front at
+  // 1.5 m. The sensor returns no depth on it at all: only its handle and the cabinet's face
+  // around it. The outline is the hole, the axis the face's normal, the states the handle's.
+  const Recorded rec = record_sample("dark_front", 2026, 39);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_NE(m.reason.find("without depth"), std::string::npos) << m.reason;
+  EXPECT_GT(m.confidence, 0.5);
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.01);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.01);
+  const Eigen::Vector3d x_true = rec.truth.T_C_A.block<3, 1>(0, 0);
+  EXPECT_LT(angle_deg(m.T_C_A.block<3, 1>(0, 0), x_true), 1.0);
+  EXPECT_LT(handle_error(m, rec.truth), 0.01);
+  const auto& states = rec.truth.json["states_m"];
+  ASSERT_EQ(m.states_m.size(), states.size());
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    EXPECT_NEAR(m.states_m[k], states[k].get<double>() - states[0].get<double>(), 0.015)
+        << "frame " << k;
+  }
+  ASSERT_FALSE(m.hypotheses.empty());
+  EXPECT_EQ(m.hypotheses.front().verdict, "chosen");
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, OutlinesADarkFrontFromEveryClosedFrameWhenTheArmHidesPartOfIt) {
+  // Seed 2026, sample 65: a dark front seen from the left; the arm hangs over its left part at
+  // the start and a passing box then hides the same part, so no single frame shows the whole
+  // hole (from the first frames alone the width came out 9.5 cm short).
+  const Recorded rec = record_sample("dark_hidden", 2026, 65);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02);
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, TakesTheDarkFrontsHandleOverTheArmInFrontOfIt) {
+  // Seed 2026, sample 172: a dark drawer seen from the right. The lit path found only faces of
+  // the arm, called them a door with confidence 0.95; they lie inside the dark front's outline,
+  // whose handle slid straight out: a drawer.
+  const Recorded rec = record_sample("dark_vs_arm", 2026, 172);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
+  bool lit_lost = false;
+  for (const auto& h : m.hypotheses) {
+    lit_lost =
+        lit_lost || h.verdict.find("inside the outline of a dark front") != std::string::npos;
+  }
+  EXPECT_TRUE(lit_lost);
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, SaysUnknownForADarkDoorAndForDarkFrontsItCannotSeparate) {
+  // Seed 2026, sample 10: a dark door seen from below. Its handle first slides out along the
+  // face's normal, then swings away sideways and is lost: not a drawer (an earlier version took
+  // it for one with confidence 0.85).
+  {
+    const Recorded rec = record_sample("dark_door", 2026, 10);
+    vision::DetectorOptions opt;
+    opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+    const vision::DetectionResult m = vision::detect(rec.seq, opt);
+    EXPECT_NE(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+    EXPECT_NE(m.reason.find("a dark door"), std::string::npos) << m.reason;
+    fs::remove_all(rec.dir);
+  }
+  // Seed 2026, sample 93: two stacked dark fronts whose gap the sensor does not resolve: one
+  // hole holding both handles. Which part of it is the open drawer is not guessed.
+  {
+    const Recorded rec = record_sample("dark_merged", 2026, 93);
+    vision::DetectorOptions opt;
+    opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+    const vision::DetectionResult m = vision::detect(rec.seq, opt);
+    EXPECT_EQ(m.cls, vision::ArticulationClass::kUnknown) << m.reason;
+    EXPECT_NE(m.reason.find("shares its dark region"), std::string::npos) << m.reason;
+    fs::remove_all(rec.dir);
+  }
+}
+
 TEST(Detector, SaysUnknownWithAReasonWhenNothingMovedOrTheCameraMoved) {
   const Recorded rec = record("static", "thesis_two_drawers", "cabinet/lower", 0.2, false);
   // Nothing moved: every frame is the first one.

@@ -1,0 +1,669 @@
+// Fronts that return no depth: dark to the depth sensor (black lacquer, dark stain), their
+// pixels come back empty, so the moving-plane tracking of detector.cpp has nothing to follow.
+// What is left is enough for a drawer:
+//
+// 1. The front leaves a hole in the reference depth image (its outline), with the cabinet's face
+//    around it (the rim) and its handle inside it (an island of depth standing out of the face).
+// 2. The rim gives the plane of the cabinet's face: the opening axis is its normal.
+// 3. Each island is followed through the recording by voting for its displacement along that
+//    normal (its points moved by the offset must land on the depth of the frame). The handle of
+//    the part that opens moves; the handles of closed neighbours stay.
+// 4. The outline's rays meet the cabinet's face (where the front's back edges show, the sides
+//    the camera sees) and the plane of the front's face (where its front edges show, the sides
+//    it does not see). The true edge of each side is the nearer of the two (each plane puts the
+//    other kind of edge too far out), so the size needs only the front's thickness, which
+//    overlay fronts share (DetectorOptions::dark_front_thickness_m).
+//
+// A hole that holds the handles of several fronts (stacked dark fronts whose gaps the sensor
+// does not resolve) cannot be split into fronts: that is said, not guessed. A handle that moves
+// but not along the face's normal (a dark door) is said too.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "core/vision/detail.hpp"
+
+namespace drawerbench::vision::detail {
+
+namespace {
+
+constexpr double kMaxDrawerSpeed = 2.0;  // m/s, as in detector.cpp
+// Depth sensors drop the pixels next to a large depth step (mixed pixels): the open front's
+// silhouette looks this much larger than it is against the scene behind it.
+constexpr double kEdgeDropoutPx = 2.0;
+
+std::string metres(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+bool debug() { return std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr; }
+
+struct Island {
+  std::vector<int> cells;
+  std::vector<Eigen::Vector3d> points;  // reference scene
+  std::vector<double> states;           // per frame, NaN where not found
+  int found_frames = 0;
+  double travel = 0.0;
+  double max_speed = 0.0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+};
+
+// How many of the points, moved by `shift`, land on frame k's depth (within 1 cm).
+int matches(const DepthSequence& s, int k, const std::vector<Eigen::Vector3d>& pts,
+            const Eigen::Vector3d& shift) {
+  const auto& in = s.intrinsics;
+  const auto& d = s.depth_m[static_cast<std::size_t>(k)];
+  int n = 0;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d q = p + shift;
+    if (q.z() <= 0.05) continue;
+    const int u = static_cast<int>(std::lround(in.fx * q.x() / q.z() + in.cx));
+    const int v = static_cast<int>(std::lround(in.fy * q.y() / q.z() + in.cy));
+    if (u < 0 || v < 0 || u >= s.width() || v >= s.height()) continue;
+    const float z = d[static_cast<std::size_t>(v) * s.width() + u];
+    n += std::isfinite(z) && std::abs(z - q.z()) < 0.01;
+  }
+  return n;
+}
+
+// The island's displacement towards the camera along -x_A in frame k: the offset whose moved
+// points land on the frame's depth most often (a hand on the handle hides some of it).
+double follow(const DepthSequence& s, int k, const std::vector<Eigen::Vector3d>& pts,
+              const Eigen::Vector3d& x_A) {
+  constexpr double lo = -0.012, hi = 0.45, bin = 0.004;
+  const int bins = static_cast<int>((hi - lo) / bin) + 1;
+  std::vector<int> count(static_cast<std::size_t>(bins), 0);
+  for (int b = 0; b < bins; ++b) {
+    count[static_cast<std::size_t>(b)] = matches(s, k, pts, -x_A * (lo + b * bin));
+  }
+  int best = 0;
+  for (int b = 1; b < bins; ++b) {
+    if (count[static_cast<std::size_t>(b)] > count[static_cast<std::size_t>(best)]) best = b;
+  }
+  const int need = std::max(3, static_cast<int>(pts.size()) / 4);
+  if (std::getenv("DRAWERBENCH_DEBUG_DARK") != nullptr) {
+    std::fprintf(stderr, "frame %d counts:", k);
+    for (int b = 0; b < bins; b += 2)
+      std::fprintf(stderr, " %d", count[static_cast<std::size_t>(b)]);
+    std::fprintf(stderr, "\n");
+  }
+  if (count[static_cast<std::size_t>(best)] < need) return std::nan("");
+  // The hand on the handle and the arm reaching to it lie in front of it, at every depth up to
+  // the camera, and fit the handle's points moved too far: the handle's offset is the farthest
+  // from the camera (the smallest) that fits half as well as the best, or the local best just
+  // beyond it.
+  for (int b = 0; b < best; ++b) {
+    if (count[static_cast<std::size_t>(b)] * 2 < count[static_cast<std::size_t>(best)]) continue;
+    int top = b;
+    for (int c = b + 1; c <= std::min(best, b + 2); ++c) {
+      if (count[static_cast<std::size_t>(c)] > count[static_cast<std::size_t>(top)]) top = c;
+    }
+    best = top;
+    break;
+  }
+  double sum = 0.0, weight = 0.0;
+  for (int b = std::max(0, best - 1); b <= std::min(bins - 1, best + 1); ++b) {
+    sum += (lo + b * bin) * count[static_cast<std::size_t>(b)];
+    weight += count[static_cast<std::size_t>(b)];
+  }
+  // Behind the closed front is not a drawer's state (the points found something else there).
+  const double state = sum / weight;
+  return state < -0.006 ? std::nan("") : state;
+}
+
+using Point2 = Eigen::Vector2d;
+
+double cross(const Point2& o, const Point2& a, const Point2& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// Convex hull (counter-clockwise, Andrew's monotone chain).
+std::vector<Point2> hull(std::vector<Point2> p) {
+  std::sort(p.begin(), p.end(), [](const Point2& a, const Point2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  std::vector<Point2> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// How far q lies outside the convex polygon h (pixels; negative inside: the distance to the
+// nearest edge's line).
+double outside_by(const std::vector<Point2>& h, const Point2& q) {
+  if (h.size() < 3) return 1e9;
+  double worst = -1e9;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const Point2& a = h[i];
+    const Point2& b = h[(i + 1) % h.size()];
+    const double len = (b - a).norm();
+    if (len < 1e-9) continue;
+    worst = std::max(worst, -cross(a, b, q) / len);
+  }
+  return worst;
+}
+
+bool inside(const std::vector<Point2>& h, const Point2& q) {
+  if (h.size() < 3) return false;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    if (cross(h[i], h[(i + 1) % h.size()], q) < 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& reference,
+                          const Grid& g, const Eigen::Vector3d& up, const DetectorOptions& o,
+                          std::mt19937& rng) {
+  DarkFront out;
+  const auto& in = s.intrinsics;
+  const int frames = static_cast<int>(s.depth_m.size());
+  const std::size_t cells = static_cast<std::size_t>(g.cols * g.rows);
+  const auto pixel = [&](int cell) {
+    return std::pair<int, int>((cell % g.cols) * g.step, (cell / g.cols) * g.step);
+  };
+  const auto ref_at = [&](int cell) -> std::optional<Eigen::Vector3d> {
+    const auto [u, v] = pixel(cell);
+    const float z = reference[static_cast<std::size_t>(v) * s.width() + u];
+    if (!std::isfinite(z)) return std::nullopt;
+    return Eigen::Vector3d((u - in.cx) / in.fx * z, (v - in.cy) / in.fy * z, z);
+  };
+  // A hole: no depth in at least half of the first fifth of the frames (the arm reaching in
+  // gives some of the front's pixels depth in some frames, and it is not the front).
+  const int first = std::max(2, frames / 5 + 1);
+  std::vector<char> hole(cells, 0);
+  for (std::size_t i = 0; i < cells; ++i) {
+    const auto [u, v] = pixel(static_cast<int>(i));
+    int missing = 0;
+    for (int k = 0; k < first && k < frames; ++k) {
+      missing += !std::isfinite(
+          s.depth_m[static_cast<std::size_t>(k)][static_cast<std::size_t>(v) * s.width() + u]);
+    }
+    hole[i] = missing * 2 >= std::min(first, frames);
+  }
+  // A region and everything it encloses (not reachable from the image border around it).
+  const auto fill = [&](const std::vector<char>& inside) {
+    std::vector<char> reached(cells, 0);
+    std::vector<int> stack;
+    for (int gu = 0; gu < g.cols; ++gu) {
+      for (int gv : {0, g.rows - 1}) stack.push_back(g.index(gu, gv));
+    }
+    for (int gv = 0; gv < g.rows; ++gv) {
+      for (int gu : {0, g.cols - 1}) stack.push_back(g.index(gu, gv));
+    }
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      if (inside[static_cast<std::size_t>(i)] || reached[static_cast<std::size_t>(i)]) continue;
+      reached[static_cast<std::size_t>(i)] = 1;
+      const int gu = i % g.cols, gv = i / g.cols;
+      if (gu > 0) stack.push_back(i - 1);
+      if (gu + 1 < g.cols) stack.push_back(i + 1);
+      if (gv > 0) stack.push_back(i - g.cols);
+      if (gv + 1 < g.rows) stack.push_back(i + g.cols);
+    }
+    std::vector<char> out_region(cells, 0);
+    for (std::size_t i = 0; i < cells; ++i) out_region[i] = inside[i] || !reached[i];
+    return out_region;
+  };
+  auto holes = components(hole, g);
+  std::sort(holes.begin(), holes.end(),
+            [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  const std::size_t min_hole = std::max<std::size_t>(150, cells / 400);
+  // Why nothing was found: the reason from the region that got furthest.
+  std::string why = "no dark region (a hole in the depth image) with a handle in it";
+  int why_level = 0;
+  const auto say = [&](int level, std::string text) {
+    if (level < why_level) return;
+    why_level = level;
+    why = std::move(text);
+  };
+  for (std::size_t hi = 0; hi < holes.size() && hi < 4; ++hi) {
+    const auto& hole_cells = holes[hi];
+    if (hole_cells.size() < min_hole) break;
+    // The outline: the hole and whatever it encloses (the handle).
+    std::vector<char> in_hole(cells, 0);
+    for (int c : hole_cells) in_hole[static_cast<std::size_t>(c)] = 1;
+    std::vector<char> region = fill(in_hole), enclosed_valid(cells, 0);
+    for (std::size_t i = 0; i < cells; ++i) {
+      enclosed_valid[i] = region[i] && !in_hole[i] && !hole[i];
+    }
+    auto islands_cells = components(enclosed_valid, g);
+    // The rim: valid cells within 4 cells outside the outline.
+    std::vector<char> rim(cells, 0);
+    for (int c : hole_cells) {
+      const int gu = c % g.cols, gv = c / g.cols;
+      for (int dv = -4; dv <= 4; ++dv) {
+        for (int du = -4; du <= 4; ++du) {
+          const int u2 = gu + du, v2 = gv + dv;
+          if (u2 < 0 || v2 < 0 || u2 >= g.cols || v2 >= g.rows) continue;
+          const int j = g.index(u2, v2);
+          if (!region[static_cast<std::size_t>(j)]) rim[static_cast<std::size_t>(j)] = 1;
+        }
+      }
+    }
+    std::vector<Eigen::Vector3d> rim_pts;
+    for (std::size_t i = 0; i < cells; ++i) {
+      if (!rim[i]) continue;
+      if (const auto p = ref_at(static_cast<int>(i))) rim_pts.push_back(*p);
+    }
+    if (rim_pts.size() < 30) {
+      say(1, "a dark region without enough of the cabinet's face around it");
+      continue;
+    }
+    // The cabinet's face: the largest plane of the rim that is not horizontal (seen from
+    // below or above, the cabinet's underside or top is part of the rim too).
+    std::optional<Plane> face;
+    std::vector<Eigen::Vector3d> left = rim_pts;
+    for (int attempt = 0; attempt < 3 && left.size() >= 30; ++attempt) {
+      auto pl = ransac_plane(left, o.plane_inlier_m, 100, rng);
+      if (!pl) break;
+      if (std::abs(pl->n.dot(up)) < 0.7) {
+        face = pl;
+        break;
+      }
+      std::vector<Eigen::Vector3d> rest;
+      for (const auto& p : left) {
+        if (std::abs(pl->distance(p)) >= o.plane_inlier_m) rest.push_back(p);
+      }
+      left = std::move(rest);
+    }
+    if (!face) {
+      say(1, "a dark region whose surroundings hold no upright face of a cabinet");
+      continue;
+    }
+    Plane P = *face;
+    if (P.n.z() < 0) P = {-P.n, -P.d};  // into the cabinet: away from the camera
+    int rim_in = 0;
+    for (const auto& p : rim_pts) rim_in += std::abs(P.distance(p)) < o.plane_inlier_m;
+    if (rim_in < 30 || rim_in * 10 < static_cast<int>(rim_pts.size()) * 3) {
+      say(1, "a dark region whose surroundings are not one face of a cabinet");
+      continue;
+    }
+    const Eigen::Vector3d x_A = P.n;
+    Eigen::Vector3d z = up - x_A * x_A.dot(up);
+    if (z.norm() < 0.3) {
+      say(1, "a dark region on a horizontal face (a lid or a shelf?): not a front");
+      continue;
+    }
+    const Eigen::Vector3d z_A = z.normalized();
+    const Eigen::Vector3d y_A = z_A.cross(x_A);
+    // The handles: islands standing 1-15 cm out of the face.
+    std::vector<Island> islands;
+    for (auto& ic : islands_cells) {
+      if (ic.size() < 3) continue;
+      Island isl;
+      std::vector<double> outs;
+      for (int c : ic) {
+        const auto p = ref_at(c);
+        isl.points.push_back(*p);
+        outs.push_back(-P.distance(*p));
+        isl.centroid += *p;
+      }
+      isl.centroid /= static_cast<double>(isl.points.size());
+      const double med = percentile(outs, 0.5);
+      if (med < 0.01 || med > 0.15) continue;
+      isl.cells = std::move(ic);
+      islands.push_back(std::move(isl));
+    }
+    if (islands.empty()) {
+      say(2, "a dark region with nothing standing out of it (no handle to follow)");
+      continue;
+    }
+    out.looked = true;
+    // Follow every island; the one that moved most is the handle of the part.
+    for (Island& isl : islands) {
+      isl.states.assign(static_cast<std::size_t>(frames), std::nan(""));
+      for (int k = 0; k < frames; ++k) {
+        isl.states[static_cast<std::size_t>(k)] = follow(s, k, isl.points, x_A);
+      }
+      double last = std::nan("");
+      int last_k = -1;
+      for (int k = 0; k < frames; ++k) {
+        const double st = isl.states[static_cast<std::size_t>(k)];
+        if (!std::isfinite(st)) continue;
+        ++isl.found_frames;
+        isl.travel = std::max(isl.travel, st);
+        if (last_k >= 0) {
+          const double dt = std::max(1e-3, s.timestamps_s[static_cast<std::size_t>(k)] -
+                                               s.timestamps_s[static_cast<std::size_t>(last_k)]);
+          isl.max_speed = std::max(isl.max_speed, std::abs(st - last) / dt);
+        }
+        last = st;
+        last_k = k;
+      }
+      if (debug()) {
+        std::fprintf(stderr,
+                     "dark region %zu: island of %zu cells found in %d frames, travel %.3f"
+                     " speed %.2f:",
+                     hi, isl.cells.size(), isl.found_frames, isl.travel, isl.max_speed);
+        for (double st : isl.states) std::fprintf(stderr, " %.3f", st);
+        std::fprintf(stderr, "\n");
+      }
+    }
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < islands.size(); ++i) {
+      const auto key = [&](const Island& x) {
+        return x.found_frames * 2 >= frames ? x.travel : -1.0 + x.found_frames * 1e-3;
+      };
+      if (key(islands[i]) > key(islands[best])) best = i;
+    }
+    Island& handle = islands[best];
+    if (handle.found_frames * 2 < frames) {
+      say(3,
+          "the handle in a dark region was lost in most frames: it moved, but not straight "
+          "along the cabinet face's normal (a dark door is not measured without depth on its "
+          "panel)");
+      continue;
+    }
+    if (handle.travel < o.min_travel_m) {
+      say(3, "the handles in a dark region moved at most " + metres(handle.travel) +
+                 " m along the cabinet face's normal: nothing opened there");
+      continue;
+    }
+    if (handle.max_speed > kMaxDrawerSpeed) {
+      say(3, "the handle in a dark region jumped " + metres(handle.max_speed) +
+                 " m/s between frames: not a drawer being opened");
+      continue;
+    }
+    // A drawer's handle moves straight along the normal; a door's swings sideways as well (and
+    // for the first part of its arc mostly along the normal): where it is open, no sideways
+    // shift may fit it clearly better.
+    {
+      int sideways = 0, open_frames = 0;
+      for (int k = 0; k < frames; ++k) {
+        const double st = handle.states[static_cast<std::size_t>(k)];
+        if (!std::isfinite(st) || st < 0.5 * handle.travel) continue;
+        ++open_frames;
+        int straight = 0, best_side = 0;
+        for (double ds = -0.03; ds <= 0.0801; ds += 0.01) {
+          straight = std::max(straight, matches(s, k, handle.points, -x_A * (st + ds)));
+        }
+        for (const Eigen::Vector3d& dir : {y_A, z_A}) {
+          for (double w = -0.12; w <= 0.1201; w += 0.01) {
+            if (std::abs(w) < 0.015) continue;
+            for (double ds = -0.03; ds <= 0.0801; ds += 0.01) {
+              best_side =
+                  std::max(best_side, matches(s, k, handle.points, -x_A * (st + ds) + dir * w));
+            }
+          }
+        }
+        sideways += best_side * 10 > straight * 20;
+        if (debug()) {
+          std::fprintf(stderr, "  frame %d state %.3f: straight %d, sideways %d of %zu\n", k, st,
+                       straight, best_side, handle.points.size());
+        }
+      }
+      if (sideways > 0) {
+        say(4,
+            "the handle in a dark region moved sideways as well as out of the cabinet's face: "
+            "it turned about a hinge (a dark door is not measured without depth on its panel)");
+        continue;
+      }
+    }
+    int neighbours = 0;
+    for (std::size_t i = 0; i < islands.size(); ++i) {
+      if (i == best || islands[i].found_frames * 2 < frames) continue;
+      if ((islands[i].centroid - handle.centroid).norm() < 0.04) continue;  // the same handle
+      if (islands[i].travel < 0.01 && islands[i].cells.size() * 3 >= handle.cells.size()) {
+        ++neighbours;
+      }
+    }
+    if (neighbours > 0) {
+      say(4, "a dark front (no depth) shares its dark region with the handles of " +
+                 std::to_string(neighbours) +
+                 " other front(s): its outline cannot be told from theirs; record where the gaps "
+                 "between the fronts show, or light the fronts for the depth sensor");
+      continue;
+    }
+    // States: the handle's displacement; frames where it was not found, between neighbours.
+    std::vector<double> states = handle.states;
+    for (int k = 0; k < frames; ++k) {
+      if (std::isfinite(states[static_cast<std::size_t>(k)])) continue;
+      int a = k - 1, b = k + 1;
+      while (b < frames && !std::isfinite(states[static_cast<std::size_t>(b)])) ++b;
+      const double sa = a >= 0 ? states[static_cast<std::size_t>(a)] : std::nan("");
+      const double sb = b < frames ? states[static_cast<std::size_t>(b)] : std::nan("");
+      for (int j = k; j < b; ++j) {
+        double v = std::isfinite(sa) ? sa : sb;
+        if (std::isfinite(sa) && std::isfinite(sb)) {
+          v = sa + (sb - sa) * static_cast<double>(j - a) / static_cast<double>(b - a);
+        }
+        states[static_cast<std::size_t>(j)] = v;
+      }
+      k = b - 1;
+    }
+    const double s0 = states.front();
+    for (double& st : states) st = std::max(0.0, st - s0);
+    // The closed front's outline again, from every frame in which it is closed: a pixel of the
+    // front has no depth in at least one of them and, in the others, only something in front
+    // of the face (the arm, a passing object), never the face itself or what lies behind it.
+    {
+      std::vector<int> closed;
+      for (int k = 0; k < frames; ++k) {
+        const double st = handle.states[static_cast<std::size_t>(k)];
+        if (std::isfinite(st) && std::abs(st - s0) < 0.003) closed.push_back(k);
+      }
+      if (closed.size() >= 2) {
+        std::vector<char> hole2(cells, 0);
+        for (std::size_t i = 0; i < cells; ++i) {
+          const auto [u, v] = pixel(static_cast<int>(i));
+          bool missing = false, behind = false;
+          for (int k : closed) {
+            const Eigen::Vector3d X_px((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+            const float zk =
+                s.depth_m[static_cast<std::size_t>(k)][static_cast<std::size_t>(v) * s.width() + u];
+            if (!std::isfinite(zk)) {
+              missing = true;
+            } else if (-P.distance(X_px * zk) < o.dark_front_thickness_m + 0.02) {
+              behind = true;
+              break;
+            }
+          }
+          hole2[i] = missing && !behind;
+        }
+        std::size_t best_overlap = 0;
+        std::vector<int> best_comp;
+        for (auto& comp : components(hole2, g)) {
+          std::size_t overlap = 0;
+          for (int c : comp) overlap += in_hole[static_cast<std::size_t>(c)];
+          if (overlap > best_overlap) {
+            best_overlap = overlap;
+            best_comp = std::move(comp);
+          }
+        }
+        if (best_overlap * 2 >= hole_cells.size()) {
+          std::vector<char> in2(cells, 0);
+          for (int c : best_comp) in2[static_cast<std::size_t>(c)] = 1;
+          region = fill(in2);
+        }
+      }
+    }
+    // The outline on the cabinet's face and on the front's face.
+    const double t = o.dark_front_thickness_m;
+    std::vector<double> a0, b0, a1, b1;
+    for (std::size_t i = 0; i < cells; ++i) {
+      if (!region[i]) continue;
+      const auto [u, v] = pixel(static_cast<int>(i));
+      const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+      const double nr = P.n.dot(ray);
+      if (nr < 1e-3) continue;
+      const Eigen::Vector3d X0 = ray * (P.d / nr), X1 = ray * ((P.d - t) / nr);
+      a0.push_back(X0.dot(y_A));
+      b0.push_back(X0.dot(z_A));
+      a1.push_back(X1.dot(y_A));
+      b1.push_back(X1.dot(z_A));
+    }
+    const auto [alo0, ahi0] = side_extent(a0, b0);
+    const auto [blo0, bhi0] = side_extent(b0, a0);
+    const auto [alo1, ahi1] = side_extent(a1, b1);
+    const auto [blo1, bhi1] = side_extent(b1, a1);
+    const double alo = std::max(alo0, alo1), ahi = std::min(ahi0, ahi1);
+    const double blo = std::max(blo0, blo1), bhi = std::min(bhi0, bhi1);
+    const double width = ahi - alo, height = bhi - blo;
+    if (width < 0.05 || height < 0.05 || width > 2.5 || height > 2.5) {
+      say(4, "a dark region of implausible size (" + metres(width) + " x " + metres(height) +
+                 " m) for a front");
+      continue;
+    }
+    // Each side: clear (the face or the scene behind it), cut by the image border, or hidden
+    // behind something nearer the camera.
+    int side_n[4] = {0, 0, 0, 0}, side_cut[4] = {0, 0, 0, 0}, side_hid[4] = {0, 0, 0, 0};
+    for (std::size_t i = 0; i < cells; ++i) {
+      if (!region[i]) continue;
+      const int gu = static_cast<int>(i) % g.cols, gv = static_cast<int>(i) / g.cols;
+      const int nb[4][2] = {{gu - 1, gv}, {gu + 1, gv}, {gu, gv - 1}, {gu, gv + 1}};
+      int kind = -1;  // 0 clear, 1 cut, 2 hidden
+      for (const auto& q : nb) {
+        if (q[0] < 0 || q[1] < 0 || q[0] >= g.cols || q[1] >= g.rows) {
+          kind = 1;
+          break;
+        }
+        const int j = g.index(q[0], q[1]);
+        if (region[static_cast<std::size_t>(j)]) continue;
+        const auto p = ref_at(j);
+        const int k2 = p && -P.distance(*p) > t + 0.03 ? 2 : 0;
+        kind = std::max(kind, k2);
+      }
+      if (kind < 0) continue;
+      const auto [u, v] = pixel(static_cast<int>(i));
+      const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+      const double nr = P.n.dot(ray);
+      if (nr < 1e-3) continue;
+      const Eigen::Vector3d X = ray * (P.d / nr);
+      const double da[4] = {std::abs(X.dot(y_A) - alo), std::abs(X.dot(y_A) - ahi),
+                            std::abs(X.dot(z_A) - blo), std::abs(X.dot(z_A) - bhi)};
+      const int side = static_cast<int>(std::min_element(da, da + 4) - da);
+      ++side_n[side];
+      side_cut[side] += kind == 1;
+      side_hid[side] += kind == 2;
+    }
+    bool cut = false, hidden = false;
+    for (int sd = 0; sd < 4; ++sd) {
+      cut = cut || side_cut[sd] * 10 > side_n[sd] || side_n[sd] == 0;
+      hidden = hidden || side_hid[sd] * 10 > side_n[sd] * 3;
+    }
+    const double amid = 0.5 * (alo + ahi), bmid = 0.5 * (bhi + blo);
+    out.x_A = x_A;
+    out.y_A = y_A;
+    out.z_A = z_A;
+    out.centre0 = y_A * amid + z_A * bmid + x_A * (P.d - t);
+    out.width_m = width;
+    out.height_m = height;
+    // Where the hand covers the handle, the handle's offset is the hand's, a little too far
+    // out. The front's silhouette says where it is: at the right opening, nothing behind the
+    // front shows inside it, and nothing dark shows outside the volume it swept.
+    {
+      const Eigen::Vector3d back0 = out.centre0 + x_A * t;  // on the cabinet's face, closed
+      const auto project = [&](const Eigen::Vector3d& X) {
+        return Point2(in.fx * X.x() / X.z() + in.cx, in.fy * X.y() / X.z() + in.cy);
+      };
+      const auto corners = [&](const Eigen::Vector3d& c, std::vector<Point2>& into) {
+        for (double sy : {-0.5, 0.5}) {
+          for (double sz : {-0.5, 0.5})
+            into.push_back(project(c + y_A * (sy * width) + z_A * (sz * height)));
+        }
+      };
+      for (int k = 1; k < frames; ++k) {
+        const double st = states[static_cast<std::size_t>(k)];
+        if (st < 0.01) continue;
+        const auto& depth = s.depth_m[static_cast<std::size_t>(k)];
+        double best_s = st;
+        long best_err = -1;
+        for (double cand = std::max(0.0, st - 0.1); cand <= st + 0.03; cand += 0.004) {
+          std::vector<Point2> front, swept;
+          corners(back0 - x_A * cand, front);
+          corners(back0 - x_A * (cand + t), front);
+          corners(back0, swept);
+          corners(back0 - x_A * (cand + t), swept);
+          const std::vector<Point2> F = hull(front), H = hull(swept);
+          double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+          for (const auto& q : H) {
+            u0 = std::min(u0, q.x());
+            v0 = std::min(v0, q.y());
+            u1 = std::max(u1, q.x());
+            v1 = std::max(v1, q.y());
+          }
+          const int gu0 = std::max(0, static_cast<int>(u0) / g.step - 6);
+          const int gv0 = std::max(0, static_cast<int>(v0) / g.step - 6);
+          const int gu1 = std::min(g.cols - 1, static_cast<int>(u1) / g.step + 6);
+          const int gv1 = std::min(g.rows - 1, static_cast<int>(v1) / g.step + 6);
+          long err = 0;
+          for (int gv = gv0; gv <= gv1; ++gv) {
+            for (int gu = gu0; gu <= gu1; ++gu) {
+              const int u = gu * g.step, v = gv * g.step;
+              const Point2 q(u, v);
+              const float zc = depth[static_cast<std::size_t>(v) * s.width() + u];
+              if (inside(F, q)) {
+                // Something behind the front where the front should hide it.
+                if (std::isfinite(zc)) {
+                  const Eigen::Vector3d X((u - in.cx) / in.fx * zc, (v - in.cy) / in.fy * zc, zc);
+                  err += -P.distance(X) < cand + t - 0.02;
+                }
+              } else if (outside_by(H, q) > kEdgeDropoutPx && !std::isfinite(zc) &&
+                         ref_at(g.index(gu, gv)).has_value()) {
+                ++err;  // dark where the front cannot be, and where the scene had depth
+              }
+            }
+          }
+          if (best_err < 0 || err < best_err) {
+            best_err = err;
+            best_s = cand;
+          }
+        }
+        if (debug()) {
+          std::fprintf(stderr, "  silhouette frame %d: handle %.3f -> %.3f (%ld cells off)\n", k,
+                       st, best_s, best_err);
+        }
+        states[static_cast<std::size_t>(k)] = best_s;
+      }
+    }
+    out.states = states;
+    // The handle: its visible surface's centre, moved to about a grip's half thickness behind
+    // its outermost points (as find_handle does for lit fronts).
+    {
+      std::vector<double> outs;
+      for (const auto& p : handle.points) outs.push_back(-(p - out.centre0).dot(x_A));
+      Eigen::Vector3d c = handle.centroid;
+      const double front = percentile(outs, 0.9);
+      const double along = -(c - out.centre0).dot(x_A);
+      c += x_A * (along - std::max(0.0, front - 0.008));
+      const Eigen::Vector3d q = c - out.centre0;
+      if (std::abs(q.dot(y_A)) < 0.5 * width && std::abs(q.dot(z_A)) < 0.5 * height) {
+        out.handle_C = c;
+      }
+    }
+    out.region = region;
+    out.cut = cut;
+    out.hidden = hidden;
+    out.handle_cells = static_cast<int>(handle.cells.size());
+    out.travel_m = handle.travel - s0;
+    out.found = true;
+    if (debug()) {
+      std::fprintf(stderr,
+                   "dark front: %.3f x %.3f m (face plane %.3f..%.3f / front plane %.3f..%.3f), "
+                   "cut %d hidden %d, travel %.3f\n",
+                   width, height, alo0, ahi0, alo1, ahi1, cut ? 1 : 0, hidden ? 1 : 0,
+                   out.travel_m);
+    }
+    return out;
+  }
+  out.why = why;
+  return out;
+}
+
+}  // namespace drawerbench::vision::detail
