@@ -166,6 +166,87 @@ bool inside(const std::vector<Point2>& h, const Point2& q) {
 
 }  // namespace
 
+SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
+                                  const DarkFrontBox& box, double lo, double hi,
+                                  const std::vector<float>* reference) {
+  // At the right opening, nothing behind the front shows inside its silhouette, and nothing
+  // dark shows outside the volume it swept from closed (where the scene had depth: with the
+  // reference scene, where it had depth then; without it, between the volumes swept to this
+  // opening and to the largest one tried).
+  const auto& in = s.intrinsics;
+  const Eigen::Vector3d back0 = box.centre0 + box.x_A * box.thickness;  // closed, on the face
+  const double face_d = box.x_A.dot(back0);
+  const auto project = [&](const Eigen::Vector3d& X) {
+    return Point2(in.fx * X.x() / X.z() + in.cx, in.fy * X.y() / X.z() + in.cy);
+  };
+  const auto corners = [&](const Eigen::Vector3d& c, std::vector<Point2>& into) {
+    for (double sy : {-0.5, 0.5}) {
+      for (double sz : {-0.5, 0.5}) {
+        into.push_back(project(c + box.y_A * (sy * box.width) + box.z_A * (sz * box.height)));
+      }
+    }
+  };
+  std::vector<Point2> widest;
+  corners(back0, widest);
+  corners(back0 - box.x_A * (hi + box.thickness), widest);
+  const std::vector<Point2> W = hull(widest);
+  const auto& depth = s.depth_m[static_cast<std::size_t>(k)];
+  SilhouetteFit best;
+  const int perimeter_cells = [&] {
+    double len = 0.0;
+    std::vector<Point2> f;
+    corners(back0, f);
+    const std::vector<Point2> F = hull(f);
+    for (std::size_t i = 0; i < F.size(); ++i) len += (F[(i + 1) % F.size()] - F[i]).norm();
+    return std::max(1, static_cast<int>(len / g.step));
+  }();
+  for (double cand = lo; cand <= hi + 1e-9; cand += 0.004) {
+    std::vector<Point2> front, swept;
+    corners(back0 - box.x_A * cand, front);
+    corners(back0 - box.x_A * (cand + box.thickness), front);
+    corners(back0, swept);
+    corners(back0 - box.x_A * (cand + box.thickness), swept);
+    const std::vector<Point2> F = hull(front), H = hull(swept);
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    for (const auto& q : W) {
+      u0 = std::min(u0, q.x());
+      v0 = std::min(v0, q.y());
+      u1 = std::max(u1, q.x());
+      v1 = std::max(v1, q.y());
+    }
+    const int gu0 = std::max(0, static_cast<int>(u0) / g.step - 6);
+    const int gv0 = std::max(0, static_cast<int>(v0) / g.step - 6);
+    const int gu1 = std::min(g.cols - 1, static_cast<int>(u1) / g.step + 6);
+    const int gv1 = std::min(g.rows - 1, static_cast<int>(v1) / g.step + 6);
+    long err = 0;
+    for (int gv = gv0; gv <= gv1; ++gv) {
+      for (int gu = gu0; gu <= gu1; ++gu) {
+        const int u = gu * g.step, v = gv * g.step;
+        const Point2 q(u, v);
+        const std::size_t px = static_cast<std::size_t>(v) * s.width() + u;
+        const float z = depth[px];
+        if (inside(F, q)) {
+          if (std::isfinite(z)) {  // something behind the front where the front hides it
+            const Eigen::Vector3d X((u - in.cx) / in.fx * z, (v - in.cy) / in.fy * z, z);
+            err += face_d - box.x_A.dot(X) < cand + box.thickness - 0.02;
+          }
+        } else if (outside_by(H, q) > kEdgeDropoutPx && !std::isfinite(z)) {
+          // Dark where the front cannot be.
+          const bool had_depth = reference != nullptr ? std::isfinite((*reference)[px])
+                                                      : outside_by(W, q) < -kEdgeDropoutPx;
+          err += had_depth;
+        }
+      }
+    }
+    if (best.error_cells < 0 || err < best.error_cells) {
+      best.error_cells = err;
+      best.state = cand;
+    }
+  }
+  best.perimeter_cells = perimeter_cells;
+  return best;
+}
+
 DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& reference,
                           const Grid& g, const Eigen::Vector3d& up, const DetectorOptions& o,
                           std::mt19937& rng) {
@@ -565,71 +646,19 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     out.width_m = width;
     out.height_m = height;
     // Where the hand covers the handle, the handle's offset is the hand's, a little too far
-    // out. The front's silhouette says where it is: at the right opening, nothing behind the
-    // front shows inside it, and nothing dark shows outside the volume it swept.
+    // out. The front's silhouette says where it is.
     {
-      const Eigen::Vector3d back0 = out.centre0 + x_A * t;  // on the cabinet's face, closed
-      const auto project = [&](const Eigen::Vector3d& X) {
-        return Point2(in.fx * X.x() / X.z() + in.cx, in.fy * X.y() / X.z() + in.cy);
-      };
-      const auto corners = [&](const Eigen::Vector3d& c, std::vector<Point2>& into) {
-        for (double sy : {-0.5, 0.5}) {
-          for (double sz : {-0.5, 0.5})
-            into.push_back(project(c + y_A * (sy * width) + z_A * (sz * height)));
-        }
-      };
+      const DarkFrontBox box{out.centre0, x_A, y_A, z_A, width, height, t};
       for (int k = 1; k < frames; ++k) {
         const double st = states[static_cast<std::size_t>(k)];
         if (st < 0.01) continue;
-        const auto& depth = s.depth_m[static_cast<std::size_t>(k)];
-        double best_s = st;
-        long best_err = -1;
-        for (double cand = std::max(0.0, st - 0.1); cand <= st + 0.03; cand += 0.004) {
-          std::vector<Point2> front, swept;
-          corners(back0 - x_A * cand, front);
-          corners(back0 - x_A * (cand + t), front);
-          corners(back0, swept);
-          corners(back0 - x_A * (cand + t), swept);
-          const std::vector<Point2> F = hull(front), H = hull(swept);
-          double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-          for (const auto& q : H) {
-            u0 = std::min(u0, q.x());
-            v0 = std::min(v0, q.y());
-            u1 = std::max(u1, q.x());
-            v1 = std::max(v1, q.y());
-          }
-          const int gu0 = std::max(0, static_cast<int>(u0) / g.step - 6);
-          const int gv0 = std::max(0, static_cast<int>(v0) / g.step - 6);
-          const int gu1 = std::min(g.cols - 1, static_cast<int>(u1) / g.step + 6);
-          const int gv1 = std::min(g.rows - 1, static_cast<int>(v1) / g.step + 6);
-          long err = 0;
-          for (int gv = gv0; gv <= gv1; ++gv) {
-            for (int gu = gu0; gu <= gu1; ++gu) {
-              const int u = gu * g.step, v = gv * g.step;
-              const Point2 q(u, v);
-              const float zc = depth[static_cast<std::size_t>(v) * s.width() + u];
-              if (inside(F, q)) {
-                // Something behind the front where the front should hide it.
-                if (std::isfinite(zc)) {
-                  const Eigen::Vector3d X((u - in.cx) / in.fx * zc, (v - in.cy) / in.fy * zc, zc);
-                  err += -P.distance(X) < cand + t - 0.02;
-                }
-              } else if (outside_by(H, q) > kEdgeDropoutPx && !std::isfinite(zc) &&
-                         ref_at(g.index(gu, gv)).has_value()) {
-                ++err;  // dark where the front cannot be, and where the scene had depth
-              }
-            }
-          }
-          if (best_err < 0 || err < best_err) {
-            best_err = err;
-            best_s = cand;
-          }
-        }
+        const SilhouetteFit fit =
+            fit_dark_silhouette(s, k, g, box, std::max(0.0, st - 0.1), st + 0.03, &reference);
         if (debug()) {
           std::fprintf(stderr, "  silhouette frame %d: handle %.3f -> %.3f (%ld cells off)\n", k,
-                       st, best_s, best_err);
+                       st, fit.state, fit.error_cells);
         }
-        states[static_cast<std::size_t>(k)] = best_s;
+        if (fit.error_cells >= 0) states[static_cast<std::size_t>(k)] = fit.state;
       }
     }
     out.states = states;

@@ -83,6 +83,22 @@ struct DarkFront {
   bool hidden = false;       // a side is hidden behind something nearer the camera
   int handle_cells = 0;
 };
+// A dark front as a box: its outer face's centre (closed), axes, size and thickness.
+struct DarkFrontBox {
+  Eigen::Vector3d centre0, x_A, y_A, z_A;
+  double width = 0.0, height = 0.0, thickness = 0.018;
+};
+// The opening (lo..hi, 4 mm steps) whose silhouette of the box explains frame k's depth best:
+// nothing behind the front inside it, nothing dark outside the volume it swept where the scene
+// has depth (the reference scene's pixels if given). error_cells < 0 when nothing was tried.
+struct SilhouetteFit {
+  double state = 0.0;
+  long error_cells = -1;
+  int perimeter_cells = 0;  // of the closed front's silhouette, for a confidence
+};
+SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
+                                  const DarkFrontBox& box, double lo, double hi,
+                                  const std::vector<float>* reference);
 DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& reference,
                           const Grid& g, const Eigen::Vector3d& up, const DetectorOptions& o,
                           std::mt19937& rng);

@@ -1349,6 +1349,8 @@ void Detector::consider_dark_front(DetectionResult& r) {
   r.hinge_point_C.reset();
   r.hinge_axis_C.reset();
   r.handle_C = dark.handle_C;
+  r.front_without_depth = true;
+  r.front_thickness_m = o_.dark_front_thickness_m;
   r.reason = "a front without depth (dark to the sensor) whose handle moved " +
              std::to_string(dark.travel_m) +
              " m along the normal of the cabinet's face around it: prismatic (outline from the "

@@ -58,6 +58,10 @@ struct DetectionResult {
   std::vector<double> states_rad;  // doors: opening angle per frame
   std::optional<Eigen::Vector3d> hinge_point_C, hinge_axis_C;  // doors
   std::optional<Eigen::Vector3d> handle_C;  // the handle's centre, first state, if seen
+  // Drawers whose front returned no depth (dark to the sensor): outlined from the hole it left,
+  // its states from its silhouette, assuming a board this thick (estimate_state does the same).
+  bool front_without_depth = false;
+  double front_thickness_m = 0.0;
   std::vector<Hypothesis> hypotheses;
   double seconds = 0.0;  // detection time after loading
 };

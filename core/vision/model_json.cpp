@@ -40,6 +40,10 @@ nlohmann::json model_to_json(const DetectionResult& m) {
                       {"handle_C", m.handle_C ? vec(*m.handle_C) : nlohmann::json(nullptr)},
                       {"hypotheses", hyps},
                       {"seconds", m.seconds}};
+  if (m.front_without_depth) {
+    j["front_without_depth"] = true;
+    j["front_thickness_m"] = m.front_thickness_m;
+  }
   if (m.cls == ArticulationClass::kDoor) {
     j["states_rad"] = m.states_rad;
     j["hinge_point_C"] = m.hinge_point_C ? vec(*m.hinge_point_C) : nlohmann::json(nullptr);
@@ -127,6 +131,18 @@ DetectionResult read_model(const std::filesystem::path& path) {
   }
   if (j.contains("handle_C") && !j["handle_C"].is_null())
     m.handle_C = vector3(j["handle_C"], "handle_C");
+  if (j.contains("front_without_depth")) {
+    if (!j["front_without_depth"].is_boolean())
+      fail("front_without_depth", "must be true or false");
+    m.front_without_depth = j["front_without_depth"].get<bool>();
+  }
+  if (m.front_without_depth) {
+    m.front_thickness_m =
+        number(j.value("front_thickness_m", nlohmann::json()), "front_thickness_m");
+    if (!(m.front_thickness_m > 0.0 && m.front_thickness_m <= 0.1)) {
+      fail("front_thickness_m", "must be a board thickness in metres, above 0 and at most 0.1");
+    }
+  }
   if (j.contains("opening_direction_C")) {
     m.opening_direction_C = vector3(j["opening_direction_C"], "opening_direction_C");
   }

@@ -27,6 +27,30 @@ StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& 
   std::vector<double> votes;
   int inside = 0;
   const int step = 2;
+  if (model.cls == ArticulationClass::kDrawer && model.front_without_depth) {
+    // A front without depth: only its silhouette shows where it is.
+    const double max_state = model.states_m.empty()
+                                 ? 0.35
+                                 : *std::max_element(model.states_m.begin(), model.states_m.end());
+    detail::Grid g;
+    g.step = step;
+    g.cols = sequence.width() / step;
+    g.rows = sequence.height() / step;
+    const detail::DarkFrontBox box{
+        c0, x, y, z, model.width_m, model.height_m, model.front_thickness_m};
+    const detail::SilhouetteFit fit = detail::fit_dark_silhouette(
+        sequence, frame, g, box, 0.0, std::max(0.1, max_state + 0.15), nullptr);
+    if (fit.error_cells < 0 || fit.error_cells > 2L * fit.perimeter_cells) {
+      out.reason = "the dark front's silhouette does not fit where the model puts it";
+      return out;
+    }
+    out.valid = true;
+    out.state = fit.state;
+    out.support_points = std::max(0, fit.perimeter_cells - static_cast<int>(fit.error_cells));
+    out.confidence =
+        std::clamp(1.0 - static_cast<double>(fit.error_cells) / fit.perimeter_cells, 0.0, 1.0);
+    return out;
+  }
   if (model.cls == ArticulationClass::kDrawer) {
     const double max_state = model.states_m.empty()
                                  ? 0.5

@@ -331,6 +331,31 @@ TEST(Detector, MeasuresADrawerWhoseFrontReturnsNoDepth) {
   }
   ASSERT_FALSE(m.hypotheses.empty());
   EXPECT_EQ(m.hypotheses.front().verdict, "chosen");
+  EXPECT_TRUE(m.front_without_depth);
+
+  // Single-frame state estimation from the front's silhouette alone (the hand is on the handle
+  // in the open frames).
+  for (std::size_t k = 0; k < states.size(); k += 3) {
+    const vision::StateEstimate e = vision::estimate_state(m, rec.seq, static_cast<int>(k));
+    ASSERT_TRUE(e.valid) << e.reason;
+    EXPECT_NEAR(e.state, states[k].get<double>() - states[0].get<double>(), 0.01) << "frame " << k;
+    EXPECT_GT(e.confidence, 0.0);
+  }
+  // The model file keeps that it was a dark front, and refuses a nonsense board thickness.
+  const fs::path model_path = rec.dir / "model.json";
+  std::ofstream(model_path) << vision::model_to_json(m).dump();
+  const vision::DetectionResult back = vision::read_model(model_path);
+  EXPECT_TRUE(back.front_without_depth);
+  EXPECT_DOUBLE_EQ(back.front_thickness_m, m.front_thickness_m);
+  nlohmann::json bad = vision::model_to_json(m);
+  bad["front_thickness_m"] = 0.5;
+  std::ofstream(model_path) << bad.dump();
+  try {
+    vision::read_model(model_path);
+    ADD_FAILURE() << "a 0.5 m thick front was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("front_thickness_m"), std::string::npos) << e.what();
+  }
   fs::remove_all(rec.dir);
 }
 
