@@ -959,6 +959,7 @@ void Detector::evaluate(Candidate& c) const {
       };
       std::array<std::vector<double>, 4> side;         // y-, y+, z-, z+: frames clear of the border
       std::array<std::vector<double>, 4> hidden_side;  // clear of the border, maybe occluded
+      std::array<std::vector<double>, 4> faded_side;   // no depth just beyond it
       c.truncated = false;
       for (std::size_t k = 0; k < c.support.size(); ++k) {
         const auto& cells = c.support[k];
@@ -1051,16 +1052,52 @@ void Detector::evaluate(Candidate& c) const {
                 2 * std::count(cv.begin(), cv.end(), 1) > static_cast<std::ptrdiff_t>(cv.size());
           }
         }
+        // A side with no depth just beyond it may go on there: seen at a grazing angle, the
+        // far part of an oblique front returns no depth once it comes near the camera (and its
+        // measured extent shrinks frame by frame), or nothing lies behind the edge at all.
+        std::array<bool, 4> faded{};
+        {
+          double off = 0.0;
+          for (int cell : cells) off += c.x_A.dot(*at(static_cast<int>(k), cell));
+          off /= static_cast<double>(cells.size());
+          const Eigen::Vector3d base = origin - shift;
+          const auto& in = s_.intrinsics;
+          const auto& depth = s_.depth_m[k];
+          // 1 = no depth there, 0 = depth, -1 = outside the image.
+          const auto missing = [&](double along_y, double along_z) {
+            Eigen::Vector3d p = base + along_y * c.y_A + along_z * c.z_A;
+            p += c.x_A * (off - c.x_A.dot(p));
+            if (p.z() <= 0.05) return -1;
+            const int u = static_cast<int>(std::lround(in.fx * p.x() / p.z() + in.cx));
+            const int vv = static_cast<int>(std::lround(in.fy * p.y() / p.z() + in.cy));
+            if (u < 0 || vv < 0 || u >= s_.width() || vv >= s_.height()) return -1;
+            return std::isfinite(depth[static_cast<std::size_t>(vv) * s_.width() + u]) ? 0 : 1;
+          };
+          std::array<int, 4> none{}, seen{};
+          for (int j = 1; j < 8; ++j) {
+            const double ty = a0 + (a1 - a0) * j / 8.0, tz = b0 + (b1 - b0) * j / 8.0;
+            const int m[4] = {missing(a0 - 0.015, tz), missing(a1 + 0.015, tz),
+                              missing(ty, b0 - 0.015), missing(ty, b1 + 0.015)};
+            for (int i = 0; i < 4; ++i) {
+              if (m[i] < 0) continue;
+              ++seen[static_cast<std::size_t>(i)];
+              none[static_cast<std::size_t>(i)] += m[i];
+            }
+          }
+          for (std::size_t i = 0; i < 4; ++i) faded[i] = seen[i] > 0 && 2 * none[i] > seen[i];
+        }
         const std::array<double, 4> v{a0, a1, b0, b1};
         if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
           std::fprintf(stderr, "  sides frame %zu: y %.3f..%.3f (%d%d) z %.3f..%.3f (%d%d) n %zu\n",
-                       k, a0, a1, cut[0] + 2 * hidden[0], cut[1] + 2 * hidden[1], b0, b1,
-                       cut[2] + 2 * hidden[2], cut[3] + 2 * hidden[3], cells.size());
+                       k, a0, a1, cut[0] + 2 * hidden[0] + 4 * faded[0],
+                       cut[1] + 2 * hidden[1] + 4 * faded[1], b0, b1,
+                       cut[2] + 2 * hidden[2] + 4 * faded[2], cut[3] + 2 * hidden[3] + 4 * faded[3],
+                       cells.size());
         }
         for (int i = 0; i < 4; ++i) {
           const auto si = static_cast<std::size_t>(i);
           if (cut[si]) continue;
-          (hidden[si] ? hidden_side[si] : side[si]).push_back(v[si]);
+          (hidden[si] ? hidden_side[si] : faded[si] ? faded_side[si] : side[si]).push_back(v[si]);
         }
       }
       // The median over the frames: one frame's outliers (the arm at the front's offset) or
@@ -1069,8 +1106,23 @@ void Detector::evaluate(Candidate& c) const {
       for (int i = 0; i < 4; ++i) {
         auto& vals = side[static_cast<std::size_t>(i)];
         const auto& maybe = hidden_side[static_cast<std::size_t>(i)];
+        const auto& faint = faded_side[static_cast<std::size_t>(i)];
         if (!vals.empty()) {
           *out[static_cast<std::size_t>(i)] = percentile(vals, 0.5);
+          // Where nothing with depth lies beyond the side, its extent is a lower bound: the
+          // median of those frames, if they are most and it is farther out, wins (the arm in
+          // front of part of the side in the few frames that show depth beyond it).
+          if (faint.size() > vals.size()) {
+            const double f = percentile(faint, 0.5);
+            double& e = *out[static_cast<std::size_t>(i)];
+            e = i % 2 == 0 ? std::min(e, f) : std::max(e, f);
+          }
+        } else if (!faint.empty()) {
+          // No depth beyond it in every frame (nothing behind the edge, or the front going on
+          // without depth): the outermost extent seen.
+          *out[static_cast<std::size_t>(i)] = i % 2 == 0
+                                                  ? *std::min_element(faint.begin(), faint.end())
+                                                  : *std::max_element(faint.begin(), faint.end());
         } else if (!maybe.empty()) {
           // Occluded in every frame: the outermost extent seen is the best (a lower) bound.
           *out[static_cast<std::size_t>(i)] = i % 2 == 0

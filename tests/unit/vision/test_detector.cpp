@@ -230,6 +230,22 @@ TEST(Detector, MeasuresTheFullWidthOfAnObliqueFrontWhoseFarSideTheArmPartlyHides
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, MeasuresAnObliqueFrontWhoseFarSideLosesDepthAsItOpens) {
+  // Seed 2026, sample 171: a front 0.59 m wide seen from 0.6 m, 57 degrees off its normal. Once
+  // open, its far side meets the camera's rays beyond 72 degrees and returns no depth, so the
+  // open frames show only half of it (0.37 m measured before). Frames with no depth just
+  // beyond a side do not vote for that side's extent against frames that show it clear.
+  const Recorded rec = record_sample("far_side_fades", 2026, 171);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02);
+  EXPECT_LT(m.confidence, 0.5);  // seen 57 degrees off its normal
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, KeepsASlidingFrontADrawerWhenItsTrackPicksUpTurningPlanes) {
   // Seed 2026, sample 56: a single drawer seen from the front. Planes of the arm join the
   // front's track and make it look as if it turned; followed as a drawer, the front keeps its
