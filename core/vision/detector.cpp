@@ -1235,7 +1235,27 @@ void Detector::evaluate(Candidate& c) const {
                      "door extent: open reach %.3f v %.3f..%.3f; footprint %zu reach %.3f\n", reach,
                      v0, v1, fx.size(), fx.empty() ? 0.0 : percentile(fx, 0.995));
       }
-      if (fx.size() >= need_fp) reach = percentile(fx, 0.995) + pad;
+      if (fx.size() >= need_fp) {
+        reach = percentile(fx, 0.995) + pad;
+      } else {
+        // The reach is the open panel's: its far edge is seen only where the scene just beyond
+        // it lies behind the panel. Missing depth or something nearer there (the arm passing
+        // close to the camera) may hide the rest of the panel.
+        const auto& in = s_.intrinsics;
+        const auto& depth = s_.depth_m[static_cast<std::size_t>(c.key_frame)];
+        int seen = 0, unseen = 0;
+        for (int j = 1; j < 8; ++j) {
+          const Eigen::Vector3d p = h + open_dir * (reach + 0.015) + a * (v0 + (v1 - v0) * j / 8.0);
+          if (p.z() <= 0.05) continue;
+          const int u = static_cast<int>(std::lround(in.fx * p.x() / p.z() + in.cx));
+          const int vv = static_cast<int>(std::lround(in.fy * p.y() / p.z() + in.cy));
+          if (u < 0 || vv < 0 || u >= s_.width() || vv >= s_.height()) continue;
+          ++seen;
+          const float zd = depth[static_cast<std::size_t>(vv) * s_.width() + u];
+          unseen += !std::isfinite(zd) || zd < p.z() - 0.03;
+        }
+        c.occluded = seen > 0 && 2 * unseen > seen;
+      }
     }
     // The open panel starts at its hinge: only the pixels too near it to move 1.5 cm are
     // missing there. A panel that starts far from the line is not turning about it.
@@ -1674,6 +1694,12 @@ DetectionResult Detector::run_lit() {
     r.reason +=
         "; a side of the front was hidden behind something nearer the camera in every frame, so "
         "its size is a lower bound";
+  }
+  if (c.h.cls == ArticulationClass::kDoor && c.occluded && !cut) {
+    r.confidence *= 0.5;
+    r.reason +=
+        "; the open door's far edge lies against missing depth or something nearer the camera, "
+        "so its reach from the hinge is a lower bound";
   }
   if (cut) {
     r.confidence *= 0.3;

@@ -279,6 +279,21 @@ TEST(Detector, DoesNotTakeSlicesOfATurningDoorForADrawer) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, DoubtsADoorWhoseFarEdgeTheArmHides) {
+  // Seed 2026, sample 128: a door seen from the left, 40 degrees off its normal, opened by 59
+  // degrees; the arm passes so close to the camera that it returns no depth, and it hides the
+  // open panel's far part. The reach from the hinge is a lower bound (14 cm short), so the
+  // answer must not be confident (it was, with 0.68).
+  const Recorded rec = record_sample("door_far_edge", 2026, 128);
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  EXPECT_LT(m.confidence, 0.5);
+  EXPECT_NE(m.reason.find("far edge"), std::string::npos) << m.reason;
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, IgnoresAnObjectPassingInFrontOfTheDrawer) {
   // Seed 2026, sample 159: a box passes between the camera and the drawer, its face parallel
   // to the front; the front is followed from its closed offset and within its footprint.
