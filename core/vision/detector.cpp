@@ -1628,8 +1628,14 @@ DetectionResult Detector::run_lit() {
     }
     candidates.push_back(std::move(c));
   }
-  std::sort(candidates.begin(), candidates.end(),
-            [](const Candidate& a, const Candidate& b) { return a.h.score > b.h.score; });
+  // The best-scored candidate without a reason against it wins: one that failed a check (a
+  // jump, a hinge that explains nothing) does not hide a valid one behind it.
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+    const bool va = a.h.verdict.empty() && a.h.cls != ArticulationClass::kUnknown;
+    const bool vb = b.h.verdict.empty() && b.h.cls != ArticulationClass::kUnknown;
+    if (va != vb) return va;
+    return a.h.score > b.h.score;
+  });
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     Candidate& c = candidates[i];
     if (c.h.verdict.empty()) c.h.verdict = i == 0 ? "chosen" : "lower score than the chosen one";
