@@ -192,6 +192,7 @@ SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
   const std::vector<Point2> W = hull(widest);
   const auto& depth = s.depth_m[static_cast<std::size_t>(k)];
   SilhouetteFit best;
+  std::vector<std::pair<double, long>> tried;
   const int perimeter_cells = [&] {
     double len = 0.0;
     std::vector<Point2> f;
@@ -238,12 +239,22 @@ SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
         }
       }
     }
+    tried.emplace_back(cand, err);
     if (best.error_cells < 0 || err < best.error_cells) {
       best.error_cells = err;
       best.state = cand;
     }
   }
   best.perimeter_cells = perimeter_cells;
+  // How well the fit is pinned down: the best misfit 2 cm or more away from it (a view that
+  // shows none of the front's outline against the scene fits every opening equally well).
+  best.runner_up_error_cells = -1;
+  for (const auto& [cand, err] : tried) {
+    if (std::abs(cand - best.state) < 0.02 - 1e-9) continue;
+    if (best.runner_up_error_cells < 0 || err < best.runner_up_error_cells) {
+      best.runner_up_error_cells = err;
+    }
+  }
   return best;
 }
 

@@ -94,7 +94,8 @@ struct DarkFrontBox {
 struct SilhouetteFit {
   double state = 0.0;
   long error_cells = -1;
-  int perimeter_cells = 0;  // of the closed front's silhouette, for a confidence
+  int perimeter_cells = 0;          // of the closed front's silhouette, for a confidence
+  long runner_up_error_cells = -1;  // the best misfit 2 cm or more from `state` (-1: none)
 };
 SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
                                   const DarkFrontBox& box, double lo, double hi,

@@ -1,11 +1,19 @@
 // Single-frame state estimation (the thesis's DDD-SE) for a detected model.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "core/vision/detail.hpp"
 #include "core/vision/detector.hpp"
 
 namespace drawerbench::vision {
+
+namespace {
+// A dark front's state counts only where moving its silhouette 2 cm makes this share of its
+// perimeter (in grid cells) misfit more.
+constexpr double kDarkFitContrast = 0.12;
+}  // namespace
 
 StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& sequence,
                              int frame) {
@@ -40,15 +48,30 @@ StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& 
         c0, x, y, z, model.width_m, model.height_m, model.front_thickness_m};
     const detail::SilhouetteFit fit = detail::fit_dark_silhouette(
         sequence, frame, g, box, 0.0, std::max(0.1, max_state + 0.15), nullptr);
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "dark state fit: %.3f m, %ld cells off, runner-up %ld, perimeter %d\n",
+                   fit.state, fit.error_cells, fit.runner_up_error_cells, fit.perimeter_cells);
+    }
     if (fit.error_cells < 0 || fit.error_cells > 2L * fit.perimeter_cells) {
       out.reason = "the dark front's silhouette does not fit where the model puts it";
+      return out;
+    }
+    // Pinned down: 2 cm away, the silhouette must fit clearly worse.
+    const double contrast =
+        static_cast<double>(fit.runner_up_error_cells - fit.error_cells) / fit.perimeter_cells;
+    if (fit.runner_up_error_cells < 0 || contrast < kDarkFitContrast) {
+      out.reason =
+          "the dark front's silhouette does not pin its state down from this view (its outline "
+          "is not seen against the scene behind it)";
       return out;
     }
     out.valid = true;
     out.state = fit.state;
     out.support_points = std::max(0, fit.perimeter_cells - static_cast<int>(fit.error_cells));
     out.confidence =
-        std::clamp(1.0 - static_cast<double>(fit.error_cells) / fit.perimeter_cells, 0.0, 1.0);
+        std::clamp(std::min(1.0 - static_cast<double>(fit.error_cells) / fit.perimeter_cells,
+                            contrast / (4.0 * kDarkFitContrast)),
+                   0.0, 1.0);
     return out;
   }
   if (model.cls == ArticulationClass::kDrawer) {
