@@ -18,7 +18,7 @@ packages=(
   libsqlite3-dev sqlite3
   # ROS 1 camera sources (core/camera, DRAWERBENCH_WITH_ROS): Debian's Noetic-era roscpp,
   # rosbag_storage and message headers; rosmaster for the live-topic test
-  libroscpp-dev librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev python3-rosmaster
+  libroscpp-dev librosbag-storage-dev libsensor-msgs-dev libstd-msgs-dev libgeometry-msgs-dev python3-rosmaster
   # the Debian package (packaging/check-package.sh): shlibdeps, desktop entry, AppStream
   dpkg-dev file desktop-file-utils appstream
   # tests and benchmarks

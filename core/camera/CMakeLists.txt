@@ -1,6 +1,6 @@
 drawerbench_module(camera
   SOURCES camera_source.cpp association.cpp demonstration_source.cpp tum_source.cpp
-          source_factory.cpp
+          source_factory.cpp registration.cpp
   PUBLIC_DEPS DrawerBench::recording DrawerBench::common
   PRIVATE_DEPS opencv_core opencv_imgcodecs opencv_imgproc)
 

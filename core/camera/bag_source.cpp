@@ -1,5 +1,6 @@
 #include "core/camera/bag_source.hpp"
 
+#include <geometry_msgs/Transform.h>
 #include <ros/exception.h>
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "core/camera/association.hpp"
+#include "core/camera/registration.hpp"
 #include "core/camera/ros_conversion.hpp"
 #include "core/common/input_error.hpp"
 
@@ -57,6 +59,8 @@ struct BagSource::Impl {
   recording::CameraIntrinsics intrinsics;
   ros_detail::DepthUnits units;
   bool aligned = true;
+  // RealSense SDK recordings with both streams' extrinsics: depth registered into colour.
+  std::optional<ros_detail::Registration> registration;
 };
 
 BagSource::BagSource(std::filesystem::path bag, BagOptions options)
@@ -122,6 +126,49 @@ void BagSource::open() {
         impl->aligned = false;
         const std::string sensor = depth.substr(0, depth.find("/Depth_"));
         units_topic = sensor + "/option/Depth_Units/value";
+        // Each stream's extrinsics: <stream>/tf/<group>, from the group's reference stream to
+        // the stream (librealsense's ros_writer). With both, and the colour camera_info, depth
+        // is registered into the colour image (which may differ in size, as on an L515).
+        const std::string depth_stem = depth.substr(0, depth.size() - stem.size());
+        const std::string color_stem = color.substr(0, color.size() - stem.size());
+        const std::string color_info = color_stem + "/info/camera_info";
+        for (const auto& [topic, type] : topics) {
+          if (type != "geometry_msgs/Transform" || topic.rfind(depth_stem + "/tf/", 0) != 0)
+            continue;
+          const std::string group = topic.substr(depth_stem.size() + 4);
+          const std::string color_tf = color_stem + "/tf/" + group;
+          const auto c = topics.find(color_tf);
+          const auto ci = topics.find(color_info);
+          if (c == topics.end() || c->second != "geometry_msgs/Transform" || ci == topics.end() ||
+              ci->second != "sensor_msgs/CameraInfo")
+            continue;
+          const auto first = [&](const std::string& t) {
+            rosbag::View view(impl->bag, rosbag::TopicQuery(t));
+            for (const rosbag::MessageInstance& m : view) {
+              if (const auto tf = m.instantiate<geometry_msgs::Transform>()) return tf;
+            }
+            return boost::shared_ptr<geometry_msgs::Transform>();
+          };
+          const auto to_rigid = [&](const geometry_msgs::Transform& tf, const std::string& t) {
+            try {
+              return rigid_from_quaternion(tf.rotation.x, tf.rotation.y, tf.rotation.z,
+                                           tf.rotation.w, tf.translation.x, tf.translation.y,
+                                           tf.translation.z);
+            } catch (const std::invalid_argument&) {
+              throw InputError(source, t, "the extrinsics' rotation is not a quaternion",
+                               "the recording is corrupt; re-record it");
+            }
+          };
+          const auto tf_depth = first(topic), tf_color = first(color_tf);
+          if (!tf_depth || !tf_color) continue;
+          ros_detail::Registration reg;
+          // p_depth = T_d * p_ref, p_color = T_c * p_ref: p_color = T_c * T_d^-1 * p_depth.
+          reg.color_from_depth =
+              compose(to_rigid(*tf_color, color_tf), inverse(to_rigid(*tf_depth, topic)));
+          reg.color_info_topic = color_info;
+          impl->registration = reg;
+          break;
+        }
       }
     }
     if (o.color_topic.empty()) o.color_topic = kColor;
@@ -169,6 +216,20 @@ void BagSource::open() {
         throw InputError(source, o.info_topic, "the bag has no camera_info message",
                          "record camera_info together with the images");
       }
+    }
+    if (impl->registration) {
+      rosbag::View info_view(impl->bag, rosbag::TopicQuery(impl->registration->color_info_topic));
+      for (const rosbag::MessageInstance& m : info_view) {
+        const auto info = m.instantiate<sensor_msgs::CameraInfo>();
+        if (!info) continue;
+        impl->registration->color =
+            ros_detail::intrinsics_from(*info, source, impl->registration->color_info_topic);
+        impl->registration->depth = impl->intrinsics;
+        impl->intrinsics = impl->registration->color;
+        impl->aligned = true;
+        break;
+      }
+      if (impl->registration->color.width == 0) impl->registration.reset();
     }
     if (!units_topic.empty() && topics.count(units_topic) != 0) {
       rosbag::View units_view(impl->bag, rosbag::TopicQuery(units_topic));
@@ -267,8 +328,12 @@ std::optional<CameraFrame> BagSource::next() {
     if (!color || !depth) {
       throw InputError(source, "", "changed while it was read", "copy the bag and read the copy");
     }
-    CameraFrame f = ros_detail::make_frame(*color, *depth, s.intrinsics, s.units, source,
-                                           options_.color_topic, options_.depth_topic);
+    CameraFrame f =
+        s.registration
+            ? ros_detail::make_registered_frame(*color, *depth, *s.registration, s.units, source,
+                                                options_.color_topic, options_.depth_topic)
+            : ros_detail::make_frame(*color, *depth, s.intrinsics, s.units, source,
+                                     options_.color_topic, options_.depth_topic);
     f.timestamp_s = s.color_stamps[ci];
     f.depth_aligned_to_color = s.aligned;
     ++s.next;

@@ -39,6 +39,80 @@ void check_layout(const sensor_msgs::Image& image, std::size_t bytes_per_pixel,
   }
 }
 
+// RGB8 of a checked rgb8/bgr8 image into f.image (width, height, rgb).
+void fill_rgb(const sensor_msgs::Image& color, CameraFrame& f) {
+  const std::size_t w = color.width, h = color.height;
+  f.image.width = static_cast<int>(w);
+  f.image.height = static_cast<int>(h);
+  f.image.rgb.resize(w * h * 3);
+  const bool bgr = color.encoding == "bgr8";
+  for (std::size_t y = 0; y < h; ++y) {
+    const std::uint8_t* in = color.data.data() + y * color.step;
+    std::uint8_t* out = f.image.rgb.data() + y * w * 3;
+    if (!bgr) {
+      std::memcpy(out, in, w * 3);
+      continue;
+    }
+    for (std::size_t x = 0; x < w; ++x) {
+      out[3 * x + 0] = in[3 * x + 2];
+      out[3 * x + 1] = in[3 * x + 1];
+      out[3 * x + 2] = in[3 * x + 0];
+    }
+  }
+}
+
+// A checked depth image as 16-bit units; `scale` gets metres per unit.
+std::vector<std::uint16_t> decode_depth(const sensor_msgs::Image& depth, const DepthUnits& units,
+                                        double& scale) {
+  const std::size_t w = depth.width, h = depth.height;
+  std::vector<std::uint16_t> out(w * h);
+  // Messages say their byte order; every machine we build for is little-endian.
+  const bool swap = depth.is_bigendian != 0;
+  if (depth.encoding != "32FC1") {
+    scale = units.depth_scale_m;
+    for (std::size_t y = 0; y < h; ++y) {
+      const std::uint8_t* in = depth.data.data() + y * depth.step;
+      for (std::size_t x = 0; x < w; ++x) {
+        std::uint16_t v;
+        std::memcpy(&v, in + 2 * x, 2);
+        if (swap) v = static_cast<std::uint16_t>((v >> 8) | (v << 8));
+        out[y * w + x] = v;
+      }
+    }
+    return out;
+  }
+  scale = units.float_depth_scale_m;
+  const double max_units = 65535.0;
+  for (std::size_t y = 0; y < h; ++y) {
+    const std::uint8_t* in = depth.data.data() + y * depth.step;
+    for (std::size_t x = 0; x < w; ++x) {
+      std::uint32_t bits;
+      std::memcpy(&bits, in + 4 * x, 4);
+      if (swap) bits = __builtin_bswap32(bits);
+      float metres;
+      std::memcpy(&metres, &bits, 4);
+      // NaN (no return) and depths beyond what 16 bits hold at this scale become "none".
+      const double u = std::round(static_cast<double>(metres) / units.float_depth_scale_m);
+      out[y * w + x] =
+          (std::isfinite(u) && u > 0 && u <= max_units) ? static_cast<std::uint16_t>(u) : 0;
+    }
+  }
+  return out;
+}
+
+// An image whose size is not its camera_info's.
+void check_size(const sensor_msgs::Image& image, const recording::CameraIntrinsics& k,
+                const std::string& source, const std::string& topic, const std::string& info) {
+  if (static_cast<int>(image.width) != k.width || static_cast<int>(image.height) != k.height) {
+    throw InputError(
+        source, topic,
+        "images are " + size_text(image.width, image.height) + " but camera_info" +
+            (info.empty() ? "" : " (" + info + ")") + " is for " +
+            size_text(static_cast<std::uint32_t>(k.width), static_cast<std::uint32_t>(k.height)),
+        "record the camera_info of the same stream as the images");
+  }
+}
+
 }  // namespace
 
 double stamp_s(const std_msgs::Header& header, double fallback_s) {
@@ -121,56 +195,28 @@ CameraFrame make_frame(const sensor_msgs::Image& color, const sensor_msgs::Image
   }
   CameraFrame f;
   f.intrinsics = intrinsics;
-  const std::size_t w = color.width, h = color.height;
-  f.image.width = static_cast<int>(w);
-  f.image.height = static_cast<int>(h);
-  f.image.rgb.resize(w * h * 3);
-  const bool bgr = color.encoding == "bgr8";
-  for (std::size_t y = 0; y < h; ++y) {
-    const std::uint8_t* in = color.data.data() + y * color.step;
-    std::uint8_t* out = f.image.rgb.data() + y * w * 3;
-    if (!bgr) {
-      std::memcpy(out, in, w * 3);
-      continue;
-    }
-    for (std::size_t x = 0; x < w; ++x) {
-      out[3 * x + 0] = in[3 * x + 2];
-      out[3 * x + 1] = in[3 * x + 1];
-      out[3 * x + 2] = in[3 * x + 0];
-    }
-  }
-  f.image.depth.resize(w * h);
-  // Messages say their byte order; every machine we build for is little-endian.
-  const bool swap = depth.is_bigendian != 0;
-  if (!float_depth) {
-    f.depth_scale_m = units.depth_scale_m;
-    for (std::size_t y = 0; y < h; ++y) {
-      const std::uint8_t* in = depth.data.data() + y * depth.step;
-      for (std::size_t x = 0; x < w; ++x) {
-        std::uint16_t v;
-        std::memcpy(&v, in + 2 * x, 2);
-        if (swap) v = static_cast<std::uint16_t>((v >> 8) | (v << 8));
-        f.image.depth[y * w + x] = v;
-      }
-    }
-  } else {
-    f.depth_scale_m = units.float_depth_scale_m;
-    const double max_units = 65535.0;
-    for (std::size_t y = 0; y < h; ++y) {
-      const std::uint8_t* in = depth.data.data() + y * depth.step;
-      for (std::size_t x = 0; x < w; ++x) {
-        std::uint32_t bits;
-        std::memcpy(&bits, in + 4 * x, 4);
-        if (swap) bits = __builtin_bswap32(bits);
-        float metres;
-        std::memcpy(&metres, &bits, 4);
-        // NaN (no return) and depths beyond what 16 bits hold at this scale become "none".
-        const double u = std::round(static_cast<double>(metres) / units.float_depth_scale_m);
-        f.image.depth[y * w + x] =
-            (std::isfinite(u) && u > 0 && u <= max_units) ? static_cast<std::uint16_t>(u) : 0;
-      }
-    }
-  }
+  fill_rgb(color, f);
+  f.image.depth = decode_depth(depth, units, f.depth_scale_m);
+  return f;
+}
+
+CameraFrame make_registered_frame(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,
+                                  const Registration& registration, const DepthUnits& units,
+                                  const std::string& source, const std::string& color_topic,
+                                  const std::string& depth_topic) {
+  check_color_encoding(color, source, color_topic);
+  check_depth_encoding(depth, source, depth_topic);
+  check_layout(color, 3, source, color_topic);
+  check_layout(depth, depth.encoding == "32FC1" ? 4 : 2, source, depth_topic);
+  check_size(color, registration.color, source, color_topic, registration.color_info_topic);
+  check_size(depth, registration.depth, source, depth_topic, "");
+  CameraFrame f;
+  f.intrinsics = registration.color;
+  fill_rgb(color, f);
+  const std::vector<std::uint16_t> raw = decode_depth(depth, units, f.depth_scale_m);
+  f.image.depth = register_depth(raw, registration.depth, registration.color_from_depth,
+                                 registration.color, f.depth_scale_m);
+  f.depth_aligned_to_color = true;
   return f;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/camera/camera_source.hpp"
+#include "core/camera/registration.hpp"
 
 namespace drawerbench::camera::ros_detail {
 
@@ -37,5 +38,19 @@ CameraFrame make_frame(const sensor_msgs::Image& color, const sensor_msgs::Image
                        const recording::CameraIntrinsics& intrinsics, const DepthUnits& units,
                        const std::string& source, const std::string& color_topic,
                        const std::string& depth_topic);
+
+// Depth recorded in its own camera's frame, registered into the colour camera's.
+struct Registration {
+  recording::CameraIntrinsics depth, color;
+  RigidTransform color_from_depth;
+  std::string color_info_topic;
+};
+
+// The same frame with the depth registered into the colour image (register_depth): the colour
+// image's size and intrinsics; each image checked against its own stream's camera_info.
+CameraFrame make_registered_frame(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,
+                                  const Registration& registration, const DepthUnits& units,
+                                  const std::string& source, const std::string& color_topic,
+                                  const std::string& depth_topic);
 
 }  // namespace drawerbench::camera::ros_detail

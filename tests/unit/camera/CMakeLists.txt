@@ -1,6 +1,6 @@
 # core/camera: the sources without ROS (always built) ...
 drawerbench_test(test_camera
-  SOURCES test_association.cpp test_tum_source.cpp test_record.cpp
+  SOURCES test_association.cpp test_tum_source.cpp test_record.cpp test_registration.cpp
   LIBS DrawerBench::camera DrawerBench::recording opencv_core opencv_imgcodecs)
 
 # ... and with ROS 1 (DRAWERBENCH_WITH_ROS): bags written here with rosbag_storage, and live

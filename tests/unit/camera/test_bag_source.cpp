@@ -2,6 +2,7 @@
 // RealSense SDK's recording layout), imported, recorded as demonstrations, and every broken
 // bag the source names: wrong encodings, missing camera_info, unsynchronised streams, sizes,
 // truncated and non-bag files.
+#include <geometry_msgs/Transform.h>
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -207,6 +208,63 @@ TEST(CameraBagSource, ImportsTheRealSenseRecordingLayout) {
   EXPECT_FALSE(f->depth_aligned_to_color);       // the SDK records depth in its own frame
   EXPECT_DOUBLE_EQ(f->intrinsics.fx, 5.0);       // ... so the depth stream's intrinsics
   EXPECT_EQ(f->image.depth, pattern_depth(kW, kH, 0));
+}
+
+TEST(CameraBagSource, RegistersRealSenseDepthIntoAColourImageOfAnotherSize) {
+  // An L515-like recording: depth 8x6 in its own camera, colour 16x12 from a camera 10 cm
+  // beside and 5 cm behind it; each stream's extrinsics from the reference (the depth stream)
+  // on <stream>/tf/0, as the SDK writes them. Depth: a plane 1 m away.
+  const fs::path path = fresh_dir("realsense_sizes") / "l515.bag";
+  {
+    rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
+    const std::string depth = "/device_0/sensor_0/Depth_0";
+    const std::string color = "/device_0/sensor_1/Color_0";
+    std_msgs::Float32 units;
+    units.data = 0.00025F;
+    bag.write("/device_0/sensor_0/option/Depth_Units/value", ros::Time(50), units);
+    bag.write(depth + "/info/camera_info", ros::Time(50), camera_info(50));
+    sensor_msgs::CameraInfo color_info = camera_info(50);
+    color_info.width = 2 * kW;
+    color_info.height = 2 * kH;
+    color_info.K = {10.0, 0, 7.5, 0, 10.0, 5.5, 0, 0, 1};
+    bag.write(color + "/info/camera_info", ros::Time(50), color_info);
+    geometry_msgs::Transform identity, beside;
+    identity.rotation.w = 1.0;
+    beside.rotation.w = 1.0;
+    beside.translation.x = 0.1;
+    beside.translation.z = 0.05;
+    bag.write(depth + "/tf/0", ros::Time(50), identity);
+    bag.write(color + "/tf/0", ros::Time(50), beside);
+    for (int k = 0; k < 2; ++k) {
+      const double t = 50.0 + k / 30.0;
+      sensor_msgs::Image c;
+      c.header.stamp = ros::Time(t);
+      c.width = 2 * kW;
+      c.height = 2 * kH;
+      c.encoding = "rgb8";
+      c.step = 3 * c.width;
+      c.data.assign(static_cast<std::size_t>(c.step) * c.height, 77);
+      bag.write(color + "/image/data", ros::Time(t), c);
+      sensor_msgs::Image d = depth_image(k, t + 0.002, "mono16");
+      const std::uint16_t plane = 4000;
+      for (std::size_t i = 0; i < d.data.size(); i += 2) std::memcpy(&d.data[i], &plane, 2);
+      bag.write(depth + "/image/data", ros::Time(t + 0.002), d);
+    }
+  }
+  BagSource source(path);
+  source.open();
+  const auto f = source.next();
+  ASSERT_TRUE(f);
+  EXPECT_TRUE(f->depth_aligned_to_color);
+  EXPECT_EQ(f->image.width, 2 * kW);
+  EXPECT_EQ(f->image.height, 2 * kH);
+  EXPECT_DOUBLE_EQ(f->intrinsics.fx, 10.0);  // the colour camera's
+  ASSERT_EQ(f->image.depth.size(), static_cast<std::size_t>(4 * kW * kH));
+  // The centre of the colour image sees the plane at 1.05 m; its left column looks past the
+  // depth camera's left edge (pixel -0.94 there): no depth.
+  EXPECT_EQ(f->image.depth[static_cast<std::size_t>(6 * 2 * kW + 8)], 4200);
+  EXPECT_EQ(f->image.depth[static_cast<std::size_t>(6 * 2 * kW + 0)], 0);
+  EXPECT_EQ(f->image.rgb[0], 77);
 }
 
 TEST(CameraBagSource, WrongColourEncoding) {
