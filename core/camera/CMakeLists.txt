@@ -16,6 +16,7 @@ if(DRAWERBENCH_WITH_ROS)
                                                           POSITION_INDEPENDENT_CODE ON)
   target_include_directories(drawerbench_camera_ros PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(drawerbench_camera_ros PRIVATE DrawerBench::ros1 DrawerBench::recording
+                                                       opencv_core opencv_imgcodecs
                                                        drawerbench_warnings)
   target_sources(drawerbench_camera PRIVATE $<TARGET_OBJECTS:drawerbench_camera_ros>)
   target_link_libraries(drawerbench_camera PRIVATE DrawerBench::ros1)

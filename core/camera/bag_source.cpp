@@ -5,7 +5,9 @@
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
 #include <rosbag/view.h>
+
 #include <std_msgs/Float32.h>
+#include <boost/make_shared.hpp>
 
 #include <cmath>
 #include <map>
@@ -61,6 +63,7 @@ struct BagSource::Impl {
   bool aligned = true;
   // RealSense SDK recordings with both streams' extrinsics: depth registered into colour.
   std::optional<ros_detail::Registration> registration;
+  bool color_compressed = false, depth_compressed = false;  // sensor_msgs/CompressedImage
 };
 
 BagSource::BagSource(std::filesystem::path bag, BagOptions options)
@@ -184,13 +187,12 @@ void BagSource::open() {
                              " on this topic; it holds: " + list_topics(topics),
                          fix);
       }
-      if (it->second != type) {
-        throw InputError(
-            source, topic,
-            "is " + it->second + ", expected " + type +
-                (it->second == "sensor_msgs/CompressedImage" ? " (compressed images are not read)"
-                                                             : ""),
-            fix);
+      const bool image_topic = std::string(type) == "sensor_msgs/Image";
+      if (it->second != type && !(image_topic && it->second == "sensor_msgs/CompressedImage")) {
+        throw InputError(source, topic,
+                         "is " + it->second + ", expected " + type +
+                             (image_topic ? " or sensor_msgs/CompressedImage" : ""),
+                         fix);
       }
     };
     require_topic(o.color_topic, "sensor_msgs/Image", "colour images",
@@ -248,18 +250,32 @@ void BagSource::open() {
 
     // Every image's stamp, read once (and each message's encoding checked here, so a wrong
     // stream fails before anything is recorded).
+    // Compressed streams (image_transport's compressed / compressedDepth) are decoded frame by
+    // frame; their first image is decoded here, so a stream that does not decode fails now.
+    impl->color_compressed = topics[o.color_topic] == "sensor_msgs/CompressedImage";
+    impl->depth_compressed = topics[o.depth_topic] == "sensor_msgs/CompressedImage";
     const auto stamps = [&](const std::string& topic, bool color) {
       std::vector<double> out;
+      const bool compressed = color ? impl->color_compressed : impl->depth_compressed;
       rosbag::View view(impl->bag, rosbag::TopicQuery(topic));
       for (const rosbag::MessageInstance& m : view) {
-        const auto image = m.instantiate<sensor_msgs::Image>();
-        if (!image) continue;
-        if (color) {
-          ros_detail::check_color_encoding(*image, source, topic);
+        std_msgs::Header header;
+        if (compressed) {
+          const auto image = m.instantiate<sensor_msgs::CompressedImage>();
+          if (!image) continue;
+          if (out.empty()) ros_detail::decompress(*image, !color, source, topic);
+          header = image->header;
         } else {
-          ros_detail::check_depth_encoding(*image, source, topic);
+          const auto image = m.instantiate<sensor_msgs::Image>();
+          if (!image) continue;
+          if (color) {
+            ros_detail::check_color_encoding(*image, source, topic);
+          } else {
+            ros_detail::check_depth_encoding(*image, source, topic);
+          }
+          header = image->header;
         }
-        const double t = ros_detail::stamp_s(image->header, m.getTime().toSec());
+        const double t = ros_detail::stamp_s(header, m.getTime().toSec());
         if (!out.empty() && t < out.back()) {
           throw InputError(source, topic,
                            "image stamps go backwards (" + std::to_string(out.back()) +
@@ -313,9 +329,20 @@ std::optional<CameraFrame> BagSource::next() {
   try {
     // Pairs increase in both streams, so each iterator only moves forward. Messages of another
     // type on the topic were skipped when counting; skip them here too.
-    const auto advance = [](rosbag::View::iterator& it, std::size_t& pos, std::size_t to,
-                            rosbag::View& view) -> boost::shared_ptr<sensor_msgs::Image> {
+    const auto advance = [&](rosbag::View::iterator& it, std::size_t& pos, std::size_t to,
+                             rosbag::View& view, bool compressed, bool depth_stream,
+                             const std::string& topic) -> boost::shared_ptr<sensor_msgs::Image> {
       while (it != view.end()) {
+        if (compressed) {
+          const auto image = it->instantiate<sensor_msgs::CompressedImage>();
+          ++it;
+          if (!image) continue;
+          if (pos++ == to) {
+            return boost::make_shared<sensor_msgs::Image>(
+                ros_detail::decompress(*image, depth_stream, source, topic));
+          }
+          continue;
+        }
         const auto image = it->instantiate<sensor_msgs::Image>();
         ++it;
         if (!image) continue;
@@ -323,8 +350,10 @@ std::optional<CameraFrame> BagSource::next() {
       }
       return nullptr;
     };
-    const auto color = advance(s.color_it, s.color_pos, ci, *s.color_view);
-    const auto depth = advance(s.depth_it, s.depth_pos, di, *s.depth_view);
+    const auto color = advance(s.color_it, s.color_pos, ci, *s.color_view, s.color_compressed,
+                               false, options_.color_topic);
+    const auto depth = advance(s.depth_it, s.depth_pos, di, *s.depth_view, s.depth_compressed, true,
+                               options_.depth_topic);
     if (!color || !depth) {
       throw InputError(source, "", "changed while it was read", "copy the bag and read the copy");
     }

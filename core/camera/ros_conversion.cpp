@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/common/input_error.hpp"
 
@@ -198,6 +200,85 @@ CameraFrame make_frame(const sensor_msgs::Image& color, const sensor_msgs::Image
   fill_rgb(color, f);
   f.image.depth = decode_depth(depth, units, f.depth_scale_m);
   return f;
+}
+
+sensor_msgs::Image decompress(const sensor_msgs::CompressedImage& image, bool depth,
+                              const std::string& source, const std::string& topic) {
+  const std::string& fmt = image.format;
+  const auto fail = [&](const std::string& what) {
+    return InputError(source, topic + ".format", "compressed image (format '" + fmt + "') " + what,
+                      depth ? "record the depth image_raw/compressedDepth stream (16UC1 PNG), or "
+                              "image_raw itself"
+                            : "record the colour image_raw/compressed stream (jpeg or png), or "
+                              "image_raw itself");
+  };
+  sensor_msgs::Image out;
+  out.header = image.header;
+  out.is_bigendian = 0;
+  const bool compressed_depth = fmt.find("compressedDepth") != std::string::npos;
+  if (depth != compressed_depth && depth && fmt.find("png") == std::string::npos) {
+    throw fail("is not a depth stream");
+  }
+  if (!depth && compressed_depth) throw fail("is a depth stream, not a colour one");
+  // compressedDepth: a 12-byte header (format, two quantisation parameters), then the PNG.
+  std::size_t offset = 0;
+  float quant_a = 0.0F, quant_b = 0.0F;
+  if (compressed_depth) {
+    if (image.data.size() < 12) throw fail("is shorter than its 12-byte header");
+    std::memcpy(&quant_a, image.data.data() + 4, 4);
+    std::memcpy(&quant_b, image.data.data() + 8, 4);
+    offset = 12;
+  }
+  if (image.data.size() <= offset) throw fail("is empty");
+  const cv::Mat bytes(1, static_cast<int>(image.data.size() - offset), CV_8UC1,
+                      const_cast<std::uint8_t*>(image.data.data() + offset));
+  cv::Mat m;
+  try {
+    m = cv::imdecode(bytes, depth ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+    m = cv::Mat();
+  }
+  if (m.empty()) throw fail("does not decode");
+  out.width = static_cast<std::uint32_t>(m.cols);
+  out.height = static_cast<std::uint32_t>(m.rows);
+  if (!depth) {
+    out.encoding = "bgr8";
+    out.step = 3 * out.width;
+    out.data.resize(static_cast<std::size_t>(out.step) * out.height);
+    for (int y = 0; y < m.rows; ++y) {
+      std::memcpy(out.data.data() + static_cast<std::size_t>(y) * out.step, m.ptr(y), out.step);
+    }
+    return out;
+  }
+  if (m.type() != CV_16UC1) throw fail("is not a 16-bit single-channel image");
+  const bool inverse = fmt.rfind("32FC1", 0) == 0;
+  if (!inverse) {
+    out.encoding = "16UC1";
+    out.step = 2 * out.width;
+    out.data.resize(static_cast<std::size_t>(out.step) * out.height);
+    for (int y = 0; y < m.rows; ++y) {
+      std::memcpy(out.data.data() + static_cast<std::size_t>(y) * out.step, m.ptr(y), out.step);
+    }
+    return out;
+  }
+  // 32FC1 compressedDepth: 16-bit inverse depth, depth = a / (v - b); 0 = no depth.
+  if (!(std::isfinite(quant_a) && std::isfinite(quant_b) && quant_a > 0)) {
+    throw fail("has no usable depth quantisation in its header");
+  }
+  out.encoding = "32FC1";
+  out.step = 4 * out.width;
+  out.data.resize(static_cast<std::size_t>(out.step) * out.height);
+  for (int y = 0; y < m.rows; ++y) {
+    const auto* in = m.ptr<std::uint16_t>(y);
+    for (int x = 0; x < m.cols; ++x) {
+      float metres = std::numeric_limits<float>::quiet_NaN();
+      if (in[x] != 0 && static_cast<float>(in[x]) > quant_b) {
+        metres = quant_a / (static_cast<float>(in[x]) - quant_b);
+      }
+      std::memcpy(out.data.data() + static_cast<std::size_t>(y) * out.step + 4 * x, &metres, 4);
+    }
+  }
+  return out;
 }
 
 CameraFrame make_registered_frame(const sensor_msgs::Image& color, const sensor_msgs::Image& depth,

@@ -3,6 +3,7 @@
 // Internal to core/camera's ROS sources (C++17, ROS 1 headers): sensor_msgs to CameraFrame.
 
 #include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 
 #include <string>
@@ -38,6 +39,13 @@ CameraFrame make_frame(const sensor_msgs::Image& color, const sensor_msgs::Image
                        const recording::CameraIntrinsics& intrinsics, const DepthUnits& units,
                        const std::string& source, const std::string& color_topic,
                        const std::string& depth_topic);
+
+// A sensor_msgs/CompressedImage decoded (OpenCV) into the sensor_msgs/Image it was made from:
+// colour "jpeg"/"png" (image_transport's compressed: bgr8), depth "compressedDepth" (16UC1 as
+// 16-bit PNG behind its 12-byte header; 32FC1 as quantised inverse depth, back to metres) or a
+// 16-bit PNG. InputError (source, topic) for a format or payload that does not decode.
+sensor_msgs::Image decompress(const sensor_msgs::CompressedImage& image, bool depth,
+                              const std::string& source, const std::string& topic);
 
 // Depth recorded in its own camera's frame, registered into the colour camera's.
 struct Registration {

@@ -13,7 +13,8 @@ if(DRAWERBENCH_WITH_ROS)
 
   drawerbench_test(test_camera_ros
     SOURCES test_bag_source.cpp test_ros_topic_source.cpp
-    LIBS DrawerBench::camera DrawerBench::recording DrawerBench::ros1)
+    LIBS DrawerBench::camera DrawerBench::recording DrawerBench::ros1 opencv_core
+         opencv_imgcodecs)
   set_target_properties(test_camera_ros PROPERTIES CXX_STANDARD 17)
   add_dependencies(test_camera_ros camera_test_publisher)
   target_compile_definitions(test_camera_ros PRIVATE

@@ -14,8 +14,10 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/camera/bag_source.hpp"
+#include "core/camera/ros_conversion.hpp"
 #include "core/common/input_error.hpp"
 #include "core/recording/demonstration.hpp"
 #include "tests/unit/camera/camera_test_support.hpp"
@@ -319,17 +321,119 @@ TEST(CameraBagSource, ColourAndDepthOfDifferentSizes) {
   EXPECT_TRUE(contains(e, "depth is 8x6 but colour (" + kColor + ") is 10x6")) << e;
 }
 
-TEST(CameraBagSource, CompressedImagesAreNamed) {
+// image_transport's compressed colour (PNG here, so the test can compare exactly) and
+// compressedDepth (16UC1: a 12-byte header, then a 16-bit PNG).
+sensor_msgs::CompressedImage compressed_color(int k, double stamp) {
+  const auto rgb = pattern_rgb(kW, kH, k);
+  cv::Mat bgr(kH, kW, CV_8UC3);
+  for (int i = 0; i < kW * kH; ++i) {
+    bgr.data[3 * i + 0] = rgb[3 * i + 2];
+    bgr.data[3 * i + 1] = rgb[3 * i + 1];
+    bgr.data[3 * i + 2] = rgb[3 * i + 0];
+  }
+  sensor_msgs::CompressedImage m;
+  m.header.stamp = ros::Time(stamp);
+  m.format = "rgb8; png compressed bgr8";
+  cv::imencode(".png", bgr, m.data);
+  return m;
+}
+
+sensor_msgs::CompressedImage compressed_depth(int k, double stamp) {
+  auto depth = pattern_depth(kW, kH, k);
+  const cv::Mat d(kH, kW, CV_16UC1, depth.data());
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", d, png);
+  sensor_msgs::CompressedImage m;
+  m.header.stamp = ros::Time(stamp);
+  m.format = "16UC1; compressedDepth png";
+  m.data.assign(12, 0);  // ConfigHeader: format (PNG) and two unused quantisation parameters
+  m.data[0] = 1;
+  m.data.insert(m.data.end(), png.begin(), png.end());
+  return m;
+}
+
+TEST(CameraBagSource, ReadsCompressedColourAndDepth) {
   const fs::path path = fresh_dir("compressed") / "c.bag";
+  const std::string color_topic = kColor + "/compressed", depth_topic = kDepth + "/compressedDepth";
   {
     rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
+    bag.write(kInfo, ros::Time(1), camera_info(1));
+    for (int k = 0; k < 3; ++k) {
+      const double t = 1.0 + k / 15.0;
+      bag.write(color_topic, ros::Time(t), compressed_color(k, t));
+      bag.write(depth_topic, ros::Time(t + 0.003), compressed_depth(k, t + 0.003));
+    }
+  }
+  BagOptions o;
+  o.color_topic = color_topic;
+  o.depth_topic = depth_topic;
+  BagSource source(path, o);
+  source.open();
+  ASSERT_EQ(source.frames(), std::optional<std::size_t>(3));
+  for (int k = 0; k < 3; ++k) {
+    const auto f = source.next();
+    ASSERT_TRUE(f);
+    EXPECT_EQ(f->image.rgb, pattern_rgb(kW, kH, k)) << "frame " << k;
+    EXPECT_EQ(f->image.depth, pattern_depth(kW, kH, k)) << "frame " << k;
+  }
+}
+
+TEST(CameraBagSource, ReadsCompressedFloatDepthAsInverseDepth) {
+  // 32FC1 compressedDepth: v = a / depth + b in 16 bits (a = q (q + 1), b = 1 - a / max depth,
+  // q = 100, max 10 m); 0 = no depth.
+  const float a = 100.0F * 101.0F, b = 1.0F - a / 10.0F;
+  std::vector<std::uint16_t> inverse(static_cast<std::size_t>(kW * kH));
+  for (std::size_t i = 0; i < inverse.size(); ++i) {
+    const float metres = 0.5F + 0.25F * static_cast<float>(i % 4);
+    inverse[i] = static_cast<std::uint16_t>(std::lround(a / metres + b));
+  }
+  inverse[0] = 0;
+  const cv::Mat d(kH, kW, CV_16UC1, inverse.data());
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", d, png);
+  sensor_msgs::CompressedImage m;
+  m.format = "32FC1; compressedDepth png";
+  m.data.assign(12, 0);
+  std::memcpy(m.data.data() + 4, &a, 4);
+  std::memcpy(m.data.data() + 8, &b, 4);
+  m.data.insert(m.data.end(), png.begin(), png.end());
+  const sensor_msgs::Image out = ros_detail::decompress(m, true, "bag", "/depth");
+  ASSERT_EQ(out.encoding, "32FC1");
+  ASSERT_EQ(out.data.size(), 4u * kW * kH);
+  for (std::size_t i = 0; i < inverse.size(); ++i) {
+    float metres;
+    std::memcpy(&metres, out.data.data() + 4 * i, 4);
+    if (i == 0) {
+      EXPECT_TRUE(std::isnan(metres));
+    } else {
+      EXPECT_NEAR(metres, 0.5F + 0.25F * static_cast<float>(i % 4), 0.001F) << i;
+    }
+  }
+  // A depth stream that is not one.
+  sensor_msgs::CompressedImage jpeg;
+  jpeg.format = "jpeg";
+  jpeg.data = {1, 2, 3};
+  EXPECT_TRUE(contains(input_error([&] { ros_detail::decompress(jpeg, true, "bag", "/d"); }),
+                       "is not a depth stream"));
+}
+
+TEST(CameraBagSource, CompressedImagesThatDoNotDecodeAreNamed) {
+  const fs::path path = fresh_dir("compressed_bad") / "c.bag";
+  {
+    rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
+    bag.write(kInfo, ros::Time(1), camera_info(1));
     sensor_msgs::CompressedImage c;
     c.format = "jpeg";
+    c.data = {1, 2, 3, 4};
     bag.write(kColor, ros::Time(1), c);
+    bag.write(kDepth, ros::Time(1), depth_image(0, 1.0));
   }
   BagSource source(path);
   const std::string e = input_error([&] { source.open(); });
-  EXPECT_TRUE(contains(e, "is sensor_msgs/CompressedImage, expected sensor_msgs/Image")) << e;
+  EXPECT_TRUE(contains(e, "field '" + kColor +
+                              ".format': compressed image (format 'jpeg') does "
+                              "not decode"))
+      << e;
 }
 
 TEST(CameraBagSource, TopicsNotInTheBag) {
