@@ -241,26 +241,18 @@ sensor_msgs::Image decompress(const sensor_msgs::CompressedImage& image, bool de
   if (m.empty()) throw fail("does not decode");
   out.width = static_cast<std::uint32_t>(m.cols);
   out.height = static_cast<std::uint32_t>(m.rows);
-  if (!depth) {
-    out.encoding = "bgr8";
-    out.step = 3 * out.width;
+  const auto copy_rows = [&](const char* encoding, std::uint32_t bytes_per_pixel) {
+    out.encoding = encoding;
+    out.step = bytes_per_pixel * out.width;
     out.data.resize(static_cast<std::size_t>(out.step) * out.height);
     for (int y = 0; y < m.rows; ++y) {
       std::memcpy(out.data.data() + static_cast<std::size_t>(y) * out.step, m.ptr(y), out.step);
     }
     return out;
-  }
+  };
+  if (!depth) return copy_rows("bgr8", 3);
   if (m.type() != CV_16UC1) throw fail("is not a 16-bit single-channel image");
-  const bool inverse = fmt.rfind("32FC1", 0) == 0;
-  if (!inverse) {
-    out.encoding = "16UC1";
-    out.step = 2 * out.width;
-    out.data.resize(static_cast<std::size_t>(out.step) * out.height);
-    for (int y = 0; y < m.rows; ++y) {
-      std::memcpy(out.data.data() + static_cast<std::size_t>(y) * out.step, m.ptr(y), out.step);
-    }
-    return out;
-  }
+  if (fmt.rfind("32FC1", 0) != 0) return copy_rows("16UC1", 2);
   // 32FC1 compressedDepth: 16-bit inverse depth, depth = a / (v - b); 0 = no depth.
   if (!(std::isfinite(quant_a) && std::isfinite(quant_b) && quant_a > 0)) {
     throw fail("has no usable depth quantisation in its header");

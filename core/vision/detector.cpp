@@ -284,6 +284,38 @@ struct Candidate {
   double open_normal_dev = 0.0;    // drawers: that angle while open (75th percentile, rad)
 };
 
+// The canonical front frame S_A as a 4x4 matrix: axes x_A, y_A, z_A and origin, camera frame.
+Eigen::Matrix4d frame_matrix(const Eigen::Vector3d& x_A, const Eigen::Vector3d& y_A,
+                             const Eigen::Vector3d& z_A, const Eigen::Vector3d& origin) {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.block<3, 1>(0, 0) = x_A;
+  T.block<3, 1>(0, 1) = y_A;
+  T.block<3, 1>(0, 2) = z_A;
+  T.block<3, 1>(0, 3) = origin;
+  return T;
+}
+
+// Seen far from its normal, a front's far edge lies at a grazing angle (little or no depth
+// there) and its width is unreliable: measured on the simulated L515, success falls from about
+// 70 % within 35 degrees to none beyond 55. Confidence follows.
+void doubt_oblique_view(DetectionResult& r, const Eigen::Vector3d& x_A,
+                        const Eigen::Vector3d& centre) {
+  const double view_deg =
+      std::acos(std::clamp(x_A.dot(centre.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+  if (view_deg <= 35.0) return;
+  r.confidence *= std::max(0.2, 1.0 - 0.035 * (view_deg - 35.0));
+  r.reason += "; seen " + std::to_string(static_cast<int>(std::lround(view_deg))) +
+              " deg off its normal, so its size is less certain: record from more in front";
+}
+
+// A front cut by the image border: its size (and centre) are only lower bounds.
+void doubt_cut(DetectionResult& r) {
+  r.confidence *= 0.3;
+  r.reason +=
+      "; the front runs out of the image, so its width, height and centre are lower "
+      "bounds: record from farther away";
+}
+
 class Detector {
  public:
   Detector(const DepthSequence& s, const DetectorOptions& o) : s_(s), o_(o), rng_(o.seed) {
@@ -1409,12 +1441,7 @@ void Detector::consider_dark_front(DetectionResult& r) {
   r.cls = ArticulationClass::kDrawer;
   r.width_m = dark.width_m;
   r.height_m = dark.height_m;
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.block<3, 1>(0, 0) = dark.x_A;
-  T.block<3, 1>(0, 1) = dark.y_A;
-  T.block<3, 1>(0, 2) = dark.z_A;
-  T.block<3, 1>(0, 3) = dark.centre0;
-  r.T_C_A = T;
+  r.T_C_A = frame_matrix(dark.x_A, dark.y_A, dark.z_A, dark.centre0);
   r.opening_direction_C = -dark.x_A;
   r.states_m = dark.states;
   r.states_rad.clear();
@@ -1428,13 +1455,7 @@ void Detector::consider_dark_front(DetectionResult& r) {
              " m along the normal of the cabinet's face around it: prismatic (outline from the "
              "hole it leaves in the depth image)";
   r.confidence = 0.85;
-  const double view_deg =
-      std::acos(std::clamp(dark.x_A.dot(dark.centre0.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
-  if (view_deg > 35.0) {
-    r.confidence *= std::max(0.2, 1.0 - 0.035 * (view_deg - 35.0));
-    r.reason += "; seen " + std::to_string(static_cast<int>(std::lround(view_deg))) +
-                " deg off its normal, so its size is less certain: record from more in front";
-  }
+  doubt_oblique_view(r, dark.x_A, dark.centre0);
   if (!r.handle_C) {
     r.confidence *= 0.5;
     r.reason += "; its handle is not inside the outline";
@@ -1445,12 +1466,7 @@ void Detector::consider_dark_front(DetectionResult& r) {
         "; a side of the front was hidden behind something nearer the camera, so its size is a "
         "lower bound";
   }
-  if (dark.cut) {
-    r.confidence *= 0.3;
-    r.reason +=
-        "; the front runs out of the image, so its width, height and centre are lower "
-        "bounds: record from farther away";
-  }
+  if (dark.cut) doubt_cut(r);
 }
 
 DetectionResult Detector::run_lit() {
@@ -1652,12 +1668,7 @@ DetectionResult Detector::run_lit() {
   r.cls = c.h.cls;
   r.width_m = c.h.width_m;
   r.height_m = c.h.height_m;
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T.block<3, 1>(0, 0) = c.x_A;
-  T.block<3, 1>(0, 1) = c.y_A;
-  T.block<3, 1>(0, 2) = c.z_A;
-  T.block<3, 1>(0, 3) = c.centre0;
-  r.T_C_A = T;
+  r.T_C_A = frame_matrix(c.x_A, c.y_A, c.z_A, c.centre0);
   r.opening_direction_C = -c.x_A;
   if (c.h.cls == ArticulationClass::kDrawer) {
     r.states_m = c.states;
@@ -1676,16 +1687,7 @@ DetectionResult Detector::run_lit() {
   const double margin = c.h.score > 0 ? 1.0 - second / c.h.score : 0.0;
   const double size_term = std::min(1.0, static_cast<double>(c.region.size()) / 400.0);
   r.confidence = std::clamp(size_term * (0.5 + 0.5 * margin), 0.0, 1.0);
-  // Seen far from its normal, a front's far edge lies at a grazing angle (little or no depth
-  // there) and its width is unreliable: measured on the simulated L515, success falls from
-  // about 70 % within 35 degrees to none beyond 55. Confidence follows.
-  const double view_deg =
-      std::acos(std::clamp(c.x_A.dot(c.centre0.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
-  if (view_deg > 35.0) {
-    r.confidence *= std::max(0.2, 1.0 - 0.035 * (view_deg - 35.0));
-    r.reason += "; seen " + std::to_string(static_cast<int>(std::lround(view_deg))) +
-                " deg off its normal, so its size is less certain: record from more in front";
-  }
+  doubt_oblique_view(r, c.x_A, c.centre0);
   // A front cut by the image border: its size (and centre) are only lower bounds.
   int at_border = 0;
   for (int cell : c.region) {
@@ -1707,12 +1709,7 @@ DetectionResult Detector::run_lit() {
         "; the open door's far edge lies against missing depth or something nearer the camera, "
         "so its reach from the hinge is a lower bound";
   }
-  if (cut) {
-    r.confidence *= 0.3;
-    r.reason +=
-        "; the front runs out of the image, so its width, height and centre are lower "
-        "bounds: record from farther away";
-  }
+  if (cut) doubt_cut(r);
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }
