@@ -75,6 +75,13 @@ Recorded record(const std::string& name, const std::string& scenario, const std:
   return r;
 }
 
+// Detection with "up" as the robot knows it.
+vision::DetectionResult detect_with_up(const Recorded& rec) {
+  vision::DetectorOptions opt;
+  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
+  return vision::detect(rec.seq, opt);
+}
+
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
 }
@@ -83,9 +90,7 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 TEST(Detector, FindsTheThesisDrawerItsFrameSizeStatesAndHandle) {
   const Recorded rec = record("thesis", "thesis_two_drawers", "cabinet/lower", 0.2, false);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_GT(m.confidence, 0.5);
   const Eigen::Matrix4d& T = rec.truth.T_C_A;
@@ -135,9 +140,7 @@ TEST(Detector, FindsTheThesisDrawerItsFrameSizeStatesAndHandle) {
 
 TEST(Detector, FollowsADrawerOpenedAndClosedAgain) {
   const Recorded rec = record("close", "thesis_two_drawers", "cabinet/upper", 0.25, true);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   const auto& states = rec.truth.json["states_m"];
   double peak = 0.0;
@@ -160,9 +163,7 @@ TEST(Detector, RecognisesADoorAndItsHinge) {
   o.frames = 20;
   rec.truth = truth_of(sim::write_demonstration(sample.scenario, o, rec.dir));
   rec.seq = vision::load_depth_sequence(rec.dir);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
   ASSERT_TRUE(m.hinge_axis_C.has_value());
   const Eigen::Vector3d axis(rec.truth.json["hinge_axis_C"][0], rec.truth.json["hinge_axis_C"][1],
@@ -200,9 +201,7 @@ TEST(Detector, FindsADoorsHingeFromAllTheStatesItWasSeenIn) {
   // degrees in five frames; the hinge comes from every state seen (eight planes), each meeting
   // the closed door's plane in nearly the same line.
   const Recorded rec = record_sample("fast_door", 2026, 22);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
   ASSERT_TRUE(m.hinge_axis_C.has_value());
   const Eigen::Vector3d axis(rec.truth.json["hinge_axis_C"][0], rec.truth.json["hinge_axis_C"][1],
@@ -221,9 +220,7 @@ TEST(Detector, MeasuresTheFullWidthOfAnObliqueFrontWhoseFarSideTheArmPartlyHides
   // frames part of its far side is missing, and the outermost of all its points gave a width
   // 5.7 cm short. The side's extent comes from the stretches of it that are in view.
   const Recorded rec = record_sample("oblique_arm", 2026, 7);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.01);
   EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.01);
@@ -236,9 +233,7 @@ TEST(Detector, MeasuresAnObliqueFrontWhoseFarSideLosesDepthAsItOpens) {
   // open frames show only half of it (0.37 m measured before). Frames with no depth just
   // beyond a side do not vote for that side's extent against frames that show it clear.
   const Recorded rec = record_sample("far_side_fades", 2026, 171);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
   EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02);
@@ -251,9 +246,7 @@ TEST(Detector, KeepsASlidingFrontADrawerWhenItsTrackPicksUpTurningPlanes) {
   // front's track and make it look as if it turned; followed as a drawer, the front keeps its
   // whole face at one offset while open, so it is one.
   const Recorded rec = record_sample("track_turn", 2026, 56);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
   const auto& states = rec.truth.json["states_m"];
@@ -269,9 +262,7 @@ TEST(Detector, DoesNotTakeSlicesOfATurningDoorForADrawer) {
   // at one offset look like a front sliding 0.59 m, in jumps of 0.29 m between two frames
   // (2.9 m/s, faster than a hand pulls a drawer); the door is the answer.
   const Recorded rec = record_sample("door_slices", 2026, 158);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
   const auto& states = rec.truth.json["states_rad"];
   ASSERT_EQ(m.states_rad.size(), states.size());
@@ -285,9 +276,7 @@ TEST(Detector, DoubtsADoorWhoseFarEdgeTheArmHides) {
   // open panel's far part. The reach from the hinge is a lower bound (14 cm short), so the
   // answer must not be confident (it was, with 0.68).
   const Recorded rec = record_sample("door_far_edge", 2026, 128);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
   EXPECT_LT(m.confidence, 0.5);
   EXPECT_NE(m.reason.find("far edge"), std::string::npos) << m.reason;
@@ -298,9 +287,7 @@ TEST(Detector, IgnoresAnObjectPassingInFrontOfTheDrawer) {
   // Seed 2026, sample 159: a box passes between the camera and the drawer, its face parallel
   // to the front; the front is followed from its closed offset and within its footprint.
   const Recorded rec = record_sample("passing", 2026, 159);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   const auto& states = rec.truth.json["states_m"];
   ASSERT_EQ(m.states_m.size(), states.size());
@@ -317,9 +304,7 @@ TEST(Detector, BridgesAFrameWithoutDepth) {
   Recorded rec = record("dropped", "thesis_two_drawers", "cabinet/lower", 0.2, false);
   const std::size_t k = rec.seq.depth_m.size() - 3;
   std::fill(rec.seq.depth_m[k].begin(), rec.seq.depth_m[k].end(), std::nanf(""));
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   const auto& states = rec.truth.json["states_m"];
   ASSERT_EQ(m.states_m.size(), states.size());
@@ -343,9 +328,7 @@ TEST(Detector, MeasuresADrawerWhoseFrontReturnsNoDepth) {
   // 1.5 m. The sensor returns no depth on it at all: only its handle and the cabinet's face
   // around it. The outline is the hole, the axis the face's normal, the states the handle's.
   const Recorded rec = record_sample("dark_front", 2026, 39);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_NE(m.reason.find("without depth"), std::string::npos) << m.reason;
   EXPECT_GT(m.confidence, 0.5);
@@ -395,9 +378,7 @@ TEST(Detector, OutlinesADarkFrontFromEveryClosedFrameWhenTheArmHidesPartOfIt) {
   // the start and a passing box then hides the same part, so no single frame shows the whole
   // hole (from the first frames alone the width came out 9.5 cm short).
   const Recorded rec = record_sample("dark_hidden", 2026, 65);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
   EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02);
@@ -409,9 +390,7 @@ TEST(Detector, TakesTheDarkFrontsHandleOverTheArmInFrontOfIt) {
   // the arm, called them a door with confidence 0.95; they lie inside the dark front's outline,
   // whose handle slid straight out: a drawer.
   const Recorded rec = record_sample("dark_vs_arm", 2026, 172);
-  vision::DetectorOptions opt;
-  opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-  const vision::DetectionResult m = vision::detect(rec.seq, opt);
+  const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
   bool lit_lost = false;
@@ -429,9 +408,7 @@ TEST(Detector, SaysUnknownForADarkDoorAndForDarkFrontsItCannotSeparate) {
   // it for one with confidence 0.85).
   {
     const Recorded rec = record_sample("dark_door", 2026, 10);
-    vision::DetectorOptions opt;
-    opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-    const vision::DetectionResult m = vision::detect(rec.seq, opt);
+    const vision::DetectionResult m = detect_with_up(rec);
     EXPECT_NE(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
     EXPECT_NE(m.reason.find("a dark door"), std::string::npos) << m.reason;
     fs::remove_all(rec.dir);
@@ -440,9 +417,7 @@ TEST(Detector, SaysUnknownForADarkDoorAndForDarkFrontsItCannotSeparate) {
   // hole holding both handles. Which part of it is the open drawer is not guessed.
   {
     const Recorded rec = record_sample("dark_merged", 2026, 93);
-    vision::DetectorOptions opt;
-    opt.up_in_camera = up_in_camera(rec.seq, rec.truth);
-    const vision::DetectionResult m = vision::detect(rec.seq, opt);
+    const vision::DetectionResult m = detect_with_up(rec);
     EXPECT_EQ(m.cls, vision::ArticulationClass::kUnknown) << m.reason;
     EXPECT_NE(m.reason.find("shares its dark region"), std::string::npos) << m.reason;
     fs::remove_all(rec.dir);
