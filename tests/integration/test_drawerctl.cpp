@@ -19,6 +19,7 @@
 
 #include "core/geometry/ur_pose.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace {
 
@@ -47,8 +48,7 @@ nlohmann::json run_json(const std::string& args) {
 }
 
 std::filesystem::path temp_dir() {
-  auto d =
-      std::filesystem::temp_directory_path() / ("drawerctl_test_" + std::to_string(::getpid()));
+  auto d = drawerbench::test::scratch_root("drawerctl_test_");
   std::filesystem::create_directories(d);
   return d;
 }

@@ -9,6 +9,7 @@
 #include "core/common/input_error.hpp"
 #include "core/recording/demonstration.hpp"
 #include "core/sim/sim_camera.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 namespace drawerbench {
 namespace {
@@ -16,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("demo_test_" + std::to_string(::getpid())) / name;
+  const fs::path d = drawerbench::test::scratch_root("demo_test_") / name;
   fs::remove_all(d);
   return d;
 }

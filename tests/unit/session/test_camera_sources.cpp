@@ -12,6 +12,7 @@
 #include "core/recording/demonstration.hpp"
 #include "core/sim/scenario.hpp"
 #include "core/vision/detector.hpp"
+#include "tests/support/scratch_dir.hpp"
 
 using namespace drawerbench;
 namespace fs = std::filesystem;
@@ -19,8 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path scratch(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("session_test_" + std::to_string(::getpid())) / name;
+  const fs::path d = drawerbench::test::scratch_root("session_test_") / name;
   fs::remove_all(d);
   fs::create_directories(d.parent_path());
   return d;
