@@ -186,6 +186,17 @@ SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
       }
     }
   };
+  // Every corner the fit may use must lie in front of the camera (a camera almost touching the
+  // front, or beside it, sees no silhouette to fit).
+  for (const double off : {0.0, hi + box.thickness}) {
+    for (double sy : {-0.5, 0.5}) {
+      for (double sz : {-0.5, 0.5}) {
+        const Eigen::Vector3d X =
+            back0 - box.x_A * off + box.y_A * (sy * box.width) + box.z_A * (sz * box.height);
+        if (X.z() < 0.05) return SilhouetteFit{};
+      }
+    }
+  }
   std::vector<Point2> widest;
   corners(back0, widest);
   corners(back0 - box.x_A * (hi + box.thickness), widest);

@@ -355,6 +355,14 @@ TEST(Detector, MeasuresADrawerWhoseFrontReturnsNoDepth) {
     EXPECT_NEAR(e.state, states[k].get<double>() - states[0].get<double>(), 0.01) << "frame " << k;
     EXPECT_GT(e.confidence, 0.0);
   }
+  // A front the camera almost touches shows no silhouette to fit: no answer, not a guess.
+  {
+    vision::DetectionResult touching = m;
+    touching.T_C_A(2, 3) = 0.02;
+    const vision::StateEstimate e = vision::estimate_state(touching, rec.seq, 0);
+    EXPECT_FALSE(e.valid);
+    EXPECT_NE(e.reason.find("silhouette"), std::string::npos) << e.reason;
+  }
   // The model file keeps that it was a dark front, and refuses a nonsense board thickness.
   const fs::path model_path = rec.dir / "model.json";
   std::ofstream(model_path) << vision::model_to_json(m).dump();
