@@ -179,16 +179,24 @@ TEST(CameraBagSource, FloatDepthInMetres) {
   EXPECT_EQ(f->image.depth[5], 4 * 1005);  // 1.005 m
 }
 
+// The RealSense SDK layout's streams, and what every such recording starts with: the depth
+// sensor's Depth_Units (0.25 mm) and the depth stream's camera_info.
+const std::string kRsDepth = "/device_0/sensor_0/Depth_0";
+const std::string kRsColor = "/device_0/sensor_1/Color_0";
+
+void write_realsense_header(rosbag::Bag& bag) {
+  std_msgs::Float32 units;
+  units.data = 0.00025F;
+  bag.write("/device_0/sensor_0/option/Depth_Units/value", ros::Time(50), units);
+  bag.write(kRsDepth + "/info/camera_info", ros::Time(50), camera_info(50));
+}
+
 TEST(CameraBagSource, ImportsTheRealSenseRecordingLayout) {
   const fs::path path = fresh_dir("realsense") / "d435.bag";
   {
     rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
-    const std::string depth = "/device_0/sensor_0/Depth_0";
-    const std::string color = "/device_0/sensor_1/Color_0";
-    std_msgs::Float32 units;
-    units.data = 0.00025F;
-    bag.write("/device_0/sensor_0/option/Depth_Units/value", ros::Time(50), units);
-    bag.write(depth + "/info/camera_info", ros::Time(50), camera_info(50));
+    const std::string &depth = kRsDepth, &color = kRsColor;
+    write_realsense_header(bag);
     auto color_info = camera_info(50);
     color_info.K[0] = 9.0;
     bag.write(color + "/info/camera_info", ros::Time(50), color_info);
@@ -219,12 +227,8 @@ TEST(CameraBagSource, RegistersRealSenseDepthIntoAColourImageOfAnotherSize) {
   const fs::path path = fresh_dir("realsense_sizes") / "l515.bag";
   {
     rosbag::Bag bag(path.string(), rosbag::bagmode::Write);
-    const std::string depth = "/device_0/sensor_0/Depth_0";
-    const std::string color = "/device_0/sensor_1/Color_0";
-    std_msgs::Float32 units;
-    units.data = 0.00025F;
-    bag.write("/device_0/sensor_0/option/Depth_Units/value", ros::Time(50), units);
-    bag.write(depth + "/info/camera_info", ros::Time(50), camera_info(50));
+    const std::string &depth = kRsDepth, &color = kRsColor;
+    write_realsense_header(bag);
     sensor_msgs::CameraInfo color_info = camera_info(50);
     color_info.width = 2 * kW;
     color_info.height = 2 * kH;
