@@ -85,12 +85,6 @@ double follow(const DepthSequence& s, int k, const std::vector<Eigen::Vector3d>&
     if (count[static_cast<std::size_t>(b)] > count[static_cast<std::size_t>(best)]) best = b;
   }
   const int need = std::max(3, static_cast<int>(pts.size()) / 4);
-  if (std::getenv("DRAWERBENCH_DEBUG_DARK") != nullptr) {
-    std::fprintf(stderr, "frame %d counts:", k);
-    for (int b = 0; b < bins; b += 2)
-      std::fprintf(stderr, " %d", count[static_cast<std::size_t>(b)]);
-    std::fprintf(stderr, "\n");
-  }
   if (count[static_cast<std::size_t>(best)] < need) return std::nan("");
   // The hand on the handle and the arm reaching to it lie in front of it, at every depth up to
   // the camera, and fit the handle's points moved too far: the handle's offset is the farthest
