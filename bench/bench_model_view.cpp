@@ -97,9 +97,8 @@ struct Fixture {
     view.resetCamera();
     render();
   }
-  // One frame: paintGL (VTK renders and blits into the widget's framebuffer, the text is drawn)
-  // and the picture read back, which waits until the GL work is done. (QWidget::repaint()
-  // did not reach paintGL here.)
+  // One frame: the render thread draws and reads the picture back, the widget paints it with
+  // the text over it (grabFramebuffer waits for every frame asked for).
   void render() { benchmark::DoNotOptimize(view.grabFramebuffer()); }
   ModelView view;
 };
@@ -109,9 +108,10 @@ struct Fixture {
 void BM_ModelViewRender(benchmark::State& state) {
   Fixture f;
   if (state.range(0) != 0) f.view.setViewPreset(ViewPreset::kTop);
-  vtkCamera* camera = f.view.renderer()->GetActiveCamera();
+  vtkCamera* camera = f.view.camera();
   for (auto _ : state) {
     camera->Azimuth(1.0);
+    f.view.request_render();
     f.render();
   }
   state.counters["points"] = static_cast<double>(f.view.pointCount());
@@ -132,9 +132,10 @@ void BM_ModelViewRenderWhileDragging(benchmark::State& state) {
   QMouseEvent press(QEvent::MouseButtonPress, centre, f.view.mapToGlobal(centre), Qt::LeftButton,
                     Qt::LeftButton, Qt::NoModifier);
   QApplication::sendEvent(&f.view, &press);
-  vtkCamera* camera = f.view.renderer()->GetActiveCamera();
+  vtkCamera* camera = f.view.camera();
   for (auto _ : state) {
     camera->Azimuth(1.0);
+    f.view.request_render();
     f.render();
   }
   state.counters["points"] = static_cast<double>(f.view.renderedPointCount());
@@ -151,9 +152,10 @@ void BM_ModelViewRenderNoCloud(benchmark::State& state) {
   recording::Frame empty = synthetic_frame(0);
   std::fill(empty.depth.begin(), empty.depth.end(), 0);
   f.view.setCloud(empty, intrinsics(), 0.00025);
-  vtkCamera* camera = f.view.renderer()->GetActiveCamera();
+  vtkCamera* camera = f.view.camera();
   for (auto _ : state) {
     camera->Azimuth(1.0);
+    f.view.request_render();
     f.render();
   }
 }
@@ -164,12 +166,15 @@ BENCHMARK(BM_ModelViewRenderNoCloud)->Unit(benchmark::kMillisecond)->UseRealTime
 void BM_VtkViewEmpty(benchmark::State& state) {
   drawerbench::widgets::VtkView view;
   view.resize(1000, 750);
-  view.renderer()->GradientBackgroundOn();
+  view.post([](vtkRenderer* ren) { ren->GradientBackgroundOn(); });
   view.show();
   while (view.windowHandle() == nullptr || !view.windowHandle()->isExposed()) {
     QApplication::processEvents(QEventLoop::AllEvents, 10);
   }
-  for (auto _ : state) benchmark::DoNotOptimize(view.grabFramebuffer());
+  for (auto _ : state) {
+    view.request_render();
+    benchmark::DoNotOptimize(view.grabFramebuffer());
+  }
 }
 BENCHMARK(BM_VtkViewEmpty)->Unit(benchmark::kMillisecond)->UseRealTime();
 

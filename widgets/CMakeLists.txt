@@ -1,4 +1,4 @@
-# Qt6 widgets. VTK renders inside our own QOpenGLWidget bridge (VtkView); VTK's GUISupportQt
+# Qt6 widgets. VTK renders on VtkView's own thread into an offscreen Qt OpenGL context; VTK's GUISupportQt
 # (built against Qt5 on Debian) is never used, and no VTK header leaks into our headers.
 # ForcePlot draws with QCustomPlot (Debian's Qt6 build, libqcustomplot-dev: CMake package
 # QCustomPlotQt6; its target needs Qt6::PrintSupport, and QCUSTOMPLOT_USE_OPENGL stays off as
@@ -15,7 +15,7 @@ add_library(drawerbench_widgets STATIC vtk_view.cpp vtk_view.hpp force_plot.cpp 
 add_library(DrawerBench::widgets ALIAS drawerbench_widgets)
 target_include_directories(drawerbench_widgets PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(drawerbench_widgets
-  PUBLIC Qt6::Widgets Qt6::OpenGLWidgets DrawerBench::robot DrawerBench::vision
+  PUBLIC Qt6::Widgets DrawerBench::robot DrawerBench::vision
   PRIVATE Qt6::OpenGL Qt6::PrintSupport Qt6::Svg QCustomPlotQt6::QCustomPlotQt6 ${VTK_LIBRARIES}
           drawerbench_warnings)
 vtk_module_autoinit(TARGETS drawerbench_widgets MODULES ${VTK_LIBRARIES})

@@ -5,7 +5,6 @@
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
-#include <vtkCellPicker.h>
 #include <vtkIdTypeArray.h>
 #include <vtkMatrix4x4.h>
 #include <vtkPointData.h>
@@ -18,7 +17,6 @@
 #include <vtkUnsignedCharArray.h>
 
 #include <Eigen/Geometry>
-#include <QElapsedTimer>
 #include <QFontMetrics>
 #include <QLinearGradient>
 #include <QMouseEvent>
@@ -250,87 +248,86 @@ constexpr int kClickSlopPx = 4;
 }  // namespace
 
 struct ModelView::Impl {
-  // Source data.
+  // --- GUI thread: what is shown, as plain data (the VTK objects below belong to the render
+  // thread once the view exists and are only changed through VtkView::post).
   std::filesystem::path demo_dir;
   std::optional<recording::DemonstrationMeta> meta;
   std::optional<recording::CameraIntrinsics> intrinsics;
   int frame = -1;
-  Cloud cloud;
+  std::shared_ptr<const Cloud> cloud = std::make_shared<Cloud>();
+  std::shared_ptr<const Cloud> coarse_cloud;  // the subset of `cloud`, made when first needed
+  std::array<double, 6> cloud_bounds{0, 0, 0, 0, 0, 0};
   QString error;
   std::optional<vision::DetectionResult> detection;
   std::vector<Eigen::Matrix4d> hypothesis_poses;
+  std::vector<std::array<double, 3>> hypothesis_sizes;  // width, height, depth (for picking)
+  std::vector<Rgb> hypothesis_colours;
   int selected = -1;
   ViewPreset preset = ViewPreset::kCamera;
   std::optional<QPoint> press_position;
   bool hud = true;
+  bool coarse_shown = false;  // the subset is drawn instead of the whole cloud
+  bool chosen_shown = false;
+  bool hinge_shown = false;
+  ModelView::Decimation decimation = ModelView::Decimation::kAuto;
+  double full_frame_ms = 0.0;
+  QTimer wheel_timer;
+  std::size_t robot_points = 0, marker_points = 0;
+  std::size_t hypothesis_pool = 0;  // actors made so far (the pool only grows)
 
+  // --- render thread
   // The cloud: one polydata, a vertex cell per point, 8-bit colours; and the subset drawn while
   // the mouse moves the view on a slow renderer.
   CloudPolyData full, coarse;
   Ptr<vtkActor> cloud_actor = make_cloud_actor(full.data, 2.0f);
   Ptr<vtkActor> coarse_actor = make_cloud_actor(coarse.data, 3.0f);
-  bool coarse_valid = false;  // built from the current cloud
-  ModelView::Decimation decimation = ModelView::Decimation::kAuto;
-  double full_frame_ms = 0.0;
-  QTimer wheel_timer;
 
-  // Hypotheses: a pool of actors that only grows (hidden when unused), so no GL resources are
-  // released outside a paint.
+  // Hypotheses: a pool of actors that only grows (hidden when unused).
   std::vector<Ptr<vtkActor>> hypothesis_actors;
-  std::vector<Rgb> hypothesis_colours;
 
   // The chosen model, drawn in S_A and moved by its user matrix.
   Ptr<vtkActor> chosen_faces, chosen_edges;
   std::array<Ptr<vtkActor>, 3> axes;
   Ptr<vtkActor> opening_arrow, hinge;
   Ptr<vtkPolyData> arrow = arrow_polydata();
-  Eigen::Matrix4d opening_arrow_local = Eigen::Matrix4d::Identity();
-  std::array<Eigen::Matrix4d, 3> axes_local{};
+  Eigen::Matrix4d opening_arrow_local = Eigen::Matrix4d::Identity();  // GUI thread
+  std::array<Eigen::Matrix4d, 3> axes_local{};                        // GUI thread
 
   Ptr<vtkActor> frustum, triads, path_lines, path_points;
   Ptr<vtkActor> robot_links, robot_joints, markers;  // the arm; failed poses (red)
-  std::size_t robot_points = 0, marker_points = 0;
-  Ptr<vtkCellPicker> picker = Ptr<vtkCellPicker>::New();
-
-  // Copies `cloud` into the VTK arrays.
-  void upload_cloud() {
-    const auto n = static_cast<vtkIdType>(cloud.size());
-    full.resize(n);
-    if (n > 0) {
-      std::memcpy(full.xyz(), cloud.xyz.data(), cloud.xyz.size() * sizeof(float));
-      std::memcpy(full.rgb(), cloud.rgb.data(), cloud.rgb.size());
-    }
-    full.done();
-    coarse_valid = false;
-    if (coarse_actor->GetVisibility()) build_coarse();
-  }
 
   // A random subset of at most kInteractivePoints (a hash of the index, so no stripes from
   // the image's rows).
-  void build_coarse() {
+  static std::shared_ptr<const Cloud> subset_of(const Cloud& cloud) {
     const std::size_t n = cloud.size();
     const double keep =
         std::min(1.0, static_cast<double>(kInteractivePoints) / std::max<std::size_t>(n, 1));
     const auto threshold = static_cast<std::uint32_t>(keep * 4294967295.0);
-    std::vector<std::uint32_t> kept;
-    kept.reserve(static_cast<std::size_t>(keep * static_cast<double>(n)) + 16);
+    auto out = std::make_shared<Cloud>();
+    out->xyz.reserve(3 * (static_cast<std::size_t>(keep * static_cast<double>(n)) + 16));
+    out->rgb.reserve(out->xyz.capacity());
     for (std::size_t i = 0; i < n; ++i) {
       const auto h = static_cast<std::uint32_t>(static_cast<std::uint32_t>(i) * 2654435761u);
-      if (h <= threshold) kept.push_back(static_cast<std::uint32_t>(i));
+      if (h > threshold) continue;
+      out->xyz.insert(out->xyz.end(), &cloud.xyz[3 * i], &cloud.xyz[3 * i] + 3);
+      out->rgb.insert(out->rgb.end(), &cloud.rgb[3 * i], &cloud.rgb[3 * i] + 3);
     }
-    coarse.resize(static_cast<vtkIdType>(kept.size()));
-    float* xyz = coarse.xyz();
-    std::uint8_t* rgb = coarse.rgb();
-    for (std::size_t k = 0; k < kept.size(); ++k) {
-      std::memcpy(xyz + 3 * k, &cloud.xyz[3 * kept[k]], 3 * sizeof(float));
-      std::memcpy(rgb + 3 * k, &cloud.rgb[3 * kept[k]], 3);
+    return out;
+  }
+
+  // Copies a cloud into one of the polydata (render thread).
+  static void upload(CloudPolyData& target, const Cloud& source) {
+    const auto n = static_cast<vtkIdType>(source.size());
+    target.resize(n);
+    if (n > 0) {
+      std::memcpy(target.xyz(), source.xyz.data(), source.xyz.size() * sizeof(float));
+      std::memcpy(target.rgb(), source.rgb.data(), source.rgb.size());
     }
-    coarse.done();
-    coarse_valid = true;
+    target.done();
   }
 
   bool should_decimate() const {
-    if (cloud.size() <= kInteractivePoints) return false;
+    if (cloud->size() <= kInteractivePoints) return false;
     switch (decimation) {
       case ModelView::Decimation::kAlways:
         return true;
@@ -343,19 +340,60 @@ struct ModelView::Impl {
   }
 };
 
+namespace {
+
+std::array<double, 6> bounds_of(const Cloud& cloud) {
+  if (cloud.size() == 0) return {0, 0, 0, 0, 0, 0};
+  std::array<double, 6> b{1e300, -1e300, 1e300, -1e300, 1e300, -1e300};
+  for (std::size_t i = 0; i < cloud.xyz.size(); i += 3) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      const double v = cloud.xyz[i + k];
+      b[2 * k] = std::min(b[2 * k], v);
+      b[2 * k + 1] = std::max(b[2 * k + 1], v);
+    }
+  }
+  return b;
+}
+
+// Where a ray (origin o, direction u, box frame coordinates) enters a centred box of half sizes
+// h, as its parameter; nullopt when it misses or the box lies behind.
+std::optional<double> ray_box(const Eigen::Vector3d& o, const Eigen::Vector3d& u,
+                              const Eigen::Vector3d& h) {
+  double t0 = -1e300, t1 = 1e300;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(u[k]) < 1e-12) {
+      if (std::abs(o[k]) > h[k]) return std::nullopt;
+      continue;
+    }
+    double a = (-h[k] - o[k]) / u[k], b = (h[k] - o[k]) / u[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  if (t0 > t1 || t1 < 0) return std::nullopt;
+  return t0 >= 0 ? t0 : t1;
+}
+
+// A new input for an actor's mapper, set on the render thread.
+void set_input(VtkView& view, vtkActor* actor, Ptr<vtkPolyData> poly) {
+  view.post([actor, poly](vtkRenderer*) {
+    vtkPolyDataMapper::SafeDownCast(actor->GetMapper())->SetInputData(poly);
+  });
+}
+
+}  // namespace
+
 ModelView::ModelView(QWidget* parent) : VtkView(parent), d_(std::make_unique<Impl>()) {
   auto& d = *d_;
-  vtkRenderer* ren = renderer();
-  ren->GradientBackgroundOn();
-  ren->SetBackground(kBackgroundBottom[0], kBackgroundBottom[1], kBackgroundBottom[2]);
-  ren->SetBackground2(kBackgroundTop[0], kBackgroundTop[1], kBackgroundTop[2]);
-
-  ren->AddActor(d.cloud_actor);
   d.coarse_actor->VisibilityOff();
-  ren->AddActor(d.coarse_actor);
   d.wheel_timer.setSingleShot(true);
   d.wheel_timer.setInterval(250);
   connect(&d.wheel_timer, &QTimer::timeout, this, &ModelView::endInteraction);
+  // llvmpipe draws while the render thread waits; a GPU queues its work and returns, so only a
+  // software renderer ever measures slow frames with the whole cloud.
+  connect(this, &VtkView::frameShown, this, [this](double ms) {
+    if (!d_->coarse_shown && d_->cloud->size() > 0) d_->full_frame_ms = ms;
+  });
 
   // The chosen model's actors exist from the start (hidden), filled by setDetection.
   d.chosen_faces = make_actor(box_polydata(1, 1, 1), kChosenBoxColour);
@@ -367,7 +405,6 @@ ModelView::ModelView(QWidget* parent) : VtkView(parent), d_(std::make_unique<Imp
   for (vtkActor* a : {d.chosen_edges.Get(), d.axes[0].Get(), d.axes[1].Get(), d.axes[2].Get(),
                       d.opening_arrow.Get(), d.hinge.Get(), d.chosen_faces.Get()}) {
     a->VisibilityOff();
-    ren->AddActor(a);
   }
 
   d.frustum = make_actor(to_polydata(Lines{}), kFrustumColour, 1.5);
@@ -385,17 +422,25 @@ ModelView::ModelView(QWidget* parent) : VtkView(parent), d_(std::make_unique<Imp
   d.markers = make_actor(to_polydata(Lines{}), {235, 40, 40});
   d.markers->GetProperty()->SetPointSize(14.0f);
   d.markers->GetProperty()->SetRepresentationToPoints();
-  for (vtkActor* a : {d.frustum.Get(), d.triads.Get(), d.path_lines.Get(), d.path_points.Get(),
-                      d.robot_links.Get(), d.robot_joints.Get(), d.markers.Get()}) {
-    ren->AddActor(a);
-  }
 
-  d.picker->PickFromListOn();
-  d.picker->SetTolerance(0.002);
+  post([&d](vtkRenderer* ren) {
+    ren->GradientBackgroundOn();
+    ren->SetBackground(kBackgroundBottom[0], kBackgroundBottom[1], kBackgroundBottom[2]);
+    ren->SetBackground2(kBackgroundTop[0], kBackgroundTop[1], kBackgroundTop[2]);
+    ren->AddActor(d.cloud_actor);
+    ren->AddActor(d.coarse_actor);
+    for (vtkActor* a : {d.chosen_edges.Get(), d.axes[0].Get(), d.axes[1].Get(), d.axes[2].Get(),
+                        d.opening_arrow.Get(), d.hinge.Get(), d.chosen_faces.Get(), d.frustum.Get(),
+                        d.triads.Get(), d.path_lines.Get(), d.path_points.Get(),
+                        d.robot_links.Get(), d.robot_joints.Get(), d.markers.Get()}) {
+      ren->AddActor(a);
+    }
+  });
   resetCamera();
 }
 
-ModelView::~ModelView() = default;
+// The render thread's closures refer to d_: stop it before d_ goes.
+ModelView::~ModelView() { stop_rendering(); }
 
 // --- the cloud
 
@@ -414,10 +459,9 @@ void ModelView::setDemonstration(PreparedDemonstration prepared) {
   d.demo_dir = prepared.dir;
   d.intrinsics = prepared.meta.intrinsics;
   d.meta = std::move(prepared.meta);
-  d.cloud = std::move(prepared.cloud);
   d.frame = 0;
   d.error.clear();
-  d.upload_cloud();
+  setCloudData(std::make_shared<const Cloud>(std::move(prepared.cloud)));
   updateFrustum();
   updateChosen();
   resetCamera();
@@ -430,7 +474,7 @@ int ModelView::frameCount() const {
 
 int ModelView::currentFrame() const { return d_->frame; }
 
-std::size_t ModelView::pointCount() const { return d_->cloud.size(); }
+std::size_t ModelView::pointCount() const { return d_->cloud->size(); }
 
 QString ModelView::lastError() const { return d_->error; }
 
@@ -440,37 +484,56 @@ ModelView::Decimation ModelView::interactiveDecimation() const { return d_->deci
 
 std::size_t ModelView::renderedPointCount() const {
   const auto& d = *d_;
-  if (d.coarse_actor->GetVisibility()) return static_cast<std::size_t>(d.coarse.vert_count);
-  return d.cloud.size();
+  if (d.coarse_shown && d.coarse_cloud) return d.coarse_cloud->size();
+  return d.cloud->size();
 }
 
 double ModelView::lastFullFrameMs() const { return d_->full_frame_ms; }
 
+void ModelView::setCloudData(std::shared_ptr<const Cloud> cloud) {
+  auto& d = *d_;
+  d.cloud = std::move(cloud);
+  d.cloud_bounds = bounds_of(*d.cloud);
+  d.coarse_cloud = d.coarse_shown ? Impl::subset_of(*d.cloud) : nullptr;
+  post([&d, full = d.cloud, coarse = d.coarse_cloud](vtkRenderer*) {
+    Impl::upload(d.full, *full);
+    if (coarse) Impl::upload(d.coarse, *coarse);
+  });
+}
+
 void ModelView::beginInteraction() {
   auto& d = *d_;
-  if (!d.should_decimate() || d.coarse_actor->GetVisibility()) return;
-  if (!d.coarse_valid) d.build_coarse();
-  d.cloud_actor->VisibilityOff();
-  d.coarse_actor->VisibilityOn();
-  request_render();
+  if (!d.should_decimate() || d.coarse_shown) return;
+  d.coarse_shown = true;
+  if (!d.coarse_cloud) {
+    d.coarse_cloud = Impl::subset_of(*d.cloud);
+    post([&d, coarse = d.coarse_cloud](vtkRenderer*) { Impl::upload(d.coarse, *coarse); });
+  }
+  post([&d](vtkRenderer*) {
+    d.cloud_actor->VisibilityOff();
+    d.coarse_actor->VisibilityOn();
+  });
 }
 
 void ModelView::endInteraction() {
   auto& d = *d_;
   d.wheel_timer.stop();
-  if (!d.coarse_actor->GetVisibility()) return;
-  d.coarse_actor->VisibilityOff();
-  d.cloud_actor->VisibilityOn();
-  request_render();
+  if (!d.coarse_shown) return;
+  d.coarse_shown = false;
+  post([&d](vtkRenderer*) {
+    d.coarse_actor->VisibilityOff();
+    d.cloud_actor->VisibilityOn();
+  });
 }
 
 void ModelView::setCloud(const recording::Frame& frame,
                          const recording::CameraIntrinsics& intrinsics, double depth_scale_m) {
   auto& d = *d_;
-  frame_to_cloud(frame, intrinsics, depth_scale_m, d.cloud);
+  auto cloud = std::make_shared<Cloud>();
+  frame_to_cloud(frame, intrinsics, depth_scale_m, *cloud);
   d.intrinsics = intrinsics;
   d.frame = -1;
-  d.upload_cloud();
+  setCloudData(std::move(cloud));
   updateFrustum();
   request_render();
 }
@@ -521,14 +584,15 @@ void ModelView::setSelectedHypothesis(int index) {
   auto& d = *d_;
   if (index < -1 || index >= hypothesisCount()) index = -1;
   d.selected = index;
-  for (int i = 0; i < hypothesisCount(); ++i) {
-    vtkActor* a = d.hypothesis_actors[static_cast<std::size_t>(i)];
-    const bool selected = i == index;
-    set_colour(a, selected ? kSelectedColour : d.hypothesis_colours[static_cast<std::size_t>(i)]);
-    a->GetProperty()->SetLineWidth(
-        static_cast<float>(selected ? kSelectedLineWidth : kHypothesisLineWidth));
-  }
-  request_render();
+  post([&d, index, colours = d.hypothesis_colours](vtkRenderer*) {
+    for (std::size_t i = 0; i < colours.size(); ++i) {
+      vtkActor* a = d.hypothesis_actors[i];
+      const bool selected = static_cast<int>(i) == index;
+      set_colour(a, selected ? kSelectedColour : colours[i]);
+      a->GetProperty()->SetLineWidth(
+          static_cast<float>(selected ? kSelectedLineWidth : kHypothesisLineWidth));
+    }
+  });
 }
 
 Eigen::Matrix4d ModelView::hypothesisPose(int index) const {
@@ -543,68 +607,74 @@ Eigen::Matrix4d ModelView::chosenPose() const {
 
 int ModelView::hypothesisAt(const QPoint& position) {
   auto& d = *d_;
-  d.picker->InitializePickList();
-  bool any = false;
-  for (int i = 0; i < hypothesisCount(); ++i) {
-    d.picker->AddPickList(d.hypothesis_actors[static_cast<std::size_t>(i)]);
-    any = true;
-  }
-  if (!any) return -1;
+  // The ray through the pixel, from the near plane to the far plane of the current camera,
+  // against each box (the boxes VTK draws: box_corners of the pose and size).
   const double ratio = devicePixelRatioF();
-  const int height_px = static_cast<int>(height() * ratio + 0.5);
-  const double x = position.x() * ratio;
-  const double y = height_px - position.y() * ratio - 1;
-  if (d.picker->Pick(x, y, 0.0, renderer()) == 0) return -1;
-  vtkActor* hit = d.picker->GetActor();
+  const double height_px = height() * ratio;
+  const double x = position.x() * ratio, y = height_px - position.y() * ratio - 1;
+  double near_w[3], far_w[3];
+  const double near_d[3] = {x, y, 0.0}, far_d[3] = {x, y, 1.0};
+  display_to_world(near_d, near_w);
+  display_to_world(far_d, far_w);
+  const Eigen::Vector3d origin(near_w[0], near_w[1], near_w[2]);
+  const Eigen::Vector3d dir = Eigen::Vector3d(far_w[0], far_w[1], far_w[2]) - origin;
+  if (!(dir.norm() > 1e-12)) return -1;
+  int best = -1;
+  double best_t = 1e300;
   for (int i = 0; i < hypothesisCount(); ++i) {
-    if (d.hypothesis_actors[static_cast<std::size_t>(i)].Get() == hit) return i;
+    const auto k = static_cast<std::size_t>(i);
+    const Eigen::Matrix4d inv = inverse_rigid(d.hypothesis_poses[k]);
+    const Eigen::Vector3d o = (inv * origin.homogeneous()).head<3>();
+    const Eigen::Vector3d u = inv.block<3, 3>(0, 0) * dir;
+    const auto& size = d.hypothesis_sizes[k];
+    const auto t = ray_box(o, u, Eigen::Vector3d(0.5 * size[2], 0.5 * size[0], 0.5 * size[1]));
+    if (t && *t < best_t) {
+      best_t = *t;
+      best = i;
+    }
   }
-  return -1;
+  return best;
 }
 
 void ModelView::rebuildDetection() {
   auto& d = *d_;
   d.hypothesis_poses.clear();
+  d.hypothesis_sizes.clear();
   d.hypothesis_colours.clear();
   const std::vector<vision::Hypothesis> none;
   const auto& hypotheses = d.detection ? d.detection->hypotheses : none;
   const std::vector<double> relative = relative_scores(hypotheses);
   const Eigen::Vector3d up = d.detection ? detection_up(*d.detection) : -Eigen::Vector3d::UnitY();
-  for (std::size_t i = 0; i < hypotheses.size(); ++i) {
-    const vision::Hypothesis& h = hypotheses[i];
-    if (d.hypothesis_actors.size() <= i) {
-      auto actor = make_actor(box_polydata(1, 1, 1), confidence_colour(0));
-      actor->GetProperty()->SetRepresentationToWireframe();
-      actor->PickableOn();
-      renderer()->AddActor(actor);
-      d.hypothesis_actors.push_back(actor);
-    }
-    vtkActor* actor = d.hypothesis_actors[i];
-    auto* mapper = vtkPolyDataMapper::SafeDownCast(actor->GetMapper());
-    mapper->SetInputData(
-        box_polydata(std::max(h.width_m, 0.01), std::max(h.height_m, 0.01), kHypothesisDepthM));
+  struct Box {
+    Ptr<vtkPolyData> poly;
+    Ptr<vtkMatrix4x4> pose;
+  };
+  std::vector<Box> boxes;
+  for (const vision::Hypothesis& h : hypotheses) {
+    const double w = std::max(h.width_m, 0.01), ht = std::max(h.height_m, 0.01);
     d.hypothesis_poses.push_back(hypothesis_frame(h, up));
-    actor->SetUserMatrix(to_vtk(d.hypothesis_poses.back()));
-    d.hypothesis_colours.push_back(confidence_colour(relative[i]));
-    actor->VisibilityOn();
+    d.hypothesis_sizes.push_back({w, ht, kHypothesisDepthM});
+    d.hypothesis_colours.push_back(confidence_colour(relative[d.hypothesis_colours.size()]));
+    boxes.push_back({box_polydata(w, ht, kHypothesisDepthM), to_vtk(d.hypothesis_poses.back())});
   }
-  for (std::size_t i = hypotheses.size(); i < d.hypothesis_actors.size(); ++i) {
-    d.hypothesis_actors[i]->VisibilityOff();
+  // New actors for the pool are made here and added on the render thread.
+  std::vector<Ptr<vtkActor>> added;
+  for (std::size_t i = d.hypothesis_pool; i < boxes.size(); ++i) {
+    auto actor = make_actor(box_polydata(1, 1, 1), confidence_colour(0));
+    actor->GetProperty()->SetRepresentationToWireframe();
+    added.push_back(actor);
   }
+  d.hypothesis_pool = std::max(d.hypothesis_pool, boxes.size());
 
   // The chosen model in S_A: the box, its axes, the opening direction; the hinge in C.
   const bool chosen = d.detection && d.detection->cls != vision::ArticulationClass::kUnknown &&
                       d.detection->width_m > 0 && d.detection->height_m > 0;
-  for (vtkActor* a : {d.chosen_faces.Get(), d.chosen_edges.Get(), d.axes[0].Get(), d.axes[1].Get(),
-                      d.axes[2].Get(), d.opening_arrow.Get(), d.hinge.Get()}) {
-    a->SetVisibility(chosen);
-  }
+  d.chosen_shown = chosen;
+  Ptr<vtkPolyData> faces, edges, hinge_poly;
   if (chosen) {
     const vision::DetectionResult& m = *d.detection;
-    vtkPolyDataMapper::SafeDownCast(d.chosen_faces->GetMapper())
-        ->SetInputData(box_polydata(m.width_m, m.height_m, kChosenDepthM));
-    vtkPolyDataMapper::SafeDownCast(d.chosen_edges->GetMapper())
-        ->SetInputData(box_edges_polydata(m.width_m, m.height_m, kChosenDepthM));
+    faces = box_polydata(m.width_m, m.height_m, kChosenDepthM);
+    edges = box_edges_polydata(m.width_m, m.height_m, kChosenDepthM);
     // S_A's axes from the box's near face (the origin itself lies on the front's surface,
     // where the cloud's points would hide them).
     const double axis_length = std::clamp(0.45 * std::min(m.width_m, m.height_m), 0.08, 0.2);
@@ -623,9 +693,37 @@ void ModelView::rebuildDetection() {
     d.opening_arrow_local = arrow_matrix(from_A, dir_A, opening_length, 0.12);
     Lines hinge;
     if (const auto segment = hinge_segment(m)) hinge.add(segment->first, segment->second);
-    vtkPolyDataMapper::SafeDownCast(d.hinge->GetMapper())->SetInputData(to_polydata(hinge));
-    d.hinge->SetVisibility(!hinge.segments.empty());
+    hinge_poly = to_polydata(hinge);
+    d.hinge_shown = !hinge.segments.empty();
+  } else {
+    d.hinge_shown = false;
   }
+  post([&d, boxes = std::move(boxes), added = std::move(added), chosen, faces, edges, hinge_poly,
+        hinge_shown = d.hinge_shown](vtkRenderer* ren) {
+    for (const auto& actor : added) {
+      ren->AddActor(actor);
+      d.hypothesis_actors.push_back(actor);
+    }
+    for (std::size_t i = 0; i < d.hypothesis_actors.size(); ++i) {
+      vtkActor* actor = d.hypothesis_actors[i];
+      if (i >= boxes.size()) {
+        actor->VisibilityOff();
+        continue;
+      }
+      vtkPolyDataMapper::SafeDownCast(actor->GetMapper())->SetInputData(boxes[i].poly);
+      actor->SetUserMatrix(boxes[i].pose);
+      actor->VisibilityOn();
+    }
+    for (vtkActor* a : {d.chosen_faces.Get(), d.chosen_edges.Get(), d.axes[0].Get(),
+                        d.axes[1].Get(), d.axes[2].Get(), d.opening_arrow.Get(), d.hinge.Get()}) {
+      a->SetVisibility(chosen);
+    }
+    if (!chosen) return;
+    vtkPolyDataMapper::SafeDownCast(d.chosen_faces->GetMapper())->SetInputData(faces);
+    vtkPolyDataMapper::SafeDownCast(d.chosen_edges->GetMapper())->SetInputData(edges);
+    vtkPolyDataMapper::SafeDownCast(d.hinge->GetMapper())->SetInputData(hinge_poly);
+    d.hinge->SetVisibility(hinge_shown);
+  });
   setSelectedHypothesis(d.selected);
   updateChosen();
   request_render();
@@ -633,14 +731,17 @@ void ModelView::rebuildDetection() {
 
 void ModelView::updateChosen() {
   auto& d = *d_;
-  if (!d.detection || !d.chosen_faces->GetVisibility()) return;
+  if (!d.detection || !d.chosen_shown) return;
   const Eigen::Matrix4d pose = chosenPose();
-  d.chosen_faces->SetUserMatrix(to_vtk(pose));
-  d.chosen_edges->SetUserMatrix(to_vtk(pose));
-  for (std::size_t i = 0; i < 3; ++i) {
-    d.axes[i]->SetUserMatrix(to_vtk(pose * d.axes_local[i]));
-  }
-  d.opening_arrow->SetUserMatrix(to_vtk(pose * d.opening_arrow_local));
+  std::array<Ptr<vtkMatrix4x4>, 3> axes;
+  for (std::size_t i = 0; i < 3; ++i) axes[i] = to_vtk(pose * d.axes_local[i]);
+  post(
+      [&d, box = to_vtk(pose), axes, opening = to_vtk(pose * d.opening_arrow_local)](vtkRenderer*) {
+        d.chosen_faces->SetUserMatrix(box);
+        d.chosen_edges->SetUserMatrix(box);
+        for (std::size_t i = 0; i < 3; ++i) d.axes[i]->SetUserMatrix(axes[i]);
+        d.opening_arrow->SetUserMatrix(opening);
+      });
 }
 
 // --- the frustum and the overlays
@@ -648,7 +749,7 @@ void ModelView::updateChosen() {
 void ModelView::updateFrustum() {
   auto& d = *d_;
   if (!d.intrinsics || !(d.intrinsics->fx > 0) || !(d.intrinsics->fy > 0)) {
-    d.frustum->VisibilityOff();
+    post([&d](vtkRenderer*) { d.frustum->VisibilityOff(); });
     return;
   }
   const auto f = frustum_points(*d.intrinsics, kFrustumDepthM);
@@ -664,8 +765,10 @@ void ModelView::updateFrustum() {
   const Eigen::Vector3d apex = 0.5 * (tl + tr) - Eigen::Vector3d::UnitY() * 0.18 * (tr - tl).norm();
   lines.add(a, apex);
   lines.add(apex, b);
-  vtkPolyDataMapper::SafeDownCast(d.frustum->GetMapper())->SetInputData(to_polydata(lines));
-  d.frustum->VisibilityOn();
+  post([&d, poly = to_polydata(lines)](vtkRenderer*) {
+    vtkPolyDataMapper::SafeDownCast(d.frustum->GetMapper())->SetInputData(poly);
+    d.frustum->VisibilityOn();
+  });
 }
 
 void ModelView::setPoses(const std::vector<Eigen::Matrix4d>& poses_C, double size_m) {
@@ -677,8 +780,7 @@ void ModelView::setPoses(const std::vector<Eigen::Matrix4d>& poses_C, double siz
                 kAxisColours[static_cast<std::size_t>(i)]);
     }
   }
-  vtkPolyDataMapper::SafeDownCast(d_->triads->GetMapper())->SetInputData(to_polydata(lines));
-  request_render();
+  set_input(*this, d_->triads, to_polydata(lines));
 }
 
 namespace {
@@ -699,33 +801,27 @@ Ptr<vtkPolyData> vertex_polydata(const std::vector<Eigen::Vector3d>& points_C) {
 void ModelView::setPath(const std::vector<Eigen::Vector3d>& points_C) {
   Lines lines;
   for (std::size_t i = 0; i + 1 < points_C.size(); ++i) lines.add(points_C[i], points_C[i + 1]);
-  vtkPolyDataMapper::SafeDownCast(d_->path_lines->GetMapper())->SetInputData(to_polydata(lines));
-  vtkPolyDataMapper::SafeDownCast(d_->path_points->GetMapper())
-      ->SetInputData(vertex_polydata(points_C));
-  request_render();
+  set_input(*this, d_->path_lines, to_polydata(lines));
+  set_input(*this, d_->path_points, vertex_polydata(points_C));
 }
 
 void ModelView::setRobot(const std::vector<Eigen::Vector3d>& chain_C) {
   Lines lines;
   for (std::size_t i = 0; i + 1 < chain_C.size(); ++i) lines.add(chain_C[i], chain_C[i + 1]);
-  vtkPolyDataMapper::SafeDownCast(d_->robot_links->GetMapper())->SetInputData(to_polydata(lines));
-  vtkPolyDataMapper::SafeDownCast(d_->robot_joints->GetMapper())
-      ->SetInputData(vertex_polydata(chain_C));
+  set_input(*this, d_->robot_links, to_polydata(lines));
+  set_input(*this, d_->robot_joints, vertex_polydata(chain_C));
   d_->robot_points = chain_C.size();
   // A moving robot redraws the scene often: on a slow renderer, the cloud's subset as while
   // dragging, the whole cloud again once the robot has stood still for a moment.
   beginInteraction();
-  if (d_->coarse_actor->GetVisibility()) d_->wheel_timer.start();
-  request_render();
+  if (d_->coarse_shown) d_->wheel_timer.start();
 }
 
 std::size_t ModelView::robotPointCount() const { return d_->robot_points; }
 
 void ModelView::setMarkers(const std::vector<Eigen::Vector3d>& points_C) {
-  vtkPolyDataMapper::SafeDownCast(d_->markers->GetMapper())
-      ->SetInputData(vertex_polydata(points_C));
+  set_input(*this, d_->markers, vertex_polydata(points_C));
   d_->marker_points = points_C.size();
-  request_render();
 }
 
 std::size_t ModelView::markerCount() const { return d_->marker_points; }
@@ -749,17 +845,15 @@ void ModelView::resetCamera() { setViewPreset(ViewPreset::kCamera); }
 
 void ModelView::applyPreset() {
   auto& d = *d_;
-  vtkRenderer* ren = renderer();
-  vtkCamera* camera = ren->GetActiveCamera();
+  vtkCamera* camera = this->camera();
   const bool model = d.detection && d.detection->cls != vision::ArticulationClass::kUnknown &&
                      d.detection->width_m > 0 && d.detection->height_m > 0;
   // The scene's centre: the model, else the middle of the cloud, else 1 m ahead.
   Eigen::Vector3d centre(0, 0, 1);
   if (model) {
     centre = chosenPose().block<3, 1>(0, 3);
-  } else if (d.cloud.size() > 0) {
-    double b[6];
-    d.full.data->GetBounds(b);
+  } else if (d.cloud->size() > 0) {
+    const auto& b = d.cloud_bounds;
     centre = Eigen::Vector3d(0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]));
   }
   if (d.preset == ViewPreset::kCamera) {
@@ -774,7 +868,6 @@ void ModelView::applyPreset() {
       camera->SetViewAngle(45.0);
       camera->SetWindowCenter(0, 0);
     }
-    ren->ResetCameraClippingRange();
     request_render();
     return;
   }
@@ -794,9 +887,8 @@ void ModelView::applyPreset() {
     for (const auto& c : box_corners(frame, m.width_m, m.height_m, depth)) points.push_back(c);
     if (!front) points.push_back(Eigen::Vector3d::Zero());
     margin = front ? 1.6 : 1.4;
-  } else if (d.cloud.size() > 0) {
-    double b[6];
-    d.full.data->GetBounds(b);
+  } else if (d.cloud->size() > 0) {
+    const auto& b = d.cloud_bounds;
     for (int i = 0; i < 8; ++i)
       points.emplace_back(b[i & 1], b[2 + ((i >> 1) & 1)], b[4 + (i >> 2)]);
     points.push_back(Eigen::Vector3d::Zero());
@@ -811,16 +903,12 @@ void ModelView::applyPreset() {
   camera->SetPosition(pose.position.data());
   camera->SetFocalPoint(pose.focal_point.data());
   camera->SetViewUp(pose.view_up.data());
-  ren->ResetCameraClippingRange();
   request_render();
 }
 
 QPointF ModelView::projectToWidget(const Eigen::Vector3d& p_C) const {
-  vtkRenderer* ren = renderer();
-  ren->SetWorldPoint(p_C.x(), p_C.y(), p_C.z(), 1.0);
-  ren->WorldToDisplay();
   double display[3];
-  ren->GetDisplayPoint(display);
+  world_to_display(p_C.data(), display);
   const double ratio = devicePixelRatioF();
   const double height_px = height() * ratio;
   return {display[0] / ratio, (height_px - display[1]) / ratio};
@@ -852,15 +940,7 @@ QColor qcolor(const Rgb& c, int alpha = 255) { return QColor(c[0], c[1], c[2], a
 
 }  // namespace
 
-void ModelView::paintGL() {
-  QElapsedTimer timer;
-  timer.start();
-  VtkView::paintGL();
-  // llvmpipe draws inside paintGL; a GPU returns at once (its work is queued), so only a
-  // software renderer ever measures slow frames here.
-  if (d_->cloud_actor->GetVisibility() && d_->cloud.size() > 0) {
-    d_->full_frame_ms = static_cast<double>(timer.nsecsElapsed()) / 1e6;
-  }
+void ModelView::paintOverlay(QPainter& p) {
   if (!d_->hud) return;
   const auto& d = *d_;
   QStringList lines;
@@ -868,9 +948,9 @@ void ModelView::paintGL() {
     lines << QString("frame %1 / %2  ·  %L3 points")
                  .arg(d.frame)
                  .arg(frameCount() - 1)
-                 .arg(d.cloud.size());
-  } else if (d.cloud.size() > 0) {
-    lines << QString("%L1 points").arg(d.cloud.size());
+                 .arg(d.cloud->size());
+  } else if (d.cloud->size() > 0) {
+    lines << QString("%L1 points").arg(d.cloud->size());
   }
   if (d.detection) {
     const vision::DetectionResult& m = *d.detection;
@@ -902,7 +982,7 @@ void ModelView::paintGL() {
     }
     lines << hyp;
   }
-  QPainter p(this);
+  p.save();
   p.setRenderHint(QPainter::Antialiasing);
   p.setRenderHint(QPainter::TextAntialiasing);
   QFont font = p.font();
@@ -962,16 +1042,17 @@ void ModelView::paintGL() {
     x += fm.horizontalAdvance(score) + 12;
     swatch(qcolor(kChosenBoxColour), "chosen");
     swatch(qcolor(kOpeningColour), "opening");
-    if (d.hinge->GetVisibility()) swatch(qcolor(kHingeColour), "hinge");
+    if (d.hinge_shown) swatch(qcolor(kHingeColour), "hinge");
     swatch(qcolor(kAxisColours[0]), "x");
     swatch(qcolor(kAxisColours[1]), "y");
     swatch(qcolor(kAxisColours[2]), "z");
   }
+  p.restore();
 }
 
 void ModelView::setHudVisible(bool visible) {
   d_->hud = visible;
-  request_render();
+  update();
 }
 
 bool ModelView::hudVisible() const { return d_->hud; }

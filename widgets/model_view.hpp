@@ -13,7 +13,8 @@
 namespace drawerbench::widgets {
 
 // The 3D model view: a demonstration in the camera's optical frame C (x right, y down, z
-// forward), as the detector sees it. Lives on the GUI thread; never renders synchronously.
+// forward), as the detector sees it. Its API is the GUI thread's;
+// VtkView's render thread draws it (every VTK change goes there through post()).
 //
 // - The colour point cloud of one frame (setDemonstration() + setFrame(), or setCloud() for a
 //   frame from elsewhere): one vtkPolyData with a vertex per pixel with depth and 8-bit colours,
@@ -71,7 +72,7 @@ class ModelView : public VtkView {
   // While the mouse turns, pans or zooms the view, a slow renderer draws a random subset of at
   // most kInteractivePoints points (a 640x480 frame: one in six); the whole cloud is back when
   // the buttons are released (or 250 ms after the last wheel step). kAuto decimates only when a
-  // frame with the whole cloud took longer than kSlowFrameMs to paint (Mesa's llvmpipe; a GPU
+  // frame with the whole cloud took longer than kSlowFrameMs to render (Mesa's llvmpipe; a GPU
   // queues its work and returns at once), kAlways and kNever force it.
   enum class Decimation { kAuto, kAlways, kNever };
   static constexpr std::size_t kInteractivePoints = 50000;
@@ -129,9 +130,10 @@ class ModelView : public VtkView {
   void mousePressEvent(QMouseEvent* event) override;
   void mouseReleaseEvent(QMouseEvent* event) override;
   void wheelEvent(QWheelEvent* event) override;
-  void paintGL() override;
+  void paintOverlay(QPainter& painter) override;
 
  private:
+  void setCloudData(std::shared_ptr<const Cloud> cloud);
   void rebuildDetection();
   void updateChosen();
   void updateFrustum();

@@ -109,7 +109,7 @@ Eigen::Vector3d near_face_centre(const Eigen::Matrix4d& T, double depth) {
 
 Eigen::Vector3d camera_direction(ModelView& view) {
   double dop[3];
-  view.renderer()->GetActiveCamera()->GetDirectionOfProjection(dop);
+  view.camera()->GetDirectionOfProjection(dop);
   return {dop[0], dop[1], dop[2]};
 }
 
@@ -214,7 +214,7 @@ void TestModelView::showsTheCloudsColoursAndTheChosenBox() {
   QVERIFY2(sides_seen >= 3, qPrintable(QString("cyan on %1 of 4 sides").arg(sides_seen)));
   // The camera preset puts the camera at the optical centre.
   double position[3];
-  view_->renderer()->GetActiveCamera()->GetPosition(position);
+  view_->camera()->GetPosition(position);
   QVERIFY(Eigen::Vector3d(position[0], position[1], position[2]).norm() < 1e-9);
   // The principal point projects where the image has it.
   const QPointF pp = view_->projectToWidget({0, 0, 1});
@@ -381,7 +381,7 @@ void TestModelView::presetViewsChangeTheCamera() {
   view_->resetCamera();
   QCOMPARE(view_->viewPreset(), ViewPreset::kCamera);
   double position[3];
-  view_->renderer()->GetActiveCamera()->GetPosition(position);
+  view_->camera()->GetPosition(position);
   QVERIFY(Eigen::Vector3d(position[0], position[1], position[2]).norm() < 1e-9);
   QVERIFY(camera_direction(*view_).dot(Eigen::Vector3d::UnitZ()) > 0.999);
 }

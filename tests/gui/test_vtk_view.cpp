@@ -1,4 +1,5 @@
-// VtkView: VTK 9 rendering inside a Qt6 QOpenGLWidget, checked by pixels and by scene state.
+// VtkView: VTK 9 rendering on its own thread, shown in a Qt6 widget, checked by pixels and by
+// scene state.
 #include <vtkActor.h>
 #include <vtkCamera.h>
 #include <vtkCubeSource.h>
@@ -51,9 +52,16 @@ class TestVtkView : public QObject {
     actor->GetProperty()->SetAmbient(1.0);
     actor->GetProperty()->SetDiffuse(0.0);
     actor->GetProperty()->SetSpecular(0.0);
-    view.renderer()->AddActor(actor);
-    view.renderer()->SetBackground(0.1, 0.2, 0.4);
-    view.renderer()->ResetCamera();
+    view.post([actor](vtkRenderer* ren) {
+      ren->AddActor(actor);
+      ren->SetBackground(0.1, 0.2, 0.4);
+    });
+    // The camera is the GUI thread's: frame the cube as ResetCamera would.
+    vtkCamera* camera = view.camera();
+    camera->SetFocalPoint(0, 0, 0);
+    camera->SetPosition(0, 0, 3.5);
+    camera->SetViewUp(0, 1, 0);
+    view.request_render();
   }
 };
 
@@ -83,7 +91,7 @@ void TestVtkView::mouseDragRotatesTheCamera() {
   QVERIFY(QTest::qWaitForWindowExposed(&view));
   view.grabFramebuffer();
   double before[3];
-  view.renderer()->GetActiveCamera()->GetPosition(before);
+  view.camera()->GetPosition(before);
 
   const QPointF start(160, 120);
   QMouseEvent press(QEvent::MouseButtonPress, start, view.mapToGlobal(start), Qt::LeftButton,
@@ -101,7 +109,7 @@ void TestVtkView::mouseDragRotatesTheCamera() {
   QApplication::sendEvent(&view, &release);
 
   double after[3];
-  view.renderer()->GetActiveCamera()->GetPosition(after);
+  view.camera()->GetPosition(after);
   const double moved = std::hypot(after[0] - before[0], after[1] - before[1], after[2] - before[2]);
   QVERIFY2(moved > 0.1, qPrintable(QString("camera moved only %1").arg(moved)));
   // The picture changed too: the background corner is still background, the view still renders.
