@@ -12,7 +12,10 @@
 #include <QFile>
 #include <QImage>
 #include <QMouseEvent>
+#include <QThread>
 #include <QtTest>
+#include <atomic>
+#include <vector>
 
 #include "widgets/vtk_view.hpp"
 
@@ -38,6 +41,7 @@ class TestVtkView : public QObject {
  private slots:
   void rendersTheSceneIntoTheWidget();
   void mouseDragRotatesTheCamera();
+  void changesRunOnTheRenderThreadInOrder();
   void noQt5LibraryIsLoaded();
 
  private:
@@ -116,6 +120,35 @@ void TestVtkView::mouseDragRotatesTheCamera() {
   const QImage image = view.grabFramebuffer();
   save_screenshot(image, "vtk_view_rotated.png");
   QVERIFY(near_colour(image.pixel(3, 3), 26, 51, 102));
+}
+
+void TestVtkView::changesRunOnTheRenderThreadInOrder() {
+  VtkView view;
+  build_scene(view);
+  view.resize(320, 240);
+  view.show();
+  QVERIFY(QTest::qWaitForWindowExposed(&view));
+  QVERIFY(view.wait_for_frame());
+  QVERIFY(view.render_error().isEmpty());
+  std::atomic<QThread*> ran_on{nullptr};
+  std::vector<int> order;  // written by the render thread only, read after wait_for_frame
+  for (int i = 0; i < 5; ++i) {
+    view.post([i, &order, &ran_on](vtkRenderer* ren) {
+      ran_on = QThread::currentThread();
+      order.push_back(i);
+      ren->SetBackground(0.0, 0.5, 0.0);  // the last change wins
+    });
+  }
+  const std::uint64_t before = view.frames_shown();
+  QVERIFY(view.wait_for_frame());
+  QVERIFY(ran_on.load() != nullptr);
+  QVERIFY2(ran_on.load() != QThread::currentThread(), "a scene change ran on the GUI thread");
+  QCOMPARE(order, (std::vector<int>{0, 1, 2, 3, 4}));
+  // Five changes, each asking for a frame: merged into at most five frames, at least one.
+  const std::uint64_t frames = view.frames_shown() - before;
+  QVERIFY2(frames >= 1 && frames <= 5, qPrintable(QString("%1 frames").arg(frames)));
+  const QImage image = view.grabFramebuffer();
+  QVERIFY(near_colour(image.pixel(3, 3), 0, 128, 0));
 }
 
 void TestVtkView::noQt5LibraryIsLoaded() {
