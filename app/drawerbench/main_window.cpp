@@ -237,6 +237,7 @@ void MainWindow::buildDocks() {
           [this](int n) { calibrateInCell(n); });
   connect(model_panel_, &ModelPanel::hypothesisSelected, this,
           [this](int i) { view_->setSelectedHypothesis(i); });
+  connect(model_panel_, &ModelPanel::acceptRequested, this, &MainWindow::acceptHypothesis);
   connect(model_panel_, &ModelPanel::exportPlyRequested, this, [this] {
     if (demo_dir_.isEmpty()) return appendLog(tr("Export PLY: no demonstration is open"));
     const QString out = QFileDialog::getExistingDirectory(this, tr("PLY folder"));
@@ -256,6 +257,28 @@ void MainWindow::buildDocks() {
   connect(trajectory_, &TrajectoryPanel::animateFrame, this, [this](const kinematics::Joints& j) {
     updateRobot(QVector<double>(j.begin(), j.end()), -1, -1.0);
   });
+}
+
+void MainWindow::acceptHypothesis(int index) {
+  if (!last_model_) return appendLog(tr("Accept: there is no detection yet"));
+  vision::DetectionResult accepted;
+  try {
+    accepted = vision::accept_hypothesis(*last_model_, index);
+  } catch (const std::invalid_argument& e) {
+    return appendLog(tr("Accept: %1").arg(q(e.what())));
+  }
+  last_model_ = accepted;
+  view_->setDetection(accepted);
+  image_->setDetection(accepted);
+  model_panel_->showDetection(accepted);
+  worker_->setAcceptedHypothesis(index);
+  appendLog(tr("accepted hypothesis #%1 (%2, %3 x %4 m) as the model: a trial waiting before "
+               "its plan step plans for it, and Run on robot uses it (a new trial detects "
+               "anew)")
+                .arg(index)
+                .arg(q(vision::to_string(accepted.cls)))
+                .arg(accepted.width_m, 0, 'f', 3)
+                .arg(accepted.height_m, 0, 'f', 3));
 }
 
 void MainWindow::buildActions() {

@@ -92,6 +92,8 @@ class MainWindow : public QMainWindow {
   QString importRecording(const QString& kind, const QString& path, const QString& camera,
                           int frames);
   void detectOpenDemonstration();  // the detector on the open demonstration (worker thread)
+  // The Model panel's Accept: hypothesis `index` of the shown detection becomes the model.
+  void acceptHypothesis(int index);
   // Hand-eye calibration in the simulated cell (the Capture panel's scenario and seed) on the
   // worker; the file lands in <workspace>/calibration/ and is loaded. Returns its path.
   QString calibrateInCell(int samples);

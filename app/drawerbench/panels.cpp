@@ -489,12 +489,28 @@ ModelPanel::ModelPanel(QWidget* parent) : QWidget(parent) {
   table_->setSelectionBehavior(QAbstractItemView::SelectRows);
   table_->setSelectionMode(QAbstractItemView::SingleSelection);
   v->addWidget(table_, 1);
+  auto* buttons = new QHBoxLayout;
+  accept_ = new QPushButton(tr("Accept selected"));
+  accept_->setObjectName("acceptHypothesis");
+  accept_->setToolTip(
+      tr("Use the selected drawer or door hypothesis as the model instead of the detector's "
+         "choice: the plan step (or Run on robot) plans for it"));
+  accept_->setEnabled(false);
+  buttons->addWidget(accept_);
   ply_ = new QPushButton(tr("Export PLY..."));
-  v->addWidget(ply_);
+  buttons->addWidget(ply_);
+  v->addLayout(buttons);
   connect(ply_, &QPushButton::clicked, this, &ModelPanel::exportPlyRequested);
+  connect(accept_, &QPushButton::clicked, this, [this] {
+    const auto rows = table_->selectionModel()->selectedRows();
+    if (!rows.isEmpty()) Q_EMIT acceptRequested(rows.front().row());
+  });
   connect(table_, &QTableWidget::itemSelectionChanged, this, [this] {
     const auto rows = table_->selectionModel()->selectedRows();
-    if (!rows.isEmpty()) Q_EMIT hypothesisSelected(rows.front().row());
+    const int row = rows.isEmpty() ? -1 : rows.front().row();
+    accept_->setEnabled(row >= 0 && static_cast<std::size_t>(row) < acceptable_.size() &&
+                        acceptable_[static_cast<std::size_t>(row)]);
+    if (row >= 0) Q_EMIT hypothesisSelected(row);
   });
 }
 
@@ -514,6 +530,12 @@ void ModelPanel::showDetection(const vision::DetectionResult& m) {
   }
   if (!m.reason.empty()) s += " (" + q(m.reason) + ")";
   summary_->setText(s);
+  acceptable_.clear();
+  for (const auto& h : m.hypotheses) {
+    acceptable_.push_back(h.cls != vision::ArticulationClass::kUnknown && !h.states.empty());
+  }
+  accept_->setEnabled(false);
+  table_->clearSelection();
   table_->setRowCount(static_cast<int>(m.hypotheses.size()));
   for (int i = 0; i < static_cast<int>(m.hypotheses.size()); ++i) {
     const auto& h = m.hypotheses[static_cast<std::size_t>(i)];

@@ -149,7 +149,8 @@ class TcpGripperPanel : public QWidget {
 };
 
 // Model inspection: every hypothesis (class, score, size, state range, verdict); selecting a
-// row selects it in the 3D view; Export PLY writes the demonstration's frames.
+// row selects it in the 3D view; Accept makes the selected hypothesis the model (planned for
+// at the plan step, or by Run on robot); Export PLY writes the demonstration's frames.
 class ModelPanel : public QWidget {
   Q_OBJECT
  public:
@@ -157,15 +158,19 @@ class ModelPanel : public QWidget {
   void showDetection(const vision::DetectionResult& model);
   void selectRow(int row);
   QTableWidget* table() const { return table_; }
+  QPushButton* acceptButton() const { return accept_; }
   QString summary() const;
  Q_SIGNALS:
   void hypothesisSelected(int index);
+  void acceptRequested(int index);
   void exportPlyRequested();
 
  private:
   QLabel* summary_;
   QTableWidget* table_;
+  QPushButton* accept_;
   QPushButton* ply_;
+  std::vector<bool> acceptable_;  // per row: a drawer or door with its model
 };
 
 // Trajectory preview: the plan's opening, step and speed, the waypoint table (pose, opening,

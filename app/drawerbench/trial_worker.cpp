@@ -99,6 +99,11 @@ void TrialWorker::setPlanAdjustments(double opening_m, double step_m, double doo
   adjust_.door_step_rad = door_step_deg * M_PI / 180.0;
 }
 
+void TrialWorker::setAcceptedHypothesis(int index) {
+  std::lock_guard lock(mutex_);
+  adjust_.accepted_hypothesis = index >= 0 ? std::optional<int>(index) : std::nullopt;
+}
+
 void TrialWorker::stop() {
   stop_ = true;
   std::lock_guard lock(mutex_);
@@ -192,6 +197,7 @@ void TrialWorker::startRun(bool step_mode) {
     go_ = false;
     abort_ = false;
     waiting_index_ = -1;
+    adjust_.accepted_hypothesis.reset();  // a new trial detects anew
   }
   state_probe_ = nullptr;
   current_step_ = -1;

@@ -82,6 +82,9 @@ class TrialWorker : public QObject {
   // while the trial waits before it). Non-positive opening or angle: the demonstration's.
   void setPlanAdjustments(double opening_m, double step_m, double door_angle_deg,
                           double door_step_deg);
+  // The hypothesis the operator accepted (the Model panel), -1 for the detector's choice: read
+  // when the plan step runs, like the adjustments; a new trial clears it.
+  void setAcceptedHypothesis(int index);
   bool running() const { return running_.load(); }
 
  public Q_SLOTS:

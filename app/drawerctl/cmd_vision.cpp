@@ -1,4 +1,5 @@
-// drawerctl detect / estimate-state: the drawer and door detector on a recorded demonstration.
+// drawerctl detect / estimate-state / accept-hypothesis: the drawer and door detector on a recorded
+// demonstration.
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <fstream>
@@ -77,9 +78,10 @@ int run_detect(const DetectOptions& o) {
                   << (model.cls == vision::ArticulationClass::kDrawer ? " m" : " rad") << "\n";
       }
     }
-    for (const auto& h : model.hypotheses) {
-      std::cout << "  hypothesis " << vision::to_string(h.cls) << " score " << std::setprecision(2)
-                << h.score << ": " << h.verdict << "\n";
+    for (std::size_t i = 0; i < model.hypotheses.size(); ++i) {
+      const auto& h = model.hypotheses[i];
+      std::cout << "  hypothesis " << i << ": " << vision::to_string(h.cls) << " score "
+                << std::setprecision(2) << h.score << ": " << h.verdict << "\n";
     }
   }
   return model.cls == vision::ArticulationClass::kUnknown ? 3 : 0;
@@ -119,6 +121,37 @@ int run_estimate(const EstimateOptions& o) {
   return e.valid ? 0 : 3;
 }
 
+struct AcceptOptions {
+  std::string model;
+  int index = -1;
+  std::string out;
+  bool json = false;
+};
+
+// The operator's choice over the detector's: hypothesis K of a model file becomes the model.
+int run_accept(const AcceptOptions& o) {
+  const vision::DetectionResult detection = vision::read_model(o.model);
+  vision::DetectionResult accepted;
+  try {
+    accepted = vision::accept_hypothesis(detection, o.index);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(o.model, "hypotheses", e.what(),
+                     "pick a drawer or door hypothesis listed by `drawerctl detect` (a model "
+                     "written before hypotheses carried their models needs detecting again)");
+  }
+  const nlohmann::json j = vision::model_to_json(accepted);
+  write_file_atomically(o.out.empty() ? fs::path(o.model) : fs::path(o.out), j.dump(2) + "\n");
+  if (o.json) {
+    print_json(j);
+  } else {
+    std::cout << "accepted hypothesis " << o.index << ": " << vision::to_string(accepted.cls)
+              << std::fixed << std::setprecision(3) << ", " << accepted.width_m << " x "
+              << accepted.height_m << " m, written to " << (o.out.empty() ? o.model : o.out)
+              << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 void add_vision_commands(CLI::App& app, int& exit_code) {
@@ -143,6 +176,17 @@ void add_vision_commands(CLI::App& app, int& exit_code) {
   est->add_option("--frame", e->frame, "frame index")->required();
   est->add_flag("--json", e->json, "print JSON");
   est->callback([e, &exit_code] { exit_code = run_estimate(*e); });
+
+  auto a = std::make_shared<AcceptOptions>();
+  auto* acc = app.add_subcommand(
+      "accept-hypothesis",
+      "make one of a model's hypotheses the model, in place of the detector's choice");
+  acc->add_option("--model", a->model, "model JSON from `drawerctl detect --out`")->required();
+  acc->add_option("--index", a->index, "the hypothesis, as `drawerctl detect` lists them from 0")
+      ->required();
+  acc->add_option("--out", a->out, "write the accepted model here (default: over --model)");
+  acc->add_flag("--json", a->json, "print the accepted model as JSON");
+  acc->callback([a, &exit_code] { exit_code = run_accept(*a); });
 }
 
 }  // namespace drawerbench::cli

@@ -92,6 +92,14 @@ void RobotTrial::connect() {
 void RobotTrial::plan() {
   Impl& m = *impl_;
   if (!m.runner) throw std::logic_error("RobotTrial: plan before connect");
+  try {
+    if (apply_accepted_hypothesis(m.adjust, m.c.model))
+      m.runner->log_event("detect", "done", m.c.model.reason);
+  } catch (const std::invalid_argument& e) {
+    m.runner->log_event("plan", "refused", e.what());
+    throw InputError(m.c.model_source, "accepted_hypothesis", e.what(),
+                     "select a drawer or door hypothesis in the Model panel");
+  }
   workflow::TrialPlanRequest req;
   req.model = &m.c.model;
   req.calibration = &m.c.calibration;

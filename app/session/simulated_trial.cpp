@@ -84,6 +84,7 @@ struct SimulatedTrial::Impl {
   void need(bool ok, const char* step) const {
     if (!ok) throw std::logic_error(std::string("SimulatedTrial: ") + step + " out of order");
   }
+  void judge_detection();  // detection_ok and centre_error of `model` against the truth
 };
 
 SimulatedTrial::SimulatedTrial(SimulatedTrialConfig config, calibration::CalibrationFile cal,
@@ -179,6 +180,20 @@ void SimulatedTrial::record() {
   m.runner->log_event("record demonstration", "done", std::to_string(m.c.demo.frames) + " frames");
 }
 
+// Detection is right when the class is the true one and the front is where it is.
+void SimulatedTrial::Impl::judge_detection() {
+  Impl& m = *this;
+  const auto truth = nlohmann::json::parse(m.truth_text);
+  Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 4; ++r) {
+    for (int col = 0; col < 4; ++col) T_true(r, col) = truth["T_C_A"][r][col].get<double>();
+  }
+  const vision::DetectionResult& found = *m.model;
+  m.centre_error = (found.T_C_A.block<3, 1>(0, 3) - T_true.block<3, 1>(0, 3)).norm();
+  m.detection_ok = vision::to_string(found.cls) == truth["class"].get<std::string>() &&
+                   found.confidence >= 0.5 && m.centre_error <= 0.01;
+}
+
 void SimulatedTrial::detect() {
   Impl& m = *impl_;
   m.need(!m.truth_text.empty() && !m.model, "detect");
@@ -193,26 +208,32 @@ void SimulatedTrial::detect() {
     *model.handle_C -= Eigen::Isometry3d(model.T_C_A).linear().col(2) * 0.03;
   }
   write_file_atomically(m.folder / "model.json", vision::model_to_json(model).dump(2) + "\n");
-  const auto truth = nlohmann::json::parse(m.truth_text);
-  Eigen::Matrix4d T_true = Eigen::Matrix4d::Identity();
-  for (int r = 0; r < 4; ++r) {
-    for (int col = 0; col < 4; ++col) T_true(r, col) = truth["T_C_A"][r][col].get<double>();
-  }
-  m.centre_error = (model.T_C_A.block<3, 1>(0, 3) - T_true.block<3, 1>(0, 3)).norm();
-  // Detection is right when the class is the true one and the front is where it is.
-  m.detection_ok = vision::to_string(model.cls) == truth["class"].get<std::string>() &&
-                   model.confidence >= 0.5 && m.centre_error <= 0.01;
-  m.runner->log_event("detect", m.detection_ok ? "done" : "failed",
-                      vision::to_string(model.cls) + ", confidence " +
-                          std::to_string(model.confidence) + ", front centre " +
-                          std::to_string(m.centre_error * 1000.0) + " mm from the truth");
   m.model = std::move(model);
+  m.judge_detection();
+  m.runner->log_event("detect", m.detection_ok ? "done" : "failed",
+                      vision::to_string(m.model->cls) + ", confidence " +
+                          std::to_string(m.model->confidence) + ", front centre " +
+                          std::to_string(m.centre_error * 1000.0) + " mm from the truth");
 }
 
 void SimulatedTrial::plan() {
   Impl& m = *impl_;
   m.need(m.model && !m.plan, "plan");
   planning::TrialPlan plan;
+  try {
+    if (apply_accepted_hypothesis(m.adjust, *m.model)) {
+      // The trial's evidence is the model planned for; detection is judged on it.
+      write_file_atomically(m.folder / "model.json",
+                            vision::model_to_json(*m.model).dump(2) + "\n");
+      m.judge_detection();
+      m.runner->log_event("detect", m.detection_ok ? "done" : "failed", m.model->reason);
+    }
+  } catch (const std::invalid_argument& e) {
+    m.plan_refusal = e.what();
+    m.runner->log_event("plan", "refused", m.plan_refusal);
+    m.plan = std::move(plan);
+    return;
+  }
   if (m.model->cls == vision::ArticulationClass::kDrawer ||
       m.model->cls == vision::ArticulationClass::kDoor) {
     workflow::TrialPlanRequest req;

@@ -2,6 +2,13 @@
 
 namespace drawerbench::session {
 
+bool apply_accepted_hypothesis(const PlanAdjustments& adjustments, vision::DetectionResult& model) {
+  if (!adjustments.accepted_hypothesis) return false;
+  if (*adjustments.accepted_hypothesis == model.accepted_hypothesis) return false;
+  model = vision::accept_hypothesis(model, *adjustments.accepted_hypothesis);
+  return true;
+}
+
 workflow::TrialOptions trial_options(const TrialHooks& hooks, const std::filesystem::path& folder,
                                      double lateral_limit_n, double axial_limit_n) {
   workflow::TrialOptions to;

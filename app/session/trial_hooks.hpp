@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "core/vision/detector.hpp"
 #include "core/workflow/trial_runner.hpp"
 
 namespace drawerbench::session {
@@ -27,12 +28,20 @@ struct TrialHooks {
 // What the operator may change before the plan step (the Trajectory panel, drawerctl plan's
 // options): the opening length (default: the demonstration's largest opening minus a margin)
 // and the waypoint step, for drawers; the door's angle and angle step for doors.
+// And which of the detection's hypotheses the operator accepted in place of the detector's
+// choice (the Model panel's Accept), if any.
 struct PlanAdjustments {
   std::optional<double> opening_m;
   double step_m = 0.05;
   std::optional<double> door_opening_rad;
   double door_step_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  std::optional<int> accepted_hypothesis;
 };
+
+// Makes `model` the accepted hypothesis's model (vision::accept_hypothesis) when one is set and
+// not accepted already; true when the model changed. std::invalid_argument naming the index
+// when that hypothesis cannot be accepted.
+bool apply_accepted_hypothesis(const PlanAdjustments& adjustments, vision::DetectionResult& model);
 
 // The runner's options: the hooks (step_started reported in auto mode too), the trial folder,
 // the watchdog's limits. progress is left to the caller (it may add to the hooks' own).

@@ -23,6 +23,7 @@
 #include <queue>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include <Eigen/Eigenvalues>
 
@@ -1407,6 +1408,13 @@ void Detector::consider_dark_front(DetectionResult& r) {
   h.height_m = dark.height_m;
   h.centre_C = dark.centre0;
   h.normal_C = dark.x_A;
+  if (dark.found) {
+    h.T_C_A = frame_matrix(dark.x_A, dark.y_A, dark.z_A, dark.centre0);
+    h.states = dark.states;
+    h.handle_C = dark.handle_C;
+    h.front_without_depth = true;
+    h.front_thickness_m = o_.dark_front_thickness_m;
+  }
   bool take = false;
   if (dark.found) {
     take = r.cls == ArticulationClass::kUnknown;
@@ -1656,6 +1664,17 @@ DetectionResult Detector::run_lit() {
     Candidate& c = candidates[i];
     if (c.h.verdict.empty()) c.h.verdict = i == 0 ? "chosen" : "lower score than the chosen one";
   }
+  // Each drawer or door hypothesis carries the model it would be (the operator may accept it).
+  for (Candidate& c : candidates) {
+    if (c.h.cls == ArticulationClass::kUnknown || c.states.empty()) continue;
+    c.h.T_C_A = frame_matrix(c.x_A, c.y_A, c.z_A, c.centre0);
+    c.h.states = c.states;
+    if (c.h.cls == ArticulationClass::kDoor) {
+      c.h.hinge_point_C = c.hinge_point;
+      c.h.hinge_axis_C = c.hinge_axis;
+    }
+    c.h.handle_C = find_handle(c);
+  }
   for (const auto& c : candidates) r.hypotheses.push_back(c.h);
   const Candidate* best = candidates.empty() ? nullptr : &candidates.front();
   if (!best || best->h.verdict != "chosen" || best->h.cls == ArticulationClass::kUnknown) {
@@ -1681,7 +1700,7 @@ DetectionResult Detector::run_lit() {
     r.reason = "a plane of " + std::to_string(c.region.size()) + " sampled points turned " +
                std::to_string(c.h.angle_rad * 180.0 / M_PI) + " deg about an axis: revolute";
   }
-  r.handle_C = find_handle(c);
+  r.handle_C = c.h.handle_C;
   // Confidence: the score's factors, and how far ahead of the runner-up it is.
   const double second = candidates.size() > 1 ? candidates[1].h.score : 0.0;
   const double margin = c.h.score > 0 ? 1.0 - second / c.h.score : 0.0;
@@ -1715,6 +1734,59 @@ DetectionResult Detector::run_lit() {
 }
 
 }  // namespace
+
+DetectionResult accept_hypothesis(const DetectionResult& detection, int index) {
+  const int n = static_cast<int>(detection.hypotheses.size());
+  if (index < 0 || index >= n) {
+    throw std::invalid_argument("hypothesis " + std::to_string(index) +
+                                " does not exist: the detection has " + std::to_string(n) +
+                                " (0.." + std::to_string(n - 1) + ")");
+  }
+  const Hypothesis& h = detection.hypotheses[static_cast<std::size_t>(index)];
+  const std::string name = "hypothesis " + std::to_string(index);
+  if (h.cls == ArticulationClass::kUnknown) {
+    throw std::invalid_argument(name + " is not a drawer or a door (" + h.verdict +
+                                "): there is no model to accept");
+  }
+  if (!(h.width_m > 0 && h.height_m > 0) || h.states.empty()) {
+    throw std::invalid_argument(name + " has no size or no states: detect again to accept it");
+  }
+  if (h.cls == ArticulationClass::kDoor && !(h.hinge_point_C && h.hinge_axis_C)) {
+    throw std::invalid_argument(name + " is a door without a hinge: detect again to accept it");
+  }
+  DetectionResult m;
+  m.cls = h.cls;
+  m.T_C_A = h.T_C_A;
+  m.width_m = h.width_m;
+  m.height_m = h.height_m;
+  m.opening_direction_C = -h.T_C_A.block<3, 1>(0, 0);
+  if (h.cls == ArticulationClass::kDrawer) {
+    m.states_m = h.states;
+  } else {
+    m.states_rad = h.states;
+    m.hinge_point_C = h.hinge_point_C;
+    m.hinge_axis_C = h.hinge_axis_C;
+  }
+  m.handle_C = h.handle_C;
+  m.front_without_depth = h.front_without_depth;
+  m.front_thickness_m = h.front_thickness_m;
+  m.confidence = 1.0;
+  m.reason = "accepted by the operator: " + name + " (" + to_string(h.cls) + ", score " +
+             std::to_string(h.score).substr(0, 6) + ") in place of the detector's choice (" +
+             to_string(detection.cls) + ": " + detection.reason + ")";
+  m.hypotheses = detection.hypotheses;
+  for (int i = 0; i < n; ++i) {
+    Hypothesis& other = m.hypotheses[static_cast<std::size_t>(i)];
+    if (i == index) {
+      other.verdict = "accepted by the operator";
+    } else if (other.verdict == "chosen") {
+      other.verdict = "the detector's choice, set aside by the operator";
+    }
+  }
+  m.seconds = detection.seconds;
+  m.accepted_hypothesis = index;
+  return m;
+}
 
 DetectionResult detect(const DepthSequence& sequence, const DetectorOptions& options) {
   if (sequence.depth_m.size() < 2 || sequence.depth_m.size() != sequence.tcp_poses.size()) {

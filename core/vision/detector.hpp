@@ -43,6 +43,14 @@ struct Hypothesis {
   Eigen::Vector3d centre_C = Eigen::Vector3d::Zero();  // front centre, first state
   Eigen::Vector3d normal_C = Eigen::Vector3d::Zero();  // x_A: into the cabinet
   std::string verdict;                                 // "chosen" or the reason it lost
+  // The model this hypothesis would be (drawers and doors; accept_hypothesis builds it): its
+  // front frame S_A at the first state, its per-frame states (m or rad), a door's hinge and
+  // the handle if one was found on it.
+  Eigen::Matrix4d T_C_A = Eigen::Matrix4d::Identity();
+  std::vector<double> states;
+  std::optional<Eigen::Vector3d> hinge_point_C, hinge_axis_C, handle_C;
+  bool front_without_depth = false;
+  double front_thickness_m = 0.0;
 };
 
 // The model H of the issue: class, canonical front frame, size, opening direction and states.
@@ -64,7 +72,16 @@ struct DetectionResult {
   double front_thickness_m = 0.0;
   std::vector<Hypothesis> hypotheses;
   double seconds = 0.0;  // detection time after loading
+  // -1, or the hypothesis the operator accepted in place of the detector's choice.
+  int accepted_hypothesis = -1;
 };
+
+// The model with hypothesis `index` of `detection` accepted by the operator in place of the
+// detector's choice: its class, frame, size, states, hinge and handle; confidence 1 (the
+// operator vouches for it), the reason saying so, the verdicts updated, the hypotheses kept.
+// std::invalid_argument naming the index when it is out of range or the hypothesis is not a
+// drawer or door with a size and one state per frame.
+DetectionResult accept_hypothesis(const DetectionResult& detection, int index);
 
 struct DetectorOptions {
   // Base +z in the camera frame (from the capture pose and the camera mount, R_C_B * e_z), to

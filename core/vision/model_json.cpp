@@ -1,5 +1,6 @@
 #include "core/vision/model_json.hpp"
 
+#include <cmath>
 #include <fstream>
 
 #include "core/common/input_error.hpp"
@@ -10,21 +11,40 @@ namespace {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+nlohmann::json matrix(const Eigen::Matrix4d& M) {
+  nlohmann::json T = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) T.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
+  return T;
+}
+
+nlohmann::json optional_vec(const std::optional<Eigen::Vector3d>& v) {
+  return v ? vec(*v) : nlohmann::json(nullptr);
+}
+
 nlohmann::json hypothesis_json(const Hypothesis& h) {
-  return {{"class", to_string(h.cls)},        {"score", h.score},
-          {"moving_points", h.moving_points}, {"travel_m", h.travel_m},
-          {"angle_rad", h.angle_rad},         {"width_m", h.width_m},
-          {"height_m", h.height_m},           {"centre_C", vec(h.centre_C)},
-          {"normal_C", vec(h.normal_C)},      {"verdict", h.verdict}};
+  nlohmann::json j = {{"class", to_string(h.cls)},        {"score", h.score},
+                      {"moving_points", h.moving_points}, {"travel_m", h.travel_m},
+                      {"angle_rad", h.angle_rad},         {"width_m", h.width_m},
+                      {"height_m", h.height_m},           {"centre_C", vec(h.centre_C)},
+                      {"normal_C", vec(h.normal_C)},      {"verdict", h.verdict}};
+  if (!h.states.empty()) {  // the model it would be (accept_hypothesis)
+    j["T_C_A"] = matrix(h.T_C_A);
+    j["states"] = h.states;
+    j["handle_C"] = optional_vec(h.handle_C);
+    if (h.hinge_point_C) j["hinge_point_C"] = vec(*h.hinge_point_C);
+    if (h.hinge_axis_C) j["hinge_axis_C"] = vec(*h.hinge_axis_C);
+    if (h.front_without_depth) {
+      j["front_without_depth"] = true;
+      j["front_thickness_m"] = h.front_thickness_m;
+    }
+  }
+  return j;
 }
 
 }  // namespace
 
 nlohmann::json model_to_json(const DetectionResult& m) {
-  nlohmann::json T = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) {
-    T.push_back({m.T_C_A(r, 0), m.T_C_A(r, 1), m.T_C_A(r, 2), m.T_C_A(r, 3)});
-  }
+  const nlohmann::json T = matrix(m.T_C_A);
   nlohmann::json hyps = nlohmann::json::array();
   for (const auto& h : m.hypotheses) hyps.push_back(hypothesis_json(h));
   nlohmann::json j = {{"format", "drawerbench-model"},
@@ -44,6 +64,7 @@ nlohmann::json model_to_json(const DetectionResult& m) {
     j["front_without_depth"] = true;
     j["front_thickness_m"] = m.front_thickness_m;
   }
+  if (m.accepted_hypothesis >= 0) j["accepted_hypothesis"] = m.accepted_hypothesis;
   if (m.cls == ArticulationClass::kDoor) {
     j["states_rad"] = m.states_rad;
     j["hinge_point_C"] = m.hinge_point_C ? vec(*m.hinge_point_C) : nlohmann::json(nullptr);
@@ -73,16 +94,14 @@ DetectionResult read_model(const std::filesystem::path& path) {
     fail("format", "not a DrawerBench model (format must be \"drawerbench-model\")");
   }
   DetectionResult m;
-  const std::string cls = j.value("class", "");
-  if (cls == "drawer") {
-    m.cls = ArticulationClass::kDrawer;
-  } else if (cls == "door") {
-    m.cls = ArticulationClass::kDoor;
-  } else if (cls == "unknown") {
-    m.cls = ArticulationClass::kUnknown;
-  } else {
-    fail("class", "must be drawer, door or unknown, not '" + cls + "'");
-  }
+  const auto class_of = [&](const nlohmann::json& v, const std::string& field) {
+    const std::string cls = v.is_string() ? v.get<std::string>() : std::string();
+    if (cls == "drawer") return ArticulationClass::kDrawer;
+    if (cls == "door") return ArticulationClass::kDoor;
+    if (cls != "unknown") fail(field, "must be drawer, door or unknown, not '" + cls + "'");
+    return ArticulationClass::kUnknown;
+  };
+  m.cls = class_of(j.value("class", nlohmann::json("")), "class");
   const auto number = [&](const nlohmann::json& v, const std::string& field) {
     if (!v.is_number() || !std::isfinite(v.get<double>())) fail(field, "must be a finite number");
     return v.get<double>();
@@ -92,22 +111,32 @@ DetectionResult read_model(const std::filesystem::path& path) {
     return Eigen::Vector3d(number(v[0], field + "[0]"), number(v[1], field + "[1]"),
                            number(v[2], field + "[2]"));
   };
-  if (!j.contains("T_C_A") || !j["T_C_A"].is_array() || j["T_C_A"].size() != 4) {
-    fail("T_C_A", "must be a 4x4 matrix (4 rows of 4 numbers)");
-  }
-  for (int r = 0; r < 4; ++r) {
-    const auto& row = j["T_C_A"][static_cast<std::size_t>(r)];
-    if (!row.is_array() || row.size() != 4)
-      fail("T_C_A[" + std::to_string(r) + "]", "must have 4 numbers");
-    for (int c = 0; c < 4; ++c) {
-      m.T_C_A(r, c) = number(row[static_cast<std::size_t>(c)],
-                             "T_C_A[" + std::to_string(r) + "][" + std::to_string(c) + "]");
+  const auto frame = [&](const nlohmann::json& v, const std::string& field) {
+    if (!v.is_array() || v.size() != 4) fail(field, "must be a 4x4 matrix (4 rows of 4 numbers)");
+    Eigen::Matrix4d T;
+    for (int r = 0; r < 4; ++r) {
+      const auto& row = v[static_cast<std::size_t>(r)];
+      const std::string name = field + "[" + std::to_string(r) + "]";
+      if (!row.is_array() || row.size() != 4) fail(name, "must have 4 numbers");
+      for (int c = 0; c < 4; ++c) {
+        T(r, c) = number(row[static_cast<std::size_t>(c)], name + "[" + std::to_string(c) + "]");
+      }
     }
-  }
-  const Eigen::Matrix3d R = m.T_C_A.block<3, 3>(0, 0);
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0) {
-    fail("T_C_A", "its rotation is not orthonormal with determinant +1");
-  }
+    const Eigen::Matrix3d R = T.block<3, 3>(0, 0);
+    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0) {
+      fail(field, "its rotation is not orthonormal with determinant +1");
+    }
+    return T;
+  };
+  const auto numbers = [&](const nlohmann::json& v, const std::string& field) {
+    std::vector<double> out;
+    if (!v.is_array()) fail(field, "must be a list of numbers");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      out.push_back(number(v[i], field + "[" + std::to_string(i) + "]"));
+    }
+    return out;
+  };
+  m.T_C_A = frame(j.value("T_C_A", nlohmann::json()), "T_C_A");
   m.width_m = number(j.value("width_m", nlohmann::json()), "width_m");
   m.height_m = number(j.value("height_m", nlohmann::json()), "height_m");
   if (m.cls != ArticulationClass::kUnknown && !(m.width_m > 0 && m.height_m > 0)) {
@@ -145,6 +174,51 @@ DetectionResult read_model(const std::filesystem::path& path) {
   }
   if (j.contains("opening_direction_C")) {
     m.opening_direction_C = vector3(j["opening_direction_C"], "opening_direction_C");
+  }
+  // The hypotheses (older files have them without the models they would be).
+  if (j.contains("hypotheses")) {
+    const auto& list = j["hypotheses"];
+    if (!list.is_array()) fail("hypotheses", "must be a list");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const auto& e = list[i];
+      const std::string at = "hypotheses[" + std::to_string(i) + "]";
+      if (!e.is_object()) fail(at, "must be an object");
+      Hypothesis h;
+      h.cls = class_of(e.value("class", nlohmann::json("")), at + ".class");
+      h.score = number(e.value("score", nlohmann::json(0.0)), at + ".score");
+      h.moving_points = static_cast<int>(
+          number(e.value("moving_points", nlohmann::json(0)), at + ".moving_points"));
+      h.travel_m = number(e.value("travel_m", nlohmann::json(0.0)), at + ".travel_m");
+      h.angle_rad = number(e.value("angle_rad", nlohmann::json(0.0)), at + ".angle_rad");
+      h.width_m = number(e.value("width_m", nlohmann::json(0.0)), at + ".width_m");
+      h.height_m = number(e.value("height_m", nlohmann::json(0.0)), at + ".height_m");
+      if (e.contains("centre_C")) h.centre_C = vector3(e["centre_C"], at + ".centre_C");
+      if (e.contains("normal_C")) h.normal_C = vector3(e["normal_C"], at + ".normal_C");
+      h.verdict = e.value("verdict", "");
+      if (e.contains("states")) {
+        h.states = numbers(e["states"], at + ".states");
+        h.T_C_A = frame(e.value("T_C_A", nlohmann::json()), at + ".T_C_A");
+        if (e.contains("handle_C") && !e["handle_C"].is_null())
+          h.handle_C = vector3(e["handle_C"], at + ".handle_C");
+        if (e.contains("hinge_point_C"))
+          h.hinge_point_C = vector3(e["hinge_point_C"], at + ".hinge_point_C");
+        if (e.contains("hinge_axis_C"))
+          h.hinge_axis_C = vector3(e["hinge_axis_C"], at + ".hinge_axis_C");
+        h.front_without_depth = e.value("front_without_depth", false);
+        if (h.front_without_depth) {
+          h.front_thickness_m =
+              number(e.value("front_thickness_m", nlohmann::json()), at + ".front_thickness_m");
+        }
+      }
+      m.hypotheses.push_back(std::move(h));
+    }
+  }
+  if (j.contains("accepted_hypothesis")) {
+    const double k = number(j["accepted_hypothesis"], "accepted_hypothesis");
+    if (k < 0 || k >= static_cast<double>(m.hypotheses.size()) || k != std::floor(k)) {
+      fail("accepted_hypothesis", "must be the index of one of the file's hypotheses");
+    }
+    m.accepted_hypothesis = static_cast<int>(k);
   }
   return m;
 }

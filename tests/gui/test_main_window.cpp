@@ -34,6 +34,7 @@
 #include "core/robot/force_log.hpp"
 #include "core/sim/scenario.hpp"
 #include "core/sim/sim_camera.hpp"
+#include "core/vision/model_json.hpp"
 #include "widgets/force_plot.hpp"
 #include "widgets/model_view.hpp"
 
@@ -315,6 +316,7 @@ class TestMainWindow : public QObject {
     QVERIFY(w.executionPanel()->stepMode()->isChecked());
     QTest::mouseClick(w.executionPanel()->newTrialButton(), Qt::LeftButton);
     int clicks = 0;
+    int accepted = -1;
     QElapsedTimer t;
     t.start();
     while (ended.isEmpty() && t.elapsed() < 200000) {
@@ -328,6 +330,26 @@ class TestMainWindow : public QObject {
           // Edited while the trial waits before planning: the plan takes them.
           w.trajectoryPanel()->openingSpin()->setValue(0.15);
           w.trajectoryPanel()->stepSpin()->setValue(0.03);
+          // The operator accepts a hypothesis (here the detector's own choice): Accept is
+          // only offered for drawers and doors, and the plan step plans for the accepted one.
+          QTableWidget* table = w.modelPanel()->table();
+          int chosen = -1;
+          for (int r = 0; r < table->rowCount(); ++r) {
+            if (table->item(r, 5)->text() == "chosen") chosen = r;
+            if (table->item(r, 0)->text() == "unknown") {
+              table->selectRow(r);
+              QVERIFY(!w.modelPanel()->acceptButton()->isEnabled());
+            }
+          }
+          QVERIFY(chosen >= 0);
+          table->selectRow(chosen);
+          QVERIFY(w.modelPanel()->acceptButton()->isEnabled());
+          QTest::mouseClick(w.modelPanel()->acceptButton(), Qt::LeftButton);
+          QVERIFY2(w.modelPanel()->summary().contains("accepted by the operator"),
+                   qPrintable(w.modelPanel()->summary()));
+          QVERIFY(w.logConsole()->toPlainText().contains(
+              QString("accepted hypothesis #%1").arg(chosen)));
+          accepted = chosen;
         }
         QTest::mouseClick(w.executionPanel()->nextButton(), Qt::LeftButton);
         ++clicks;
@@ -343,6 +365,11 @@ class TestMainWindow : public QObject {
       QVERIFY2(step_state(w, step) == "done", qPrintable(step + ": " + step_state(w, step)));
     QVERIFY(w.executionPanel()->resultText().startsWith("SUCCESS"));
     QCOMPARE(o["opening_planned_m"].toDouble(), 0.15);
+    // The trial planned for the accepted hypothesis, and its model file says so.
+    const QString trial_dir = QFileInfo(o["force_log"].toString()).absolutePath();
+    const auto planned = vision::read_model((trial_dir + "/model.json").toStdString());
+    QCOMPARE(planned.accepted_hypothesis, accepted);
+    QVERIFY(planned.reason.find("accepted by the operator") != std::string::npos);
     QVERIFY(o["opening_achieved_m"].toDouble() > 0.13);
     QVERIFY2(w.statusText().contains("robot mode: running"), qPrintable(w.statusText()));
     QVERIFY(w.executionPanel()->bannerText().isEmpty());

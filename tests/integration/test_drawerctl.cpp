@@ -718,6 +718,23 @@ TEST(Drawerctl, DetectAndEstimateStateOnADemonstration) {
   EXPECT_TRUE(e["valid"].get<bool>()) << e.dump();
   EXPECT_NEAR(e["state_m"].get<double>(), 0.2, 0.01);
 
+  // The operator's choice: the chosen hypothesis accepted into a new file; an index that names
+  // no hypothesis is refused with the file named, and nothing is written.
+  const auto accepted = dir / "accepted.json";
+  const nlohmann::json a = run_json("accept-hypothesis --model " + model.string() +
+                                    " --index 0 --json --out " + accepted.string());
+  EXPECT_EQ(a["accepted_hypothesis"], 0);
+  EXPECT_EQ(a["class"], j["class"]);
+  EXPECT_EQ(a["states_m"], j["states_m"]);
+  EXPECT_NE(a["reason"].get<std::string>().find("accepted by the operator"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(accepted));
+  const auto refused = dir / "refused.json";
+  r = run("accept-hypothesis --model " + model.string() + " --index 99 --out " + refused.string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("hypothesis 99 does not exist"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(model.string()), std::string::npos) << r.out;
+  EXPECT_FALSE(std::filesystem::exists(refused));
+
   r = run("estimate-state --model " + model.string() + " --demo " + demo.string() + " --frame 40");
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("--frame"), std::string::npos) << r.out;

@@ -111,6 +111,18 @@ TEST(Detector, FindsTheThesisDrawerItsFrameSizeStatesAndHandle) {
   EXPECT_LT((*m.handle_C - handle).norm(), 0.015);
   ASSERT_FALSE(m.hypotheses.empty());
   EXPECT_EQ(m.hypotheses.front().verdict, "chosen");
+  // The chosen hypothesis carries the model it is, so accepting it gives the same geometry.
+  const vision::Hypothesis& chosen = m.hypotheses.front();
+  EXPECT_TRUE(chosen.T_C_A.isApprox(m.T_C_A, 1e-12));
+  EXPECT_EQ(chosen.states, m.states_m);
+  ASSERT_TRUE(chosen.handle_C.has_value());
+  EXPECT_TRUE(chosen.handle_C->isApprox(*m.handle_C, 1e-12));
+  const vision::DetectionResult accepted = vision::accept_hypothesis(m, 0);
+  EXPECT_EQ(accepted.cls, m.cls);
+  EXPECT_TRUE(accepted.T_C_A.isApprox(m.T_C_A, 1e-12));
+  EXPECT_EQ(accepted.states_m, m.states_m);
+  EXPECT_EQ(accepted.accepted_hypothesis, 0);
+  EXPECT_EQ(accepted.hypotheses.front().verdict, "accepted by the operator");
 
   // Single-frame state estimation agrees with the truth in every frame.
   for (std::size_t k = 0; k < states.size(); k += 3) {
@@ -128,6 +140,10 @@ TEST(Detector, FindsTheThesisDrawerItsFrameSizeStatesAndHandle) {
   EXPECT_EQ(back.cls, m.cls);
   EXPECT_TRUE(back.T_C_A.isApprox(m.T_C_A, 1e-12));
   EXPECT_EQ(back.states_m, m.states_m);
+  ASSERT_EQ(back.hypotheses.size(), m.hypotheses.size());
+  EXPECT_EQ(back.hypotheses.front().states, chosen.states);
+  EXPECT_TRUE(back.hypotheses.front().T_C_A.isApprox(chosen.T_C_A, 1e-12));
+  EXPECT_EQ(back.hypotheses.front().verdict, "chosen");
   const fs::path ply = rec.dir / "ply";
   EXPECT_EQ(vision::export_ply(rec.dir, ply, &m), 16);
   std::ifstream first(ply / "frame_000000.ply", std::ios::binary);
@@ -136,6 +152,116 @@ TEST(Detector, FindsTheThesisDrawerItsFrameSizeStatesAndHandle) {
   EXPECT_EQ(header, "ply");
   EXPECT_THROW(vision::export_ply(rec.dir, ply, &m), InputError);  // not empty any more
   fs::remove_all(rec.dir);
+}
+
+namespace {
+
+// A detection whose choice (a drawer) the operator overrules with its runner-up (a door).
+vision::DetectionResult two_hypotheses() {
+  vision::DetectionResult d;
+  d.cls = vision::ArticulationClass::kDrawer;
+  d.confidence = 0.4;
+  d.reason = "a plane moved along its normal";
+  d.width_m = 0.5;
+  d.height_m = 0.2;
+  d.states_m = {0.0, 0.1, 0.2};
+  vision::Hypothesis drawer;
+  drawer.cls = vision::ArticulationClass::kDrawer;
+  drawer.score = 10.0;
+  drawer.width_m = 0.5;
+  drawer.height_m = 0.2;
+  drawer.states = d.states_m;
+  drawer.verdict = "chosen";
+  vision::Hypothesis door;
+  door.cls = vision::ArticulationClass::kDoor;
+  door.score = 6.0;
+  door.width_m = 0.4;
+  door.height_m = 0.7;
+  door.T_C_A.block<3, 1>(0, 3) = Eigen::Vector3d(0.1, 0.2, 1.1);
+  door.states = {0.0, 0.3, 0.6};
+  door.hinge_point_C = Eigen::Vector3d(-0.1, 0.2, 1.1);
+  door.hinge_axis_C = Eigen::Vector3d(0, 1, 0);
+  door.handle_C = Eigen::Vector3d(0.25, 0.2, 1.08);
+  door.verdict = "lower score than the chosen one";
+  vision::Hypothesis noise;
+  noise.verdict = "motion not articulated";
+  d.hypotheses = {drawer, door, noise};
+  return d;
+}
+
+}  // namespace
+
+TEST(AcceptHypothesis, MakesTheOperatorsChoiceTheModel) {
+  const vision::DetectionResult d = two_hypotheses();
+  const vision::DetectionResult m = vision::accept_hypothesis(d, 1);
+  EXPECT_EQ(m.cls, vision::ArticulationClass::kDoor);
+  EXPECT_DOUBLE_EQ(m.width_m, 0.4);
+  EXPECT_DOUBLE_EQ(m.height_m, 0.7);
+  EXPECT_TRUE(m.T_C_A.isApprox(d.hypotheses[1].T_C_A));
+  EXPECT_TRUE(m.opening_direction_C.isApprox(-Eigen::Vector3d::UnitX()));
+  EXPECT_EQ(m.states_rad, d.hypotheses[1].states);
+  EXPECT_TRUE(m.states_m.empty());
+  ASSERT_TRUE(m.hinge_axis_C && m.hinge_point_C && m.handle_C);
+  EXPECT_TRUE(m.handle_C->isApprox(*d.hypotheses[1].handle_C));
+  EXPECT_DOUBLE_EQ(m.confidence, 1.0);
+  EXPECT_NE(m.reason.find("accepted by the operator: hypothesis 1"), std::string::npos) << m.reason;
+  EXPECT_EQ(m.accepted_hypothesis, 1);
+  ASSERT_EQ(m.hypotheses.size(), 3u);
+  EXPECT_EQ(m.hypotheses[0].verdict, "the detector's choice, set aside by the operator");
+  EXPECT_EQ(m.hypotheses[1].verdict, "accepted by the operator");
+  EXPECT_EQ(m.hypotheses[2].verdict, "motion not articulated");
+
+  // The model file keeps the hypotheses, their models and the operator's choice.
+  const fs::path dir = temp_dir("accept");
+  fs::create_directories(dir);
+  const fs::path path = dir / "model.json";
+  std::ofstream(path) << vision::model_to_json(m).dump();
+  const vision::DetectionResult back = vision::read_model(path);
+  EXPECT_EQ(back.accepted_hypothesis, 1);
+  ASSERT_EQ(back.hypotheses.size(), 3u);
+  EXPECT_EQ(back.hypotheses[1].states, d.hypotheses[1].states);
+  ASSERT_TRUE(back.hypotheses[1].hinge_axis_C.has_value());
+  EXPECT_TRUE(back.hypotheses[1].hinge_axis_C->isApprox(*d.hypotheses[1].hinge_axis_C));
+  EXPECT_TRUE(back.hypotheses[2].states.empty());
+  // An index that names no hypothesis, and a hypothesis with a broken state, are clear errors.
+  nlohmann::json bad = vision::model_to_json(m);
+  bad["accepted_hypothesis"] = 7;
+  std::ofstream(path) << bad.dump();
+  try {
+    vision::read_model(path);
+    ADD_FAILURE() << "an accepted_hypothesis out of range was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "accepted_hypothesis");
+  }
+  bad = vision::model_to_json(m);
+  bad["hypotheses"][1]["states"][1] = "open";
+  std::ofstream(path) << bad.dump();
+  try {
+    vision::read_model(path);
+    ADD_FAILURE() << "a state that is not a number was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "hypotheses[1].states[1]");
+  }
+  fs::remove_all(dir);
+}
+
+TEST(AcceptHypothesis, RefusesWhatCannotBeAModel) {
+  vision::DetectionResult d = two_hypotheses();
+  const auto refused = [&](int index, const std::string& words) {
+    try {
+      vision::accept_hypothesis(d, index);
+      ADD_FAILURE() << "hypothesis " << index << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  refused(3, "does not exist: the detection has 3 (0..2)");
+  refused(-1, "does not exist");
+  refused(2, "not a drawer or a door");
+  d.hypotheses[1].hinge_axis_C.reset();
+  refused(1, "door without a hinge");
+  d.hypotheses[0].states.clear();  // a file written before hypotheses carried their models
+  refused(0, "no size or no states");
 }
 
 TEST(Detector, FollowsADrawerOpenedAndClosedAgain) {
