@@ -14,6 +14,7 @@
 #include <vtkProperty.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
+#include <vtkSphereSource.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <Eigen/Geometry>
@@ -295,6 +296,8 @@ struct ModelView::Impl {
 
   Ptr<vtkActor> frustum, triads, path_lines, path_points;
   Ptr<vtkActor> robot_links, robot_joints, markers;  // the arm; failed poses (red)
+  Ptr<vtkActor> tool;                                // the tool's bodies (cell colours)
+  std::size_t tool_bodies = 0;                       // GUI thread
 
   // A random subset of at most kInteractivePoints (a hash of the index, so no stripes from
   // the image's rows).
@@ -419,6 +422,7 @@ ModelView::ModelView(QWidget* parent) : VtkView(parent), d_(std::make_unique<Imp
   d.robot_joints = make_actor(to_polydata(Lines{}), {90, 150, 230});
   d.robot_joints->GetProperty()->SetPointSize(11.0f);
   d.robot_joints->GetProperty()->SetRepresentationToPoints();
+  d.tool = make_shaded_actor(to_polydata(Lines{}), {160, 160, 160});
   d.markers = make_actor(to_polydata(Lines{}), {235, 40, 40});
   d.markers->GetProperty()->SetPointSize(14.0f);
   d.markers->GetProperty()->SetRepresentationToPoints();
@@ -432,7 +436,7 @@ ModelView::ModelView(QWidget* parent) : VtkView(parent), d_(std::make_unique<Imp
     for (vtkActor* a : {d.chosen_edges.Get(), d.axes[0].Get(), d.axes[1].Get(), d.axes[2].Get(),
                         d.opening_arrow.Get(), d.hinge.Get(), d.chosen_faces.Get(), d.frustum.Get(),
                         d.triads.Get(), d.path_lines.Get(), d.path_points.Get(),
-                        d.robot_links.Get(), d.robot_joints.Get(), d.markers.Get()}) {
+                        d.robot_links.Get(), d.robot_joints.Get(), d.tool.Get(), d.markers.Get()}) {
       ren->AddActor(a);
     }
   });
@@ -818,6 +822,65 @@ void ModelView::setRobot(const std::vector<Eigen::Vector3d>& chain_C) {
 }
 
 std::size_t ModelView::robotPointCount() const { return d_->robot_points; }
+
+namespace {
+
+// Appends `part` (its points moved by T) to the output with one colour for all its cells.
+void append_part(vtkPolyData* part, const Eigen::Matrix4d& T, const Rgb& colour, vtkPoints* points,
+                 vtkCellArray* polys, vtkUnsignedCharArray* colours) {
+  const vtkIdType base = points->GetNumberOfPoints();
+  for (vtkIdType i = 0; i < part->GetNumberOfPoints(); ++i) {
+    double p[3];
+    part->GetPoint(i, p);
+    const Eigen::Vector3d q = (T * Eigen::Vector4d(p[0], p[1], p[2], 1.0)).head<3>();
+    points->InsertNextPoint(q.data());
+  }
+  vtkCellArray* cells = part->GetPolys();
+  cells->InitTraversal();
+  vtkIdType n = 0;
+  const vtkIdType* ids = nullptr;
+  std::vector<vtkIdType> moved;
+  while (cells->GetNextCell(n, ids)) {
+    moved.assign(ids, ids + n);
+    for (auto& id : moved) id += base;
+    polys->InsertNextCell(n, moved.data());
+    colours->InsertNextTypedTuple(colour.data());
+  }
+}
+
+}  // namespace
+
+void ModelView::setTool(const std::vector<ToolSphere>& spheres, const std::vector<ToolBox>& boxes) {
+  auto points = Ptr<vtkPoints>::New();
+  auto polys = Ptr<vtkCellArray>::New();
+  auto colours = Ptr<vtkUnsignedCharArray>::New();
+  colours->SetNumberOfComponents(3);
+  auto sphere = Ptr<vtkSphereSource>::New();
+  sphere->SetThetaResolution(18);
+  sphere->SetPhiResolution(12);
+  sphere->SetRadius(1.0);
+  sphere->Update();
+  for (const ToolSphere& s : spheres) {
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T.block<3, 3>(0, 0) *= s.radius_m;
+    T.block<3, 1>(0, 3) = s.centre_C;
+    append_part(sphere->GetOutput(), T, s.colour, points, polys, colours);
+  }
+  const Ptr<vtkPolyData> unit_box = box_polydata(1, 1, 1);  // 1 m along x, y and z
+  for (const ToolBox& b : boxes) {
+    Eigen::Matrix4d T = b.pose_C;
+    for (int k = 0; k < 3; ++k) T.block<3, 1>(0, k) *= b.size_m[k];
+    append_part(unit_box, T, b.colour, points, polys, colours);
+  }
+  auto poly = Ptr<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetPolys(polys);
+  poly->GetCellData()->SetScalars(colours);
+  set_input(*this, d_->tool, poly);
+  d_->tool_bodies = spheres.size() + boxes.size();
+}
+
+std::size_t ModelView::toolBodyCount() const { return d_->tool_bodies; }
 
 void ModelView::setMarkers(const std::vector<Eigen::Vector3d>& points_C) {
   set_input(*this, d_->markers, vertex_polydata(points_C));

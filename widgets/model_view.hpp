@@ -30,7 +30,8 @@ namespace drawerbench::widgets {
 // - The camera frustum (0.3 m deep, from the intrinsics) with a triangle on its top edge.
 // - Overlays as plain data: poses (4x4, camera frame) as small triads (grasp pose, waypoints)
 //   and a polyline (the TCP path, yellow); the robot as a chain of links at its live joint
-//   angles (setRobot); red markers where a plan failed (setMarkers).
+//   angles (setRobot) with its tool as bodies (setTool); red markers where a plan failed
+//   (setMarkers).
 // - Preset views (ViewPreset): camera, front, top, side; resetCamera() goes back to the camera
 //   view. The mouse works as in VtkView (left rotates, middle or shift+left pans, right and the
 //   wheel zoom).
@@ -101,6 +102,21 @@ class ModelView : public VtkView {
   // grey links and blue joints. Empty hides it.
   void setRobot(const std::vector<Eigen::Vector3d>& chain_C);
   std::size_t robotPointCount() const;
+  // The tool on the robot as bodies, camera frame: spheres (the gripper and the camera holder
+  // as the planner checks them for collisions) and boxes (the camera), each with its colour,
+  // shaded. Empty hides them.
+  struct ToolSphere {
+    Eigen::Vector3d centre_C;
+    double radius_m = 0.0;
+    Rgb colour{};
+  };
+  struct ToolBox {
+    Eigen::Matrix4d pose_C = Eigen::Matrix4d::Identity();  // centre and axes
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();      // along the pose's x, y, z
+    Rgb colour{};
+  };
+  void setTool(const std::vector<ToolSphere>& spheres, const std::vector<ToolBox>& boxes);
+  std::size_t toolBodyCount() const;
   // Feasibility markers: points (camera frame) where a plan failed, drawn large and red.
   void setMarkers(const std::vector<Eigen::Vector3d>& points_C);
   std::size_t markerCount() const;

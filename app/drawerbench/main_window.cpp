@@ -41,6 +41,7 @@
 #include "core/camera/source_factory.hpp"
 #include "core/geometry/rotation.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "core/planning/trial_plan.hpp"
 #include "core/vision/ply_export.hpp"
 #include "core/workflow/workspace.hpp"
 #include "widgets/force_plot.hpp"
@@ -408,9 +409,11 @@ void MainWindow::connectWorker() {
     if (!trialRunning()) Q_EMIT importEnded(true, q(vision::to_string(m.cls)));
   });
   connect(w, &TrialWorker::cameraPose, this,
-          [this](const QString& robot, const QVector<double>& c, const QVector<double>& g) {
+          [this](const QString& robot, const QVector<double>& c, const QVector<double>& g,
+                 const QVector<double>& m) {
             T_C_B_ = from_columns(c);
             T_T_G_ = from_columns(g);
+            T_T_C_ = from_columns(m);
             have_camera_frame_ = true;
             try {
               robot_model_ = &kinematics::builtin_robot_model(robot.toStdString());
@@ -543,6 +546,7 @@ void MainWindow::resetForTrial(double lateral_limit_n, double axial_limit_n, boo
   have_camera_frame_ = false;
   view_->clearOverlays();
   view_->setRobot({});
+  view_->setTool({}, {});
   // A robot trial plans on the model shown; a simulated one records and detects anew.
   if (clear_detection) view_->clearDetection();
   execution_->showBanner({});
@@ -699,6 +703,21 @@ void MainWindow::drawRobot() {
   for (const auto& f : frames) chain.push_back(T_C_B_ * f.translation());
   chain.push_back(T_C_B_ * (frames.back() * T_T_G_).translation());  // the fingertips
   view_->setRobot(chain);
+  // The tool as the planner checks it (planning::thesis_body_spheres: flange and F/T sensor,
+  // gripper body, the camera's holder; the fingertips) and the camera (an L515: 61 mm across,
+  // 26 mm deep along its optical axis) at the hand-eye pose.
+  const Eigen::Isometry3d T_C_T = T_C_B_ * frames.back();
+  const auto body = planning::thesis_body_spheres(T_T_C_);
+  const std::array<widgets::Rgb, 4> colours{widgets::Rgb{150, 156, 166}, widgets::Rgb{92, 98, 110},
+                                            widgets::Rgb{92, 98, 110}, widgets::Rgb{225, 140, 40}};
+  std::vector<widgets::ModelView::ToolSphere> spheres;
+  for (std::size_t i = 0; i + 1 < body.size() && i < colours.size(); ++i)
+    spheres.push_back({T_C_T * body[i].first, body[i].second, colours[i]});
+  for (const auto& [centre, radius] : planning::thesis_fingertip_spheres())
+    spheres.push_back({T_C_T * centre, radius, widgets::Rgb{70, 74, 82}});
+  const widgets::ModelView::ToolBox camera{
+      (T_C_T * T_T_C_).matrix(), Eigen::Vector3d(0.061, 0.061, 0.026), widgets::Rgb{35, 36, 40}};
+  view_->setTool(spheres, {camera});
 }
 
 QString MainWindow::statusText() const {

@@ -170,6 +170,7 @@ class MainWindow : public QMainWindow {
   QTimer* robot_timer_ = nullptr;
   void drawRobot();
   Eigen::Isometry3d T_T_G_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_T_C_ = Eigen::Isometry3d::Identity();  // the camera mount
 };
 
 }  // namespace drawerbench::app

@@ -339,10 +339,11 @@ void TrialWorker::runTrial(const TrialSettings& s) {
     {
       const Eigen::Isometry3d T_C_B =
           (trial.capture_T_B_T() * trial.calibration().hand_eye->T_T_C).inverse();
-      QVector<double> c(16), g(16);
+      QVector<double> c(16), g(16), m(16);
       Eigen::Map<Eigen::Matrix4d>(c.data()) = T_C_B.matrix();
       Eigen::Map<Eigen::Matrix4d>(g.data()) = trial.calibration().tcp_to_gripper->T_T_G.matrix();
-      Q_EMIT cameraPose(q(trial.scenario().robot.name), c, g);
+      Eigen::Map<Eigen::Matrix4d>(m.data()) = trial.calibration().hand_eye->T_T_C.matrix();
+      Q_EMIT cameraPose(q(trial.scenario().robot.name), c, g, m);
     }
     endStep(kDetect, trial.detection_ok(),
             QString("%1, confidence %2, centre %3 mm from the truth")
@@ -401,12 +402,13 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
     {
       const Eigen::Isometry3d T_C_B =
           (trial.capture_T_B_T() * c.calibration.hand_eye->T_T_C).inverse();
-      QVector<double> cm(16), gm(16);
+      QVector<double> cm(16), gm(16), mm(16);
       Eigen::Map<Eigen::Matrix4d>(cm.data()) = T_C_B.matrix();
+      Eigen::Map<Eigen::Matrix4d>(mm.data()) = c.calibration.hand_eye->T_T_C.matrix();
       Eigen::Map<Eigen::Matrix4d>(gm.data()) = c.calibration.tcp_to_gripper
                                                    ? c.calibration.tcp_to_gripper->T_T_G.matrix()
                                                    : Eigen::Matrix4d::Identity();
-      Q_EMIT cameraPose(s.robot, cm, gm);
+      Q_EMIT cameraPose(s.robot, cm, gm, mm);
       const auto q0 = *trial.q_now();
       emitRobotState(QVector<double>(q0.begin(), q0.end()), -1, 0.0);
     }

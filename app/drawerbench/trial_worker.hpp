@@ -122,10 +122,10 @@ class TrialWorker : public QObject {
                           const std::shared_ptr<const widgets::PreparedDemonstration>& prepared);
   void detectionReady(const drawerbench::vision::DetectionResult& model);
   // Where the demonstration's camera sits in the robot's base (T_C_B, column-major 4x4), the
-  // robot model's name and the TCP-to-gripper transform (column-major): the 3D view draws the
-  // robot and the plan in the camera frame with them.
+  // robot model's name, the TCP-to-gripper transform and the camera mount T_T_C (column-major):
+  // the 3D view draws the robot, its tool and the plan in the camera frame with them.
   void cameraPose(const QString& robot_model, const QVector<double>& T_C_B,
-                  const QVector<double>& T_T_G);
+                  const QVector<double>& T_T_G, const QVector<double>& T_T_C);
   void planReady(const drawerbench::app::PlanView& plan);
   // Live robot state (about 30 Hz): joints, safety mode, the RTDE sample rate (0 when unknown),
   // the robot mode (-1 unknown).

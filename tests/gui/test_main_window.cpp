@@ -398,9 +398,15 @@ class TestMainWindow : public QObject {
     QVERIFY(v->pointCount() > 100000);
     QVERIFY(v->hypothesisCount() >= 1);
     QCOMPARE(v->robotPointCount(), std::size_t{9});  // base, 7 joint frames, fingertips
+    // The tool as bodies: flange and sensor, gripper body (2), the camera's holder, the
+    // fingertips, and the camera.
+    QCOMPARE(v->toolBodyCount(), std::size_t{6});
     const QImage shot = v->grabFramebuffer();
     save_screenshot(shot, "main_window_trial_3d.png");
     save_screenshot(w.grab().toImage(), "main_window_trial.png");
+    v->setViewPreset(widgets::ViewPreset::kSide);  // the robot and its tool beside the cabinet
+    save_screenshot(v->grabFramebuffer(), "main_window_trial_side.png");
+    v->setViewPreset(widgets::ViewPreset::kCamera);
     QVERIFY(count_near(shot, widgets::kChosenBoxColour, 40) > 50);
     // Not blank: the cloud's colours spread over many distinct values.
     QSet<QRgb> colours;
