@@ -35,6 +35,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "app/drawerbench/capture_preview.hpp"
 #include "app/drawerbench/image_view.hpp"
 #include "app/drawerbench/panels.hpp"
 #include "app/drawerbench/report.hpp"
@@ -124,6 +125,7 @@ MainWindow::MainWindow(const QString& workspace, QWidget* parent) : QMainWindow(
   connect(view_, &widgets::ModelView::hypothesisPicked, this,
           [this](int i) { model_panel_->selectRow(i); });
 
+  preview_ = new CapturePreview(this);  // before the panels connect to it
   buildDocks();
   buildActions();
   robot_timer_ = new QTimer(this);
@@ -160,6 +162,7 @@ MainWindow::MainWindow(const QString& workspace, QWidget* parent) : QMainWindow(
 }
 
 MainWindow::~MainWindow() {
+  preview_->stop();
   worker_->stop();
   thread_.quit();
   thread_.wait();
@@ -224,6 +227,25 @@ void MainWindow::buildDocks() {
             importRecording(kind, path, cam, frames);
           });
   connect(capture_, &CapturePanel::detectRequested, this, &MainWindow::detectOpenDemonstration);
+  // The live preview: the source read on the preview's own thread, frames shown in the panel.
+  connect(capture_, &CapturePanel::previewRequested, this,
+          [this](const QString& kind, const QString& path, const QString& cam) {
+            TrialSettings s;
+            capture_->fill(s);
+            preview_->start(kind, path, cam, s.scenario, s.seed);
+          });
+  connect(capture_, &CapturePanel::previewStopRequested, this, [this] { preview_->stop(); });
+  connect(preview_, &CapturePreview::frameReady, capture_, &CapturePanel::showPreviewFrame);
+  connect(preview_, &CapturePreview::failed, this, [this](const QString& message) {
+    appendLog(tr("preview: %1").arg(message));
+    preview_error_ = message;
+  });
+  connect(preview_, &CapturePreview::ended, this, [this](qint64 frames) {
+    capture_->previewEnded(preview_error_.isEmpty()
+                               ? tr("preview ended after %1 frames").arg(frames)
+                               : tr("preview failed: %1").arg(preview_error_));
+    preview_error_.clear();
+  });
   connect(tcp_gripper_, &TcpGripperPanel::readTcpRequested, this, [this] {
     if (connection_.simulated) {
       appendLog(

@@ -31,6 +31,7 @@ class ForcePlot;
 namespace drawerbench::app {
 
 class ExecutionPanel;
+class CapturePreview;
 class CapturePanel;
 class CalibrationPanel;
 class TcpGripperPanel;
@@ -154,6 +155,8 @@ class MainWindow : public QMainWindow {
 
   QThread thread_;
   TrialWorker* worker_ = nullptr;
+  CapturePreview* preview_ = nullptr;  // the Capture panel's live preview
+  QString preview_error_;
   std::shared_ptr<widgets::ForcePlot::Feed> feed_;
   QStringList step_names_;
   QVector<QElapsedTimer> step_timers_;

@@ -13,9 +13,11 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QListWidget>
+#include <QPixmap>
 #include <QPlainTextEdit>
 #include <QPushButton>
 #include <QRadioButton>
+#include <QSignalBlocker>
 #include <QSpinBox>
 #include <QTableWidget>
 #include <QTimer>
@@ -175,6 +177,48 @@ CapturePanel::CapturePanel(QWidget* parent) : QWidget(parent) {
   pose_->setWordWrap(true);
   pose_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   v->addWidget(pose_);
+  // The live preview: the simulated wrist camera, or the source picked below.
+  auto* pbox = new QGroupBox(tr("Live preview"));
+  auto* pv = new QVBoxLayout(pbox);
+  auto* prow = new QHBoxLayout;
+  preview_source_ = new QComboBox;
+  preview_source_->setObjectName("previewSource");
+  preview_source_->addItem(tr("simulated wrist camera"), QStringLiteral("simulator"));
+  preview_source_->addItem(tr("the import source below"), QStringLiteral("import"));
+  preview_source_->setToolTip(
+      tr("The simulated wrist camera looks from the scenario's recording pose; the import "
+         "source plays a recording or streams live ROS topics"));
+  preview_ = new QPushButton(tr("Start preview"));
+  preview_->setObjectName("previewButton");
+  preview_->setCheckable(true);
+  prow->addWidget(preview_source_, 1);
+  prow->addWidget(preview_);
+  pv->addLayout(prow);
+  preview_image_ = new QLabel;
+  preview_image_->setObjectName("previewImage");
+  preview_image_->setAlignment(Qt::AlignCenter);
+  preview_image_->setMinimumHeight(60);
+  preview_image_->setVisible(false);
+  pv->addWidget(preview_image_);
+  preview_status_ = new QLabel(tr("not previewing"));
+  preview_status_->setObjectName("previewStatus");
+  preview_status_->setWordWrap(true);
+  pv->addWidget(preview_status_);
+  v->addWidget(pbox);
+  connect(preview_, &QPushButton::toggled, this, [this](bool on) {
+    preview_->setText(on ? tr("Stop preview") : tr("Start preview"));
+    if (!on) {
+      Q_EMIT previewStopRequested();
+      return;
+    }
+    preview_status_->setText(tr("starting..."));
+    if (preview_source_->currentData().toString() == "simulator") {
+      Q_EMIT previewRequested("simulator", {}, {});
+    } else {
+      Q_EMIT previewRequested(source_kind_->currentText(), source_path_->text().trimmed(),
+                              source_camera_->text().trimmed());
+    }
+  });
   // Recorded data from elsewhere: our demonstrations, TUM RGB-D, ROS bags and live topics.
   auto* box = new QGroupBox(tr("Import a recording"));
   auto* bf = new QFormLayout(box);
@@ -231,6 +275,30 @@ CapturePanel::CapturePanel(QWidget* parent) : QWidget(parent) {
   connect(scenario_, &QComboBox::currentTextChanged, this, [this] { fillParts(); });
   fillParts();
 }
+
+void CapturePanel::showPreviewFrame(const QImage& image, qint64 count, double rate_hz) {
+  preview_frames_ = count;
+  if (!image.isNull()) {
+    preview_image_->setPixmap(QPixmap::fromImage(image));
+    preview_image_->setVisible(true);
+  }
+  preview_status_->setText(tr("frame %1 · %2 fps · %3 x %4 shown")
+                               .arg(count)
+                               .arg(rate_hz, 0, 'f', 1)
+                               .arg(image.width())
+                               .arg(image.height()));
+}
+
+void CapturePanel::previewEnded(const QString& message) {
+  const QSignalBlocker block(preview_);
+  preview_->setChecked(false);
+  preview_->setText(tr("Start preview"));
+  preview_status_->setText(message);
+}
+
+QString CapturePanel::previewStatus() const { return preview_status_->text(); }
+
+QPixmap CapturePanel::previewPixmap() const { return preview_image_->pixmap(); }
 
 void CapturePanel::fillParts() {
   part_->clear();

@@ -69,7 +69,18 @@ class CapturePanel : public QWidget {
   QLineEdit* sourceCamera() const { return source_camera_; }
   QPushButton* importButton() const { return import_; }
   QPushButton* detectButton() const { return detect_; }
+  // The live preview (the main window runs the source on a thread of its own).
+  QPushButton* previewButton() const { return preview_; }
+  QComboBox* previewSource() const { return preview_source_; }
+  void showPreviewFrame(const QImage& image, qint64 count, double rate_hz);
+  void previewEnded(const QString& message);  // the button back to Start, the reason shown
+  QString previewStatus() const;
+  QPixmap previewPixmap() const;
+  qint64 previewFrames() const { return preview_frames_; }
  Q_SIGNALS:
+  // kind "simulator" (the scenario's wrist camera) or a core/camera kind with its path and camera.
+  void previewRequested(const QString& kind, const QString& path, const QString& camera);
+  void previewStopRequested();
   void openDemonstration(const QString& dir);
   void importRequested(const QString& kind, const QString& path, const QString& camera, int frames);
   void detectRequested();
@@ -85,6 +96,10 @@ class CapturePanel : public QWidget {
   QLineEdit *source_path_, *source_camera_;
   QSpinBox* source_frames_;
   QPushButton *import_, *detect_;
+  QComboBox* preview_source_;
+  QPushButton* preview_;
+  QLabel *preview_image_, *preview_status_;
+  qint64 preview_frames_ = 0;
   QString workspace_;
 };
 

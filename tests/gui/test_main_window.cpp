@@ -11,6 +11,7 @@
 #include <QImage>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QLineEdit>
 #include <QListWidget>
 #include <QPlainTextEdit>
 #include <QPushButton>
@@ -23,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "app/drawerbench/capture_preview.hpp"
 #include "app/drawerbench/image_view.hpp"
 #include "app/drawerbench/main_window.hpp"
 #include "app/drawerbench/panels.hpp"
@@ -127,6 +129,39 @@ class TestMainWindow : public QObject {
     QVERIFY(w.openForceLog(missing).contains("no-such-log.csv"));
     QVERIFY(w.openDemonstration(dir_.filePath("no-such-demo")).contains("no-such-demo"));
     QVERIFY(!QFile::exists(dir_.filePath("x.csv")));
+  }
+
+  void previewsTheWristCameraLive() {
+    MainWindow w(dir_.filePath("ws-preview"));
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    app::CapturePanel* c = w.capturePanel();
+    QCOMPARE(c->previewSource()->currentData().toString(), QString("simulator"));
+    QTest::mouseClick(c->previewButton(), Qt::LeftButton);
+    QVERIFY(c->previewButton()->isChecked());
+    // Frames arrive from the preview's thread while the GUI stays free.
+    QTRY_VERIFY_WITH_TIMEOUT(c->previewFrames() >= 3, 20000);
+    QVERIFY2(c->previewStatus().contains("fps"), qPrintable(c->previewStatus()));
+    const QImage shown = c->previewPixmap().toImage();
+    QCOMPARE(shown.width(), app::CapturePreview::kPreviewWidth);
+    // The cabinet in view: many distinct colours, not a blank picture.
+    QSet<QRgb> colours;
+    for (int y = 0; y < shown.height(); y += 3)
+      for (int x = 0; x < shown.width(); x += 3) colours.insert(shown.pixel(x, y) & 0xF0F0F0);
+    QVERIFY2(colours.size() > 20, qPrintable(QString::number(colours.size())));
+    save_screenshot(w.grab().toImage(), "main_window_preview.png");
+    QTest::mouseClick(c->previewButton(), Qt::LeftButton);  // stop
+    QTRY_VERIFY_WITH_TIMEOUT(c->previewStatus().startsWith("preview ended after"), 10000);
+    QVERIFY(!c->previewButton()->isChecked());
+
+    // The import source without a recording there: the failure names the path.
+    c->previewSource()->setCurrentIndex(1);
+    c->sourceKind()->setCurrentText("tum");
+    c->sourcePath()->setText(dir_.filePath("no-such-tum"));
+    QTest::mouseClick(c->previewButton(), Qt::LeftButton);
+    QTRY_VERIFY_WITH_TIMEOUT(c->previewStatus().startsWith("preview failed"), 10000);
+    QVERIFY2(c->previewStatus().contains("no-such-tum"), qPrintable(c->previewStatus()));
+    QVERIFY(!c->previewButton()->isChecked());
   }
 
   void tcpToGripperPanelComputesTheTransform() {
