@@ -531,6 +531,7 @@ void MainWindow::connectWorker() {
     Q_EMIT tcpPoseEnded(false, m);
   });
   connect(w, &TrialWorker::calibrationProgress, calibration_, &CalibrationPanel::appendProgress);
+  connect(w, &TrialWorker::calibrationImage, calibration_, &CalibrationPanel::showBoardImage);
   connect(
       w, &TrialWorker::calibrationSaved, this, [this](const QString& file, const QString& hint) {
         calibration_->setCalibrating(false);

@@ -386,6 +386,12 @@ CalibrationPanel::CalibrationPanel(QWidget* parent) : QWidget(parent) {
   progress_->setMaximumBlockCount(500);
   progress_->setPlaceholderText(tr("Viewpoints, accepted and rejected samples, the solve."));
   v->addWidget(progress_, 1);
+  // The live board detection: the wizard's latest image with the corners it found.
+  board_image_ = new QLabel;
+  board_image_->setObjectName("boardOverlay");
+  board_image_->setAlignment(Qt::AlignCenter);
+  board_image_->setVisible(false);
+  v->addWidget(board_image_);
   connect(calibrate_, &QPushButton::clicked, this, [this] {
     progress_->clear();
     Q_EMIT calibrateRequested(samples_->value());
@@ -452,6 +458,18 @@ QString CalibrationPanel::loadFile(const QString& path) {
 
 QString CalibrationPanel::summary() const { return text_->toPlainText(); }
 void CalibrationPanel::appendProgress(const QString& line) { progress_->appendPlainText(line); }
+void CalibrationPanel::showBoardImage(const QImage& overlay, int corners, bool accepted) {
+  if (overlay.isNull()) return;
+  board_corners_ = corners;
+  board_accepted_ = accepted;
+  ++board_images_;
+  board_image_->setPixmap(QPixmap::fromImage(
+      overlay.scaledToWidth(std::min(overlay.width(), 320), Qt::SmoothTransformation)));
+  board_image_->setVisible(true);
+}
+
+QPixmap CalibrationPanel::boardPixmap() const { return board_image_->pixmap(); }
+
 QString CalibrationPanel::progressText() const { return progress_->toPlainText(); }
 void CalibrationPanel::setCalibrating(bool busy) {
   calibrate_->setEnabled(!busy);

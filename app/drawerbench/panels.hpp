@@ -118,6 +118,11 @@ class CalibrationPanel : public QWidget {
   QString progressText() const;
   QPushButton* calibrateButton() const { return calibrate_; }
   void setCalibrating(bool busy);
+  // The wizard's live board detection: its latest image with the corners drawn.
+  void showBoardImage(const QImage& overlay, int corners, bool accepted);
+  QPixmap boardPixmap() const;
+  int boardImages() const { return board_images_; }
+  int boardCorners() const { return board_corners_; }  // in the latest image
  Q_SIGNALS:
   // Calibrate in the simulated cell with this many samples (automatic viewpoints).
   void calibrateRequested(int samples);
@@ -130,6 +135,9 @@ class CalibrationPanel : public QWidget {
   QSpinBox* samples_;
   QString loaded_file_;
   std::optional<Eigen::Isometry3d> loaded_T_T_C_;
+  QLabel* board_image_ = nullptr;
+  int board_images_ = 0, board_corners_ = 0;
+  bool board_accepted_ = false;
 };
 
 // TCP-to-gripper: from the TCP pose the pendant shows while the gripper is held in the wanted

@@ -1,6 +1,9 @@
 #include "app/drawerbench/trial_worker.hpp"
 
 #include <QDir>
+#include <QFont>
+#include <QPainter>
+#include <QPen>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -434,6 +437,35 @@ void TrialWorker::readTcpPose(const QString& host, int rtde_port) {
   }
 }
 
+QImage board_overlay(const calibration::GreyImage& image,
+                     const calibration::BoardDetection& detection, const QString& name,
+                     bool accepted, const QString& reason) {
+  if (image.width <= 0 || image.height <= 0 ||
+      image.pixels.size() < static_cast<std::size_t>(image.width) * image.height) {
+    return {};
+  }
+  QImage out =
+      QImage(image.pixels.data(), image.width, image.height, image.width, QImage::Format_Grayscale8)
+          .convertToFormat(QImage::Format_RGB32);
+  QPainter p(&out);
+  p.setRenderHint(QPainter::Antialiasing);
+  const double r = std::max(4.0, image.width / 90.0);
+  p.setPen(QPen(QColor(40, 230, 90), std::max(2.0, r / 2.5)));
+  p.setBrush(Qt::NoBrush);
+  for (const Eigen::Vector2d& c : detection.image_points)
+    p.drawEllipse(QPointF(c.x(), c.y()), r, r);
+  QFont font = p.font();
+  font.setPixelSize(std::max(12, image.height / 22));
+  p.setFont(font);
+  const QString text = accepted ? QString("%1: %2 corners").arg(name).arg(detection.size())
+                                : QString("%1 rejected: %2").arg(name, reason);
+  const QRect box(0, 0, out.width(), font.pixelSize() + 12);
+  p.fillRect(box, QColor(0, 0, 0, 160));
+  p.setPen(accepted ? QColor(120, 240, 150) : QColor(255, 120, 100));
+  p.drawText(box.adjusted(8, 0, -8, 0), Qt::AlignVCenter | Qt::AlignLeft, text);
+  return out;
+}
+
 void TrialWorker::calibrateInCell(const QString& scenario, qint64 seed, int samples,
                                   const QString& out_file) {
   try {
@@ -441,7 +473,13 @@ void TrialWorker::calibrateInCell(const QString& scenario, qint64 seed, int samp
     const session::SimHandEye he = session::simulated_hand_eye(
         scenario.toStdString(), static_cast<std::uint64_t>(seed),
         static_cast<std::size_t>(std::max(8, samples)), 10.0, board,
-        [this](const std::string& line) { Q_EMIT calibrationProgress(q(line)); });
+        [this](const std::string& line) { Q_EMIT calibrationProgress(q(line)); },
+        [this](const std::string& name, const calibration::GreyImage& image,
+               const calibration::BoardDetection& detection, bool accepted,
+               const std::string& reason) {
+          Q_EMIT calibrationImage(board_overlay(image, detection, q(name), accepted, q(reason)),
+                                  static_cast<int>(detection.size()), accepted);
+        });
     calibration::CalibrationFile f;
     f.robot =
         sim::builtin_scenario(scenario.toStdString(), static_cast<std::uint64_t>(seed)).robot.name;

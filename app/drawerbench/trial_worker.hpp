@@ -4,6 +4,7 @@
 // signals (queued). The trial itself is session::SimulatedTrial on the embedded simulated cell:
 // the same RTDE, primary and Modbus clients that drive a real UR5.
 
+#include <QImage>
 #include <QObject>
 #include <QString>
 #include <QStringList>
@@ -16,6 +17,7 @@
 #include <optional>
 
 #include "app/session/trial_hooks.hpp"
+#include "core/calibration/detection.hpp"
 #include "core/planning/trial_plan.hpp"
 #include "core/vision/detector.hpp"
 #include "core/workflow/workspace.hpp"
@@ -60,6 +62,11 @@ struct PlanView {
   Eigen::Isometry3d T_C_B = Eigen::Isometry3d::Identity();  // base frame into camera frame
   QString refusal;                                          // empty when feasible
 };
+
+// A calibration image with the detected board corners circled and the verdict on top.
+QImage board_overlay(const calibration::GreyImage& image,
+                     const calibration::BoardDetection& detection, const QString& name,
+                     bool accepted, const QString& reason);
 
 class TrialWorker : public QObject {
   Q_OBJECT
@@ -140,6 +147,9 @@ class TrialWorker : public QObject {
   void tcpPoseRead(const QVector<double>& pose);  // x, y, z, rx, ry, rz (UR pose)
   void tcpPoseFailed(const QString& message);
   void calibrationProgress(const QString& line);
+  // Each image the wizard took, with the board's corners found in it drawn (green) and the
+  // sample's verdict written on it (board_overlay).
+  void calibrationImage(const QImage& overlay, int corners, bool accepted);
   // The file written, its diversity hint ("" when the poses were varied enough).
   void calibrationSaved(const QString& file, const QString& diversity_hint);
   void calibrationFailed(const QString& message);

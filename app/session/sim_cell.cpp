@@ -154,10 +154,10 @@ calibration::WorkcellModel workcell_from(const sim::Scenario& scenario) {
   return cell;
 }
 
-SimHandEye simulated_hand_eye(const std::string& scenario_name, std::uint64_t seed,
-                              std::size_t samples, double speedup,
-                              const calibration::BoardConfig& board,
-                              const std::function<void(const std::string&)>& progress) {
+SimHandEye simulated_hand_eye(
+    const std::string& scenario_name, std::uint64_t seed, std::size_t samples, double speedup,
+    const calibration::BoardConfig& board, const std::function<void(const std::string&)>& progress,
+    const decltype(calibration::AutoCalibrationOptions::on_image)& on_image) {
   SimHandEye out;
   Eigen::Isometry3d T_B_C0;
   const sim::Scenario scenario = calibration_scenario(scenario_name, seed, board, &T_B_C0);
@@ -171,6 +171,7 @@ SimHandEye simulated_hand_eye(const std::string& scenario_name, std::uint64_t se
   ao.cell = workcell_from(scenario);
   ao.collect.settle_s = 0.2;
   ao.progress = progress;
+  ao.on_image = on_image;
   const auto t0 = std::chrono::steady_clock::now();
   out.run = calibration::auto_calibrate(robot, camera, scenario.robot, board, out.intrinsics, ao);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -92,9 +92,12 @@ struct SimHandEye {
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
   double seconds = 0.0;
 };
-SimHandEye simulated_hand_eye(const std::string& scenario, std::uint64_t seed, std::size_t samples,
-                              double speedup, const calibration::BoardConfig& board,
-                              const std::function<void(const std::string&)>& progress = {});
+// on_image: every image taken with the board found in it (AutoCalibrationOptions::on_image).
+SimHandEye simulated_hand_eye(
+    const std::string& scenario, std::uint64_t seed, std::size_t samples, double speedup,
+    const calibration::BoardConfig& board,
+    const std::function<void(const std::string&)>& progress = {},
+    const decltype(calibration::AutoCalibrationOptions::on_image)& on_image = {});
 
 // `calibrate handeye --sim` for another command: the camera's factory intrinsics and T_T_C from
 // automatic viewpoints in the scenario (with the default board); the errors against the truth.

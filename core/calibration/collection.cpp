@@ -45,6 +45,7 @@ SampleAttempt collect_sample(CalibrationRobot& robot, CalibrationCamera& camera,
     a.reason = "the camera delivered no image";
     return a;
   }
+  a.image = image;
   if (before.max_joint_speed >= o.still_speed_rad_s ||
       after.max_joint_speed >= o.still_speed_rad_s ||
       translation_difference_m(before.T_B_T, after.T_B_T) > o.max_pose_change_m ||
@@ -71,6 +72,7 @@ AutoCalibrationResult auto_calibrate(CalibrationRobot& robot, CalibrationCamera&
   const auto take = [&](const std::string& name) {
     check_cancel(o);
     SampleAttempt a = collect_sample(robot, camera, board, intrinsics, o.collect, name);
+    if (o.on_image && a.image) o.on_image(name, *a.image, a.sample.detection, a.accepted, a.reason);
     if (a.accepted) {
       out.samples.push_back(a.sample);
       say(o, name + ": " + std::to_string(a.sample.detection.size()) + " corners");

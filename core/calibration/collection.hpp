@@ -54,6 +54,7 @@ struct SampleAttempt {
   bool accepted = false;
   std::string reason;  // why it was rejected
   HandEyeSample sample;
+  std::optional<GreyImage> image;  // what the camera delivered (for a live overlay)
 };
 
 // One sample at the robot's current pose: waits until it stands still, reads the pose, takes the
@@ -76,6 +77,11 @@ struct AutoCalibrationOptions {
                                                        {0, 0, 0, 0, 0, 0.35},
                                                        {0, 0, 0, -0.15, -0.15, -0.3}};
   std::function<void(const std::string&)> progress;
+  // Every image taken, with the board found in it (its corners, or the problem) and whether the
+  // sample was accepted: the GUI's live detection overlay.
+  std::function<void(const std::string& name, const GreyImage& image,
+                     const BoardDetection& detection, bool accepted, const std::string& reason)>
+      on_image;
   const std::atomic<bool>* cancel = nullptr;
 };
 

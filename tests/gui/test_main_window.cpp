@@ -335,6 +335,14 @@ class TestMainWindow : public QObject {
     QVERIFY2(w.calibrationPanel()->progressText().contains("solved in"),
              qPrintable(w.calibrationPanel()->progressText()));
     QVERIFY(w.calibrationPanel()->calibrateButton()->isEnabled());
+    // The live detection overlay: every image taken, the last with its corners circled green.
+    QVERIFY(w.calibrationPanel()->boardImages() >= 8);
+    QVERIFY(w.calibrationPanel()->boardCorners() >= 6);
+    const QImage overlay = w.calibrationPanel()->boardPixmap().toImage();
+    QVERIFY(!overlay.isNull());
+    QVERIFY2(count_near(overlay, {40, 230, 90}, 60) > 20,
+             qPrintable(QString::number(count_near(overlay, {40, 230, 90}, 60))));
+    save_screenshot(overlay, "calibration_board_overlay.png");
     w.findChild<QDockWidget*>("calibrationDock")->raise();
     QTest::qWait(50);
     save_screenshot(w.grab().toImage(), "main_window_calibration.png");
