@@ -5,7 +5,7 @@ set(CMAKE_AUTOMOC ON)
 add_library(drawerbench_gui STATIC main_window.cpp main_window.hpp panels.cpp panels.hpp
                                    trial_worker.cpp trial_worker.hpp image_view.cpp image_view.hpp
                                    report.cpp report.hpp latency_probe.cpp latency_probe.hpp
-                                   capture_preview.cpp capture_preview.hpp)
+                                   capture_preview.cpp capture_preview.hpp palette.cpp palette.hpp)
 target_include_directories(drawerbench_gui PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(drawerbench_gui PUBLIC DrawerBench::widgets DrawerBench::session DrawerBench::camera
                                               DrawerBench::kinematics DrawerBench::planning

@@ -37,6 +37,7 @@
 
 #include "app/drawerbench/capture_preview.hpp"
 #include "app/drawerbench/image_view.hpp"
+#include "app/drawerbench/palette.hpp"
 #include "app/drawerbench/panels.hpp"
 #include "app/drawerbench/report.hpp"
 #include "core/camera/source_factory.hpp"
@@ -56,19 +57,20 @@ QString q(const std::string& s) { return QString::fromStdString(s); }
 
 const char* kStatePending = "pending";
 
-QColor state_colour(const QString& state) {
-  if (state == "done") return QColor(46, 125, 50);
-  if (state == "failed") return QColor(198, 40, 40);
-  if (state == "running") return QColor(230, 140, 0);
-  if (state == "waiting") return QColor(25, 118, 210);
-  return QApplication::palette().color(QPalette::Disabled, QPalette::Text);
+// Readable on the sidebar's palette, light or dark (app/drawerbench/palette.hpp).
+QColor state_colour(const QString& state, const QPalette& palette) {
+  if (state == "done") return tone_colour(Tone::kGood, palette);
+  if (state == "failed") return tone_colour(Tone::kBad, palette);
+  if (state == "running") return tone_colour(Tone::kBusy, palette);
+  if (state == "waiting") return tone_colour(Tone::kWaiting, palette);
+  return palette.color(QPalette::Disabled, QPalette::Text);
 }
 
 QString state_mark(const QString& state) {
   if (state == "done") return QString::fromUtf8("\u2714");
   if (state == "failed") return QString::fromUtf8("\u2718");
   if (state == "running") return QString::fromUtf8("\u25B6");
-  if (state == "waiting") return QString::fromUtf8("\u23F8");
+  if (state == "waiting") return QString::fromUtf8("\u2016");
   return QString::fromUtf8("\u25CB");
 }
 
@@ -659,7 +661,7 @@ void MainWindow::setStepState(int index, const QString& state, const QString& de
   }
   item->setText(text);
   item->setData(Qt::UserRole, state);
-  item->setForeground(state_colour(state));
+  item->setForeground(state_colour(state, sidebar_->palette()));
   item->setToolTip(detail.isEmpty() ? state : state + ": " + detail);
   if (state == "running" || state == "waiting") sidebar_->scrollToItem(item);
 }
@@ -971,6 +973,16 @@ void MainWindow::saveSettings() const {
   s.setValue("connection/gripper_port", connection_.gripper_port);
   s.setValue("connection/camera", connection_.camera);
   s.setValue("connection/robot", connection_.robot);
+}
+
+void MainWindow::changeEvent(QEvent* event) {
+  QMainWindow::changeEvent(event);
+  if (event->type() != QEvent::PaletteChange || sidebar_ == nullptr) return;
+  for (int i = 0; i < sidebar_->count(); ++i) {
+    QListWidgetItem* item = sidebar_->item(i);
+    // The window's palette is the new one here; the sidebar's may not be resolved yet.
+    item->setForeground(state_colour(item->data(Qt::UserRole).toString(), palette()));
+  }
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {

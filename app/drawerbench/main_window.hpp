@@ -117,6 +117,8 @@ class MainWindow : public QMainWindow {
 
  protected:
   void closeEvent(QCloseEvent* event) override;
+  // The desktop switched between light and dark: the step colours follow.
+  void changeEvent(QEvent* event) override;
 
  private:
   void buildActions();

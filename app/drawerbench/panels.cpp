@@ -25,6 +25,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "app/drawerbench/palette.hpp"
 #include "app/session/simulated_trial.hpp"
 #include "core/calibration/calibration_file.hpp"
 #include "core/camera/source_factory.hpp"
@@ -124,8 +125,7 @@ void ExecutionPanel::setCurrent(const QString& text) { current_->setText(text); 
 
 void ExecutionPanel::setResult(const QString& text, bool success) {
   result_->setText(text);
-  result_->setStyleSheet(success ? "QLabel { color: #2e7d32; font-weight: bold; }"
-                                 : "QLabel { color: #c62828; font-weight: bold; }");
+  result_->setStyleSheet(tone_style(success ? Tone::kGood : Tone::kBad, palette(), true));
 }
 
 void ExecutionPanel::showBanner(const QString& text) {
@@ -513,7 +513,7 @@ TcpGripperPanel::TcpGripperPanel(QWidget* parent) : QWidget(parent) {
   v->addWidget(new QLabel(tr("T_T_G:")));
   v->addWidget(matrix_);
   error_ = new QLabel;
-  error_->setStyleSheet("QLabel { color: #c62828; }");
+  error_->setStyleSheet(tone_style(Tone::kBad, palette()));
   error_->setWordWrap(true);
   v->addWidget(error_);
   v->addStretch();
@@ -741,8 +741,7 @@ void TrajectoryPanel::showPlan(const PlanView& view) {
       p.feasible ? tr("Feasible: ") : tr("REFUSED: %1 at %2\n").arg(q(p.failure), q(p.failed_pose));
   for (const auto& c : p.checks) f += q(c) + "; ";
   feasibility_->setText(f);
-  feasibility_->setStyleSheet(p.feasible ? "QLabel { color: #2e7d32; }"
-                                         : "QLabel { color: #c62828; }");
+  feasibility_->setStyleSheet(tone_style(p.feasible ? Tone::kGood : Tone::kBad, palette()));
   std::vector<const planning::PlannedPose*> all = {&p.pregrasp, &p.grasp};
   for (const auto& w : p.opening) all.push_back(&w);
   for (const auto& w : p.closing) all.push_back(&w);

@@ -27,6 +27,7 @@
 #include "app/drawerbench/capture_preview.hpp"
 #include "app/drawerbench/image_view.hpp"
 #include "app/drawerbench/main_window.hpp"
+#include "app/drawerbench/palette.hpp"
 #include "app/drawerbench/panels.hpp"
 #include "app/drawerbench/trial_worker.hpp"
 #include "app/session/sim_cell.hpp"
@@ -162,6 +163,60 @@ class TestMainWindow : public QObject {
     QTRY_VERIFY_WITH_TIMEOUT(c->previewStatus().startsWith("preview failed"), 10000);
     QVERIFY2(c->previewStatus().contains("no-such-tum"), qPrintable(c->previewStatus()));
     QVERIFY(!c->previewButton()->isChecked());
+  }
+
+  void followsADarkPalette() {
+    // The state and verdict colours read at least 4.5:1 on a light and on a dark base.
+    QPalette light;
+    light.setColor(QPalette::Window, QColor(239, 239, 239));
+    light.setColor(QPalette::Base, Qt::white);
+    QPalette dark;
+    dark.setColor(QPalette::Window, QColor(45, 45, 48));
+    dark.setColor(QPalette::Base, QColor(30, 30, 32));
+    dark.setColor(QPalette::WindowText, QColor(230, 230, 230));
+    dark.setColor(QPalette::Text, QColor(230, 230, 230));
+    dark.setColor(QPalette::Button, QColor(55, 55, 60));
+    dark.setColor(QPalette::ButtonText, QColor(230, 230, 230));
+    QVERIFY(!app::is_dark(light));
+    QVERIFY(app::is_dark(dark));
+    for (app::Tone t : {app::Tone::kGood, app::Tone::kBad, app::Tone::kBusy, app::Tone::kWaiting}) {
+      for (const QPalette* p : {&light, &dark}) {
+        const double ratio = app::contrast_ratio(app::tone_colour(t, *p), p->color(QPalette::Base));
+        QVERIFY2(ratio >= 4.5, qPrintable(QString("tone %1: contrast %2 on %3")
+                                              .arg(static_cast<int>(t))
+                                              .arg(ratio)
+                                              .arg(p->color(QPalette::Base).name())));
+      }
+    }
+    QVERIFY(app::tone_style(app::Tone::kBad, dark, true).contains("font-weight: bold"));
+
+    // The window under a dark desktop palette, and switching back: the sidebar's colours follow.
+    const QPalette before = QApplication::palette();
+    QApplication::setPalette(dark);
+    {
+      MainWindow w(dir_.filePath("ws-dark"));
+      w.resize(1400, 900);
+      w.show();
+      QVERIFY(QTest::qWaitForWindowExposed(&w));
+      // As the worker reports steps (its signals, delivered here directly).
+      Q_EMIT w.worker()->stepFinished(0, true, "done");
+      Q_EMIT w.worker()->stepFinished(1, false, "a reason");
+      Q_EMIT w.worker()->stepWaiting(2);
+      QCOMPARE(w.sidebar()->item(1)->data(Qt::UserRole).toString(), QString("failed"));
+      const QColor base = w.sidebar()->palette().color(QPalette::Base);
+      QVERIFY(app::is_dark(w.sidebar()->palette()));
+      for (int i = 0; i < 3; ++i) {
+        const QColor fg = w.sidebar()->item(i)->foreground().color();
+        QVERIFY2(app::contrast_ratio(fg, base) >= 4.5, qPrintable(fg.name()));
+      }
+      save_screenshot(w.grab().toImage(), "main_window_dark.png");
+      QApplication::setPalette(before);
+      QCoreApplication::processEvents();
+      QCOMPARE(w.sidebar()->item(0)->foreground().color(),
+               app::tone_colour(app::Tone::kGood, w.sidebar()->palette()));
+      QVERIFY(!app::is_dark(w.sidebar()->palette()) || app::is_dark(before));
+    }
+    QApplication::setPalette(before);
   }
 
   void tcpToGripperPanelComputesTheTransform() {
