@@ -3,6 +3,7 @@
 #include <chrono>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <memory>
 
 #include "app/session/camera_sources.hpp"
@@ -45,9 +46,35 @@ void CapturePreview::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
+void CapturePreview::startRecording(const QString& out_dir, const QString& robot_host,
+                                    int rtde_port) {
+  std::lock_guard lock(request_mutex_);
+  start_dir_ = out_dir;
+  robot_host_ = robot_host;
+  rtde_port_ = rtde_port;
+  stop_recording_ = false;
+}
+
+void CapturePreview::stopRecording() {
+  std::lock_guard lock(request_mutex_);
+  start_dir_.reset();
+  stop_recording_ = true;
+}
+
 void CapturePreview::run(QString kind, QString path, QString camera, QString scenario_name,
                          qint64 seed) {
   qint64 count = 0;
+  // Recording (startRecording): the recorder, its folder and where poses come from.
+  std::unique_ptr<camera::DemonstrationRecorder> recorder;
+  std::function<camera::CapturePose(const camera::CameraFrame&)> robot_pose;
+  QString recording_dir;
+  const auto finish_recording = [&] {
+    if (!recorder) return;
+    Q_EMIT recordingFinished(recording_dir, static_cast<qint64>(recorder->frames()));
+    recorder.reset();
+    robot_pose = nullptr;
+    recording_ = false;
+  };
   try {
     // The simulated wrist camera needs its cell and controller alive as long as it reads.
     std::unique_ptr<sim::Scenario> scenario;
@@ -78,6 +105,44 @@ void CapturePreview::run(QString kind, QString path, QString camera, QString sce
       std::optional<camera::CameraFrame> f = source->next();
       if (!f) break;  // a recording's end
       ++count;
+      std::optional<QString> start;
+      bool stop_request = false;
+      QString host;
+      int port = 30004;
+      {
+        std::lock_guard lock(request_mutex_);
+        start.swap(start_dir_);
+        stop_request = stop_recording_;
+        stop_recording_ = false;
+        host = robot_host_;
+        port = rtde_port_;
+      }
+      if (stop_request) finish_recording();
+      if (start) {
+        finish_recording();
+        try {
+          if (!host.isEmpty()) {
+            robot_pose =
+                session::robot_capture_pose(host.toStdString(), static_cast<std::uint16_t>(port));
+          }
+          recorder = std::make_unique<camera::DemonstrationRecorder>(
+              start->toStdString(), source->name(), source->kind(),
+              "recorded from the live preview");
+          recording_dir = *start;
+          recording_ = true;
+          Q_EMIT recordingStarted(recording_dir);
+        } catch (const std::exception& e) {
+          Q_EMIT recordingFailed(QString::fromStdString(e.what()));
+        }
+      }
+      if (recorder) {
+        try {
+          recorder->add(*f, robot_pose ? robot_pose(*f) : camera::pose_of(*f));
+        } catch (const std::exception& e) {
+          Q_EMIT recordingFailed(QString::fromStdString(e.what()));
+          finish_recording();
+        }
+      }
       const auto now = Clock::now();
       recent.push_back(now);
       while (!recent.empty() && now - recent.front() > std::chrono::seconds(1)) recent.pop_front();
@@ -99,6 +164,7 @@ void CapturePreview::run(QString kind, QString path, QString camera, QString sce
   } catch (const std::exception& e) {
     Q_EMIT failed(QString::fromStdString(e.what()));
   }
+  finish_recording();  // what was recorded stays, and is reported
   Q_EMIT ended(count);
 }
 

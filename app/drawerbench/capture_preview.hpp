@@ -9,6 +9,8 @@
 #include <QObject>
 #include <QString>
 #include <atomic>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 namespace drawerbench::app {
@@ -29,6 +31,14 @@ class CapturePreview : public QObject {
              const QString& scenario = {}, qint64 seed = 1);
   void stop();  // returns once the thread has ended
   bool running() const { return running_.load(); }
+  // While previewing: from the next frame on, every frame shown is also written into out_dir
+  // (core/camera's DemonstrationRecorder: incrementally, so a crash keeps what was recorded).
+  // Each frame's capture pose is the robot's at robot_host (RTDE) when given, else the source's
+  // own (the simulated wrist camera carries the cell's), else zeros.
+  void startRecording(const QString& out_dir, const QString& robot_host = {},
+                      int rtde_port = 30004);
+  void stopRecording();  // recordingFinished follows
+  bool recording() const { return recording_.load(); }
 
  Q_SIGNALS:
   // A frame: the colour image scaled to kPreviewWidth, the frames so far and the rate over the
@@ -36,12 +46,21 @@ class CapturePreview : public QObject {
   void frameReady(const QImage& colour, qint64 count, double rate_hz);
   void failed(const QString& message);
   void ended(qint64 frames);  // the source ran out, or stop()
+  void recordingStarted(const QString& dir);
+  void recordingFinished(const QString& dir, qint64 frames);  // also when the preview ends
+  void recordingFailed(const QString& message);  // nothing more is written; what was, stays
 
  private:
   void run(QString kind, QString path, QString camera, QString scenario, qint64 seed);
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> running_{false};
+  std::atomic<bool> recording_{false};
+  std::mutex request_mutex_;  // the requests below, from the GUI thread to the preview's
+  std::optional<QString> start_dir_;
+  QString robot_host_;
+  int rtde_port_ = 30004;
+  bool stop_recording_ = false;
 };
 
 // A frame's RGB8 pixels as an image `width` wide (aspect kept); null for an empty frame.

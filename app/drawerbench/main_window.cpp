@@ -237,6 +237,35 @@ void MainWindow::buildDocks() {
             preview_->start(kind, path, cam, s.scenario, s.seed);
           });
   connect(capture_, &CapturePanel::previewStopRequested, this, [this] { preview_->stop(); });
+  // Recording while previewing: a new demonstration in the workspace, the robot's poses when
+  // connected to one.
+  connect(capture_, &CapturePanel::recordToggled, this, [this](bool on) {
+    if (!on) return preview_->stopRecording();
+    const QString out =
+        QDir(workspace_)
+            .filePath("demonstrations/" +
+                      QDateTime::currentDateTimeUtc().toString("yyyy-MM-ddTHH-mm-ssZ") + "-live");
+    QDir().mkpath(QFileInfo(out).absolutePath());
+    preview_->startRecording(out, connection_.simulated ? QString() : connection_.host,
+                             connection_.rtde_port);
+  });
+  connect(preview_, &CapturePreview::recordingStarted, this,
+          [this](const QString& dir) { appendLog(tr("recording the preview into %1").arg(dir)); });
+  connect(preview_, &CapturePreview::recordingFailed, this, [this](const QString& message) {
+    appendLog(tr("recording: %1").arg(message));
+    capture_->recordingEnded();
+    capture_->setRecordingStatus(tr("recording failed: %1").arg(message));
+  });
+  connect(preview_, &CapturePreview::recordingFinished, this,
+          [this](const QString& dir, qint64 frames) {
+            capture_->recordingEnded();
+            appendLog(tr("recorded %1 frames into %2").arg(frames).arg(dir));
+            capture_->refresh();
+            if (frames == 0) return;
+            const QString err = openDemonstration(dir);
+            if (!err.isEmpty()) appendLog(err);
+            Q_EMIT recordingEnded(dir, frames);
+          });
   connect(preview_, &CapturePreview::frameReady, capture_, &CapturePanel::showPreviewFrame);
   connect(preview_, &CapturePreview::failed, this, [this](const QString& message) {
     appendLog(tr("preview: %1").arg(message));
@@ -362,10 +391,14 @@ void MainWindow::buildActions() {
   action(robot, tr("New trial"), QKeySequence::New, [this] { newTrial(); });
   // Space starts the recording as in the thesis: a new trial when idle, else the waiting step.
   action(robot, tr("Record / next step"), QKeySequence(Qt::Key_Space), [this] {
-    if (trialRunning())
+    if (preview_->running() && !trialRunning()) {
+      // Previewing: Space starts and stops the recording, as in the thesis.
+      capture_->recordButton()->toggle();
+    } else if (trialRunning()) {
       nextStep();
-    else
+    } else {
       newTrial();
+    }
   });
   action(robot, tr("Next step"), QKeySequence(Qt::Key_N), [this] { nextStep(); });
   action(robot, tr("Run to end"), QKeySequence(Qt::Key_F5), [this] { runToEnd(); });

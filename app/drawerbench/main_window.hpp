@@ -111,7 +111,8 @@ class MainWindow : public QMainWindow {
 
  Q_SIGNALS:
   void trialEnded(bool success);
-  void importEnded(bool ok, const QString& message);  // import or offline detection
+  void importEnded(bool ok, const QString& message);       // import or offline detection
+  void recordingEnded(const QString& dir, qint64 frames);  // a recording from the preview
   void calibrationEnded(bool ok, const QString& file_or_error);
   void tcpPoseEnded(bool ok, const QString& error);
 

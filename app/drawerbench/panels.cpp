@@ -191,8 +191,16 @@ CapturePanel::CapturePanel(QWidget* parent) : QWidget(parent) {
   preview_ = new QPushButton(tr("Start preview"));
   preview_->setObjectName("previewButton");
   preview_->setCheckable(true);
+  record_ = new QPushButton(tr("Record"));
+  record_->setObjectName("recordButton");
+  record_->setCheckable(true);
+  record_->setEnabled(false);
+  record_->setToolTip(
+      tr("Record the previewed frames into a new demonstration in the "
+         "workspace (Space starts and stops it while previewing)"));
   prow->addWidget(preview_source_, 1);
   prow->addWidget(preview_);
+  prow->addWidget(record_);
   pv->addLayout(prow);
   preview_image_ = new QLabel;
   preview_image_->setObjectName("previewImage");
@@ -205,8 +213,13 @@ CapturePanel::CapturePanel(QWidget* parent) : QWidget(parent) {
   preview_status_->setWordWrap(true);
   pv->addWidget(preview_status_);
   v->addWidget(pbox);
+  connect(record_, &QPushButton::toggled, this, [this](bool on) {
+    record_->setText(on ? tr("Stop recording") : tr("Record"));
+    Q_EMIT recordToggled(on);
+  });
   connect(preview_, &QPushButton::toggled, this, [this](bool on) {
     preview_->setText(on ? tr("Stop preview") : tr("Start preview"));
+    record_->setEnabled(on);
     if (!on) {
       Q_EMIT previewStopRequested();
       return;
@@ -294,7 +307,17 @@ void CapturePanel::previewEnded(const QString& message) {
   preview_->setChecked(false);
   preview_->setText(tr("Start preview"));
   preview_status_->setText(message);
+  recordingEnded();
+  record_->setEnabled(false);
 }
+
+void CapturePanel::recordingEnded() {
+  const QSignalBlocker block(record_);
+  record_->setChecked(false);
+  record_->setText(tr("Record"));
+}
+
+void CapturePanel::setRecordingStatus(const QString& text) { preview_status_->setText(text); }
 
 QString CapturePanel::previewStatus() const { return preview_status_->text(); }
 

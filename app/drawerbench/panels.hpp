@@ -71,6 +71,9 @@ class CapturePanel : public QWidget {
   QPushButton* detectButton() const { return detect_; }
   // The live preview (the main window runs the source on a thread of its own).
   QPushButton* previewButton() const { return preview_; }
+  QPushButton* recordButton() const { return record_; }
+  void recordingEnded();  // the Record button back up (without asking to stop again)
+  void setRecordingStatus(const QString& text);
   QComboBox* previewSource() const { return preview_source_; }
   void showPreviewFrame(const QImage& image, qint64 count, double rate_hz);
   void previewEnded(const QString& message);  // the button back to Start, the reason shown
@@ -81,6 +84,7 @@ class CapturePanel : public QWidget {
   // kind "simulator" (the scenario's wrist camera) or a core/camera kind with its path and camera.
   void previewRequested(const QString& kind, const QString& path, const QString& camera);
   void previewStopRequested();
+  void recordToggled(bool on);  // Record pressed (true) or released (false) while previewing
   void openDemonstration(const QString& dir);
   void importRequested(const QString& kind, const QString& path, const QString& camera, int frames);
   void detectRequested();
@@ -97,7 +101,7 @@ class CapturePanel : public QWidget {
   QSpinBox* source_frames_;
   QPushButton *import_, *detect_;
   QComboBox* preview_source_;
-  QPushButton* preview_;
+  QPushButton *preview_, *record_;
   QLabel *preview_image_, *preview_status_;
   qint64 preview_frames_ = 0;
   QString workspace_;

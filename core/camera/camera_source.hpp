@@ -78,4 +78,31 @@ struct RecordResult {
 RecordResult record_demonstration(CameraSource& source, const std::filesystem::path& out,
                                   const RecordOptions& options = {});
 
+// The same one frame at a time, for a recording the operator starts and stops (the GUI's
+// Record while previewing a live source): each add() writes the frame's images and meta.json at
+// once, so everything added survives a crash. The demonstration folder is created with the
+// first frame (its intrinsics and depth scale); a frame of another camera configuration, or a
+// pose that is not finite, is refused (InputError / std::invalid_argument) and nothing of it is
+// written.
+class DemonstrationRecorder {
+ public:
+  // source_name: for messages; source_kind: meta.json's source.
+  DemonstrationRecorder(std::filesystem::path out, std::string source_name, std::string source_kind,
+                        std::string scenario = {});
+  ~DemonstrationRecorder();
+  void add(const CameraFrame& frame, const CapturePose& pose);
+  std::size_t frames() const { return frames_; }
+  // meta.json as written (after the first frame).
+  const recording::DemonstrationMeta* meta() const;
+
+ private:
+  std::filesystem::path out_;
+  std::string name_, kind_, scenario_;
+  std::unique_ptr<recording::DemonstrationWriter> writer_;
+  std::size_t frames_ = 0;
+};
+
+// A frame's own capture pose (zeros where the source recorded none).
+CapturePose pose_of(const CameraFrame& frame);
+
 }  // namespace drawerbench::camera

@@ -151,6 +151,27 @@ class TestMainWindow : public QObject {
       for (int x = 0; x < shown.width(); x += 3) colours.insert(shown.pixel(x, y) & 0xF0F0F0);
     QVERIFY2(colours.size() > 20, qPrintable(QString::number(colours.size())));
     save_screenshot(w.grab().toImage(), "main_window_preview.png");
+    // Record while previewing, stopped with Space as in the thesis: a new demonstration in the
+    // workspace, with the simulated robot's capture pose, opened in the views.
+    QSignalSpy recorded(&w, &MainWindow::recordingEnded);
+    QVERIFY(c->recordButton()->isEnabled());
+    QTest::mouseClick(c->recordButton(), Qt::LeftButton);
+    const qint64 at = c->previewFrames();
+    QTRY_VERIFY_WITH_TIMEOUT(c->previewFrames() >= at + 8, 20000);
+    w.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&w));
+    QTest::keyClick(&w, Qt::Key_Space);
+    QTRY_COMPARE_WITH_TIMEOUT(recorded.count(), 1, 10000);
+    const QString rec = recorded.at(0).at(0).toString();
+    QVERIFY(rec.startsWith(w.workspace() + "/demonstrations/"));
+    const qint64 frames = recorded.at(0).at(1).toLongLong();
+    QVERIFY2(frames >= 3, qPrintable(QString::number(frames)));
+    const auto meta = recording::read_demonstration_meta(rec.toStdString());
+    QCOMPARE(static_cast<qint64>(meta.frames.size()), frames);
+    QVERIFY(std::abs(meta.frames[0].tcp_pose[2]) > 0.05);  // the robot's pose, not zeros
+    QCOMPARE(w.openDemonstrationDir(), rec);
+    QVERIFY(!c->recordButton()->isChecked());
+    QVERIFY(!w.trialRunning());  // Space recorded; it did not start a trial
     QTest::mouseClick(c->previewButton(), Qt::LeftButton);  // stop
     QTRY_VERIFY_WITH_TIMEOUT(c->previewStatus().startsWith("preview ended after"), 10000);
     QVERIFY(!c->previewButton()->isChecked());

@@ -176,5 +176,38 @@ TEST(CameraRecord, EmptySourcesLiveSourcesAndOldRecordings) {
   EXPECT_NE(x.find("already holds a demonstration"), std::string::npos) << x;
 }
 
+TEST(CameraRecord, RecordsFrameByFrameAndKeepsWhatWasWrittenWhenAFrameIsRefused) {
+  const fs::path dir = fresh_dir("recorder") / "demo";
+  DemonstrationRecorder recorder(dir, "fake camera", "fake", "operator-started");
+  EXPECT_EQ(recorder.meta(), nullptr);
+  EXPECT_FALSE(fs::exists(dir / "meta.json"));  // nothing until the first frame
+  CapturePose pose;
+  pose.tcp_pose = {0.4, 0.1, 0.5, 0.0, 3.1, 0.0};
+  for (int k = 0; k < 3; ++k) {
+    recorder.add(camera_frame(k), pose);
+    // Each frame is on disk at once: a crash now loses nothing written so far.
+    EXPECT_EQ(recording::read_demonstration_meta(dir).frames.size(),
+              static_cast<std::size_t>(k + 1));
+  }
+  EXPECT_EQ(recorder.frames(), 3U);
+  // Another camera configuration, or a pose that is not a pose, is refused; the three stay.
+  const std::string e = input_error([&] { recorder.add(camera_frame(3, kW + 2), pose); });
+  EXPECT_NE(e.find("frame 3"), std::string::npos) << e;
+  CapturePose bad = pose;
+  bad.joints[2] = std::nan("");
+  EXPECT_THROW(recorder.add(camera_frame(3), bad), std::invalid_argument);
+  const auto meta = recording::read_demonstration_meta(dir);
+  ASSERT_EQ(meta.frames.size(), 3U);
+  EXPECT_EQ(meta.source, "fake");
+  EXPECT_EQ(meta.scenario, "operator-started");
+  EXPECT_DOUBLE_EQ(meta.frames[2].tcp_pose[0], 0.4);
+  EXPECT_EQ(recording::read_frame(dir, meta, 2).rgb, pattern_rgb(kW, kH, 2));
+  // pose_of: the frame's own pose, zeros where it has none.
+  CameraFrame f = camera_frame(0);
+  EXPECT_EQ(pose_of(f).tcp_pose, (std::array<double, 6>{}));
+  f.tcp_pose = pose.tcp_pose;
+  EXPECT_EQ(pose_of(f).tcp_pose, pose.tcp_pose);
+}
+
 }  // namespace
 }  // namespace drawerbench::camera
