@@ -96,7 +96,7 @@ endif()
 
 # The GUI stack: Qt6 and VTK's non-Qt rendering modules (VTK renders in widgets/VtkView).
 if(DRAWERBENCH_BUILD_GUI)
-  find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL Test)
   find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonColor
                                          CommonTransforms FiltersSources FiltersCore
                                          InteractionStyle RenderingCore RenderingOpenGL2)

@@ -135,6 +135,11 @@ void ModbusTrialGripper::open() {
   impl_->last = impl_->client->wait_until_stopped();
 }
 
+void ModbusTrialGripper::preshape() {
+  impl_->client->move(kPreshapePosition, 255, 150);
+  impl_->last = impl_->client->wait_until_stopped();
+}
+
 void ModbusTrialGripper::close() {
   impl_->client->close(128, 200);  // as the thesis: moderate speed, firm force
   impl_->last = impl_->client->wait_until_stopped();

@@ -45,6 +45,11 @@ class ModbusTrialGripper : public workflow::TrialGripper {
   void activate() override;
   void open() override;
   void close() override;
+  // Position kPreshapePosition: on the 3-Finger Gripper (155 mm between opposing fingertips
+  // fully open) about 82 mm, 62 mm between the finger pads: room for a bar handle and the
+  // grasp's tolerance, half the span that could meet a neighbour's handle.
+  void preshape() override;
+  static constexpr int kPreshapePosition = 120;
   workflow::GripStatus status() override;
 
  private:

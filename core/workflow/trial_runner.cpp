@@ -362,7 +362,7 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
     return finish();
   if (!timed(TrialStep::kPreGrasp, [&]() -> std::optional<Failure> {
         m.gripper.activate();
-        m.gripper.open();
+        m.gripper.preshape();
         if (const auto s = m.gripper.status(); !s.fault.empty())
           return Failure{"gripper fault: " + s.fault};
         return m.move("pre_grasp", plan.grasp, true);
@@ -517,7 +517,8 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
       }))
     return finish();
   if (!timed(TrialStep::kRelease, [&]() -> std::optional<Failure> {
-        m.gripper.open();
+        // As wide as for the approach, no wider: the retreat passes the same neighbours.
+        m.gripper.preshape();
         m.robot.set_input_register(2);
         return m.wait_for(kReleased);
       }))

@@ -54,6 +54,10 @@ class TrialGripper {
   virtual ~TrialGripper() = default;
   virtual void activate() = 0;  // pinch mode, ready
   virtual void open() = 0;      // returns when the fingers have stopped
+  // Before the straight approach to the handle and to release it for the retreat: the fingers
+  // only as far apart as a handle needs, narrower than fully open, so that they pass the
+  // neighbours' handles. Default: open().
+  virtual void preshape() { open(); }
   virtual void close() = 0;
   virtual GripStatus status() = 0;
 };
@@ -68,7 +72,7 @@ class TrialCamera {
 
 enum class TrialStep {
   kApproach,    // joint move to the pre-grasp pose
-  kPreGrasp,    // gripper ready and open, straight in to the grasp pose
+  kPreGrasp,    // gripper ready and pre-shaped, straight in to the grasp pose
   kZeroSensor,  // zero_ftsensor() before touching anything
   kGrasp,       // pinch
   kVerifyGrip,  // at least two fingers on the handle
@@ -76,7 +80,7 @@ enum class TrialStep {
   kVerifyOpen,  // camera frame + single-frame state estimate (and the TCP's travel)
   kClose,       // the closing waypoints, still in force mode
   kVerifyClosed,
-  kRelease,  // gripper open, still compliant
+  kRelease,  // gripper opened to its pre-shape, still compliant
   kRetreat,  // force mode ends, straight back
 };
 std::string to_string(TrialStep step);

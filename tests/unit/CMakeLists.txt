@@ -48,5 +48,5 @@ drawerbench_test(test_workflow SOURCES workflow/test_trial_setup.cpp workflow/te
   LIBS DrawerBench::workflow DrawerBench::sim)
 add_subdirectory(camera)
 # app/session: the simulated wrist camera as a camera source, capture poses from RTDE.
-drawerbench_test(test_session SOURCES session/test_camera_sources.cpp
+drawerbench_test(test_session SOURCES session/test_camera_sources.cpp session/test_ur_ports.cpp
   LIBS DrawerBench::session DrawerBench::camera DrawerBench::vision)
