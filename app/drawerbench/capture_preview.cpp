@@ -26,6 +26,18 @@ QImage preview_image(int width, int height, const std::vector<std::uint8_t>& rgb
   return view.scaledToWidth(std::min(out_width, width), Qt::SmoothTransformation);  // a copy
 }
 
+camera::SourceSpec picker_source_spec(const QString& kind, const QString& path,
+                                      const QString& camera) {
+  camera::SourceSpec spec;
+  spec.kind = kind.toStdString();
+  spec.path = path.toStdString();
+  if (camera.endsWith(".json"))
+    spec.intrinsics_file = camera.toStdString();
+  else
+    spec.camera = camera.toStdString();
+  return spec;
+}
+
 CapturePreview::CapturePreview(QObject* parent) : QObject(parent) {}
 
 CapturePreview::~CapturePreview() { stop(); }
@@ -88,14 +100,7 @@ void CapturePreview::run(QString kind, QString path, QString camera, QString sce
       source = std::make_unique<session::SimCameraSource>(*scenario, *controller,
                                                           static_cast<std::uint64_t>(seed));
     } else {
-      camera::SourceSpec spec;
-      spec.kind = kind.toStdString();
-      spec.path = path.toStdString();
-      if (camera.endsWith(".json"))
-        spec.intrinsics_file = camera.toStdString();
-      else
-        spec.camera = camera.toStdString();
-      source = camera::make_source(spec);
+      source = camera::make_source(picker_source_spec(kind, path, camera));
     }
     source->open();
     const auto period = std::chrono::duration<double>(1.0 / kMaxRateHz);

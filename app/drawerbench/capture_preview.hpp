@@ -12,6 +12,9 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <vector>
+
+#include "core/camera/source_factory.hpp"
 
 namespace drawerbench::app {
 
@@ -62,6 +65,11 @@ class CapturePreview : public QObject {
   int rtde_port_ = 30004;
   bool stop_recording_ = false;
 };
+
+// The Capture panel's source picker as core/camera's spec: kind, path, and the camera field (an
+// intrinsics .json file, else a TUM camera name).
+camera::SourceSpec picker_source_spec(const QString& kind, const QString& path,
+                                      const QString& camera);
 
 // A frame's RGB8 pixels as an image `width` wide (aspect kept); null for an empty frame.
 QImage preview_image(int width, int height, const std::vector<std::uint8_t>& rgb, int out_width);

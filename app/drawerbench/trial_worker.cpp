@@ -1,5 +1,7 @@
 #include "app/drawerbench/trial_worker.hpp"
 
+#include "app/drawerbench/capture_preview.hpp"
+
 #include <QDir>
 #include <QFont>
 #include <QPainter>
@@ -514,13 +516,7 @@ void TrialWorker::importRecording(const QString& kind, const QString& path, cons
                                   const QString& camera, int frames, const QString& robot_host,
                                   int rtde_port) {
   try {
-    camera::SourceSpec spec;
-    spec.kind = kind.toStdString();
-    spec.path = path.toStdString();
-    if (camera.endsWith(".json"))
-      spec.intrinsics_file = camera.toStdString();
-    else
-      spec.camera = camera.toStdString();
+    const camera::SourceSpec spec = picker_source_spec(kind, path, camera);
     if (spec.kind == "ros" && frames <= 0) frames = 30;  // a live source needs a count
     const auto source = camera::make_source(spec);
     camera::RecordOptions ro;
