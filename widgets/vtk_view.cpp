@@ -324,7 +324,8 @@ void VtkView::display_to_world(const double display[3], double world[3]) const {
 
 bool VtkView::wait_for_frame(int timeout_ms) {
   auto& d = *impl_;
-  if (!d.thread || !isVisible()) return render_error().isEmpty() && d.thread;
+  if (!render_error().isEmpty()) return false;  // the render thread stopped: nothing comes
+  if (!d.thread || !isVisible()) return d.thread != nullptr;
   const std::uint64_t target = d.requested;
   if (d.shown >= target) return true;
   QEventLoop loop;

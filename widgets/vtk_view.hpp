@@ -23,7 +23,7 @@ namespace drawerbench::widgets {
 // - The camera: camera() is a GUI-thread camera (with a renderer and an interactor of its own,
 //   no OpenGL) that the mouse turns, pans and zooms (trackball) and callers may set; each frame
 //   copies it into the render thread's camera and resets the clipping range to the scene.
-//   project() and unproject() answer with it at once.
+//   world_to_display() and display_to_world() answer with it at once.
 class VtkView : public QWidget {
   Q_OBJECT
 

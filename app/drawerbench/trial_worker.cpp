@@ -439,6 +439,9 @@ void TrialWorker::readTcpPose(const QString& host, int rtde_port) {
   }
 }
 
+namespace {
+
+// A calibration image with the detected board corners circled and the verdict on top.
 QImage board_overlay(const calibration::GreyImage& image,
                      const calibration::BoardDetection& detection, const QString& name,
                      bool accepted, const QString& reason) {
@@ -467,6 +470,8 @@ QImage board_overlay(const calibration::GreyImage& image,
   p.drawText(box.adjusted(8, 0, -8, 0), Qt::AlignVCenter | Qt::AlignLeft, text);
   return out;
 }
+
+}  // namespace
 
 void TrialWorker::calibrateInCell(const QString& scenario, qint64 seed, int samples,
                                   const QString& out_file) {

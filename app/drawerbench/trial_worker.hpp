@@ -63,11 +63,6 @@ struct PlanView {
   QString refusal;                                          // empty when feasible
 };
 
-// A calibration image with the detected board corners circled and the verdict on top.
-QImage board_overlay(const calibration::GreyImage& image,
-                     const calibration::BoardDetection& detection, const QString& name,
-                     bool accepted, const QString& reason);
-
 class TrialWorker : public QObject {
   Q_OBJECT
 
@@ -148,7 +143,7 @@ class TrialWorker : public QObject {
   void tcpPoseFailed(const QString& message);
   void calibrationProgress(const QString& line);
   // Each image the wizard took, with the board's corners found in it drawn (green) and the
-  // sample's verdict written on it (board_overlay).
+  // sample's verdict written on it.
   void calibrationImage(const QImage& overlay, int corners, bool accepted);
   // The file written, its diversity hint ("" when the poses were varied enough).
   void calibrationSaved(const QString& file, const QString& diversity_hint);
