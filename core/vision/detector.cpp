@@ -274,8 +274,10 @@ struct Candidate {
   Plane other_state;            // that other plane
   double max_jump = 0.0;
   int tracked_frames = 0;
-  double first_closed_fraction = 0.0;               // drawers: see track_drawer
-  std::vector<double> door_lows, door_highs;        // doors: the panel's extent along the hinge
+  double first_closed_fraction = 0.0;         // drawers: see track_drawer
+  std::vector<double> door_lows, door_highs;  // doors: the panel's extent along the hinge
+  std::vector<double>
+      door_clear_reaches;  // doors: the panel's reach in frames its far edge is seen
   double hinge_gap_m = 0.0, hinge_gap_max_m = 1.0;  // doors: the open panel's start, its limit
   double max_speed = 0.0;        // drawers: the largest change of state between frames, per second
   bool force_prismatic = false;  // evaluate as a drawer whatever the track's planes turned
@@ -384,6 +386,9 @@ class Detector {
   void evaluate(Candidate& c) const;
   void track_drawer(Candidate& c) const;
   void track_door(Candidate& c) const;
+  std::optional<double> closed_door_reach(const Candidate& c) const;
+  std::optional<double> clear_door_reach(const Candidate& c, int k, double angle,
+                                         const std::vector<std::pair<double, double>>& far) const;
   std::optional<Eigen::Vector3d> find_handle(const Candidate& c) const;
   bool consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0, Eigen::Vector3d& point,
                        Eigen::Vector3d& axis, int& planes) const;
@@ -670,20 +675,26 @@ void Detector::track_door(Candidate& c) const {
     const std::vector<char>& m = moved_mask(static_cast<int>(k));
     std::vector<double> angles;
     std::vector<Eigen::Vector3d> points;
-    for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
-      if (!m[static_cast<std::size_t>(cell)]) continue;
-      const auto p = at(static_cast<int>(k), cell);
-      if (!p) continue;
-      const Eigen::Vector3d q = *p - c.hinge_point;
-      const double along = q.dot(c.hinge_axis);
-      if (along < c.door_v0 || along > c.door_v1) continue;
-      const Eigen::Vector3d r = q - c.hinge_axis * along;
-      const double dist = r.norm();
-      if (dist < 0.3 * c.door_reach || dist > 1.05 * c.door_reach) continue;
-      angles.push_back(
-          detail::door_angle(*p, c.hinge_point, c.hinge_axis, c.closed_dir, c.open_side));
-      points.push_back(*p);
-    }
+    // The moved points in the door's band along the hinge, within `limit` times its reach:
+    // (angle, distance from the hinge, point).
+    const auto gather = [&](double limit, const auto& take) {
+      for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+        if (!m[static_cast<std::size_t>(cell)]) continue;
+        const auto p = at(static_cast<int>(k), cell);
+        if (!p) continue;
+        const Eigen::Vector3d q = *p - c.hinge_point;
+        const double along = q.dot(c.hinge_axis);
+        if (along < c.door_v0 || along > c.door_v1) continue;
+        const double dist = (q - c.hinge_axis * along).norm();
+        if (dist < 0.3 * c.door_reach || dist > limit * c.door_reach) continue;
+        take(detail::door_angle(*p, c.hinge_point, c.hinge_axis, c.closed_dir, c.open_side), dist,
+             *p);
+      }
+    };
+    gather(1.05, [&](double angle, double, const Eigen::Vector3d& p) {
+      angles.push_back(angle);
+      points.push_back(p);
+    });
     // The points at a voted angle must be a patch of the panel (spread across the hinge's
     // half-plane, which contains the hinge direction), not a slice through the arm.
     const auto is_panel = [&](double angle) {
@@ -725,6 +736,17 @@ void Detector::track_door(Candidate& c) const {
         c.door_lows.push_back(percentile(along, 0.005));
         c.door_highs.push_back(percentile(along, 0.995));
       }
+      // Beyond the reach the key frame showed (its far edge may have been out of the image or
+      // hidden there): the panel's own continuation.
+      if (std::sin(*v) * c.door_reach >= 0.05) {
+        std::vector<std::pair<double, double>> far;  // (angle, distance from the hinge)
+        gather(2.5, [&](double angle, double dist, const Eigen::Vector3d&) {
+          far.emplace_back(angle, dist);
+        });
+        if (const auto reach = clear_door_reach(c, static_cast<int>(k), *v, far)) {
+          c.door_clear_reaches.push_back(*reach);
+        }
+      }
     } else if (static_cast<int>(angles.size()) < need) {
       c.states[k] = 0.0;  // nothing in the door's volume moved: closed
       ++c.tracked_frames;
@@ -737,6 +759,123 @@ void Detector::track_door(Candidate& c) const {
   for (std::size_t k = 1; k < c.states.size(); ++k) {
     c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
   }
+}
+
+std::optional<double> Detector::closed_door_reach(const Candidate& c) const {
+  // Before it opens, the door is a panel in front of the cabinet's face (or with a seam around
+  // it): the reference cells on its plane, in the band the panel covers along the hinge,
+  // connected to the part next to the hinge. The demonstrator's hand reaches it later.
+  const double lo = c.door_v0 + 0.01, hi = c.door_v1 - 0.01;
+  if (hi - lo < 0.03) return std::nullopt;
+  const int n = g_.cols * g_.rows;
+  std::vector<char> mask(static_cast<std::size_t>(n), 0);
+  std::vector<double> xs(static_cast<std::size_t>(n), 0.0), vs(static_cast<std::size_t>(n), 0.0);
+  for (int cell = 0; cell < n; ++cell) {
+    const auto p = ref_at(cell);
+    if (!p || std::abs(c.closed.distance(*p)) > 0.008) continue;
+    const Eigen::Vector3d q = *p - c.hinge_point;
+    const double v = q.dot(c.hinge_axis), x = q.dot(c.closed_dir);
+    if (v < lo || v > hi || x < -0.05 || x > 2.0) continue;
+    mask[static_cast<std::size_t>(cell)] = 1;
+    xs[static_cast<std::size_t>(cell)] = x;
+    vs[static_cast<std::size_t>(cell)] = v;
+  }
+  const double near_hinge = std::min(0.3 * c.door_reach, 0.15);
+  std::vector<int> best;
+  int best_near = 0;
+  for (auto& comp : components(mask, g_)) {
+    int near = 0;
+    for (int cell : comp) near += xs[static_cast<std::size_t>(cell)] < near_hinge;
+    if (near > best_near) {
+      best_near = near;
+      best = std::move(comp);
+    }
+  }
+  if (best.size() < 100) return std::nullopt;
+  std::vector<double> along, across;
+  for (int cell : best) {
+    along.push_back(xs[static_cast<std::size_t>(cell)]);
+    across.push_back(vs[static_cast<std::size_t>(cell)]);
+  }
+  const double reach = side_extent(along, across).second;
+  // A far edge at the image border may go on beyond it.
+  for (int cell : best) {
+    const int gu = cell % g_.cols, gv = cell / g_.cols;
+    const bool border = gu <= 2 || gv <= 2 || gu >= g_.cols - 3 || gv >= g_.rows - 3;
+    if (border && xs[static_cast<std::size_t>(cell)] > reach - 0.02) return std::nullopt;
+  }
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr, "door closed in the reference: %zu cells, reach %.3f\n", best.size(),
+                 reach);
+  }
+  return reach;
+}
+
+std::optional<double> Detector::clear_door_reach(
+    const Candidate& c, int k, double angle,
+    const std::vector<std::pair<double, double>>& far) const {
+  // Near closed, the panel's far edge stands too little in front of the face to be told apart.
+  // The panel's points at its angle, by distance from the hinge in 1 cm bins: the panel runs
+  // outwards without a gap to its far edge (the arm beyond it at the same angle does not join).
+  const double bin = 0.01;
+  const double start = 0.3 * c.door_reach, stop = 2.5 * c.door_reach;
+  const int bins = static_cast<int>(std::ceil((stop - start) / bin));
+  if (bins < 5) return std::nullopt;
+  std::vector<int> hist(static_cast<std::size_t>(bins), 0);
+  for (const auto& [a, d] : far) {
+    if (std::abs(a - angle) < 0.03 && d >= start && d < stop) {
+      ++hist[static_cast<std::size_t>((d - start) / bin)];
+    }
+  }
+  int filled = 0, total = 0;
+  for (int i = 0; i < bins && start + i * bin < c.door_reach; ++i) {
+    total += hist[static_cast<std::size_t>(i)];
+    ++filled;
+  }
+  if (filled == 0 || total < 20) return std::nullopt;
+  const int dense = std::max(2, total / filled / 12);
+  int last = -1, gap = 0;
+  for (int i = 0; i < bins; ++i) {
+    if (hist[static_cast<std::size_t>(i)] >= dense) {
+      last = i;
+      gap = 0;
+    } else if (last >= 0 && ++gap > 2) {
+      break;
+    }
+  }
+  if (last < 0) return std::nullopt;
+  const double reach = start + (last + 1) * bin;
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr, "door frame %d reach bins from %.3f (dense %d):", k, start, dense);
+    for (int i = 0; i < bins && i < last + 12; ++i) std::fprintf(stderr, " %d", hist[i]);
+    std::fprintf(stderr, "\n");
+  }
+  // The far edge is seen where the scene just beyond it lies behind the panel: out of the
+  // image, without depth or with something nearer there, the panel may go on.
+  const Eigen::Vector3d dir = c.closed_dir * std::cos(angle) + c.open_side * std::sin(angle);
+  const auto& in = s_.intrinsics;
+  const auto& depth = s_.depth_m[static_cast<std::size_t>(k)];
+  const double margin = 3.0 * g_.step;
+  int seen = 0, clear = 0;
+  for (int j = 1; j < 8; ++j) {
+    const Eigen::Vector3d p = c.hinge_point + dir * (reach + 0.015) +
+                              c.hinge_axis * (c.door_v0 + (c.door_v1 - c.door_v0) * j / 8.0);
+    if (p.z() <= 0.05) return std::nullopt;
+    const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
+    if (u < margin || v < margin || u > s_.width() - 1 - margin || v > s_.height() - 1 - margin) {
+      return std::nullopt;  // the edge runs out of the image
+    }
+    ++seen;
+    const float z = depth[static_cast<std::size_t>(std::lround(v)) * s_.width() +
+                          static_cast<std::size_t>(std::lround(u))];
+    clear += std::isfinite(z) && z > p.z() + 0.02;
+  }
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr, "door frame %d angle %.3f reach %.3f edge clear %d of %d\n", k, angle,
+                 reach, clear, seen);
+  }
+  if (seen < 4 || 4 * clear < 3 * seen) return std::nullopt;
+  return reach;
 }
 
 bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
@@ -812,33 +951,95 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
   // at the start. A patch larger than a handle (the hand on it, the arm) is not taken.
   const double hw = 0.5 * c.h.width_m - 0.005, hh = 0.5 * c.h.height_m - 0.005;
   const int frames = static_cast<int>(s_.depth_m.size());
+  const bool door = c.h.cls == ArticulationClass::kDoor;
+  // Doors: the reference (-1: the arm that reached in during the first fifth of the recording
+  // is gone from it where the door showed behind it), then the frames turned back about the
+  // hinge by their angle.
   std::vector<int> order{0, c.key_frame};
-  if (c.h.cls == ArticulationClass::kDrawer) {
-    for (int k = frames - 1; k >= 1; --k) {
-      if (k != c.key_frame) order.push_back(k);
-    }
+  if (door) order.insert(order.begin(), -1);
+  for (int k = frames - 1; k >= 1; --k) {
+    if (k != c.key_frame) order.push_back(k);
   }
+  // Doors: the rotation that takes the closed panel to frame k's.
+  const double sense =
+      door ? (c.hinge_axis.cross(c.closed_dir).dot(c.open_side) < 0 ? -1.0 : 1.0) : 1.0;
+  struct Found {
+    Eigen::Vector3d centre;
+    double ext_y, ext_z;
+    std::size_t cells;
+    int frame;
+  };
+  std::vector<Found> found;
+  // Once a patch is found, the frames with the part closed are searched for the bare handle
+  // behind it (below).
+  const double closed_state = door ? 0.005 : 0.003;
+  int closed_searched = 0;  // at most 6 of them (time)
   for (int k : order) {
-    if (blank_[static_cast<std::size_t>(k)]) continue;
-    double state = 0.0;
-    if (c.h.cls == ArticulationClass::kDrawer) {
-      state = c.states[static_cast<std::size_t>(k)];
-    } else if (k != 0) {
-      state = c.h.travel_m;  // doors: only the key frame, as before
+    if (k >= 0 && blank_[static_cast<std::size_t>(k)]) continue;
+    const double state = k > 0 ? c.states[static_cast<std::size_t>(k)] : 0.0;
+    if (!found.empty() && (state > closed_state || ++closed_searched > 6)) continue;
+    const Eigen::Vector3d shift = door ? Eigen::Vector3d::Zero() : Eigen::Vector3d(c.x_A * state);
+    const Eigen::Matrix3d back =
+        Eigen::AngleAxisd(door ? -sense * state : 0.0, c.hinge_axis.normalized())
+            .toRotationMatrix();
+    const auto point = [&](int cell) -> std::optional<Eigen::Vector3d> {
+      const auto p = k < 0 ? ref_at(cell) : at(k, cell);
+      if (!p) return std::nullopt;
+      if (!door) return Eigen::Vector3d(*p + shift);
+      return Eigen::Vector3d(c.hinge_point + back * (*p - c.hinge_point));
+    };
+    // Only the part of the image the searched volume (the outline, 1-8 cm out) projects into
+    // in this frame.
+    int u0 = 0, v0 = 0, u1 = g_.cols - 1, v1 = g_.rows - 1;
+    {
+      const auto& in = s_.intrinsics;
+      double umin = 1e9, vmin = 1e9, umax = -1e9, vmax = -1e9;
+      bool behind_camera = false;
+      for (const double sy : {-1.0, 1.0}) {
+        for (const double sz : {-1.0, 1.0}) {
+          for (const double out : {0.01, 0.08}) {
+            const Eigen::Vector3d closed =
+                c.centre0 + c.y_A * (sy * hw) + c.z_A * (sz * hh) - c.x_A * out;
+            const Eigen::Vector3d p =
+                door ? Eigen::Vector3d(c.hinge_point + back.transpose() * (closed - c.hinge_point))
+                     : Eigen::Vector3d(closed - shift);
+            if (p.z() <= 0.05) behind_camera = true;
+            if (behind_camera) continue;
+            const double u = in.fx * p.x() / p.z() + in.cx, v = in.fy * p.y() / p.z() + in.cy;
+            umin = std::min(umin, u);
+            umax = std::max(umax, u);
+            vmin = std::min(vmin, v);
+            vmax = std::max(vmax, v);
+          }
+        }
+      }
+      if (!behind_camera) {
+        u0 = std::clamp(static_cast<int>(std::floor(umin / g_.step)) - 2, 0, g_.cols - 1);
+        u1 = std::clamp(static_cast<int>(std::ceil(umax / g_.step)) + 2, 0, g_.cols - 1);
+        v0 = std::clamp(static_cast<int>(std::floor(vmin / g_.step)) - 2, 0, g_.rows - 1);
+        v1 = std::clamp(static_cast<int>(std::ceil(vmax / g_.step)) + 2, 0, g_.rows - 1);
+        if (umax < 0 || vmax < 0 || umin / g_.step > g_.cols || vmin / g_.step > g_.rows) continue;
+      }
     }
-    const Eigen::Vector3d shift = c.x_A * state;
-    std::vector<char> mask(static_cast<std::size_t>(g_.cols * g_.rows), 0);
+    Grid box;
+    box.step = g_.step;
+    box.cols = u1 - u0 + 1;
+    box.rows = v1 - v0 + 1;
+    std::vector<char> mask(static_cast<std::size_t>(box.cols * box.rows), 0);
+    const auto global = [&](int local) {
+      return g_.index(u0 + local % box.cols, v0 + local / box.cols);
+    };
     int count = 0;
-    for (int gv = 0; gv < g_.rows; ++gv) {
-      for (int gu = 0; gu < g_.cols; ++gu) {
+    for (int gv = v0; gv <= v1; ++gv) {
+      for (int gu = u0; gu <= u1; ++gu) {
         const int cell = g_.index(gu, gv);
-        const auto p = at(k, cell);
+        const auto p = point(cell);
         if (!p) continue;
-        const Eigen::Vector3d q = *p + shift - c.centre0;
+        const Eigen::Vector3d q = *p - c.centre0;
         const double out = -q.dot(c.x_A);
         if (out < 0.01 || out > 0.08) continue;
         if (std::abs(q.dot(c.y_A)) > hw || std::abs(q.dot(c.z_A)) > hh) continue;
-        mask[static_cast<std::size_t>(cell)] = 1;
+        mask[static_cast<std::size_t>(box.index(gu - u0, gv - v0))] = 1;
         ++count;
       }
     }
@@ -847,12 +1048,13 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
                    count);
     }
     if (count < 6) continue;
-    const std::vector<int> comp = largest_component(mask, g_);
+    std::vector<int> comp = largest_component(mask, box);
     if (comp.size() < 6) continue;
+    for (int& cell : comp) cell = global(cell);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     std::vector<double> outs, ys, zs;
     for (int cell : comp) {
-      const Eigen::Vector3d q = *at(k, cell) + shift;
+      const Eigen::Vector3d q = *point(cell);
       sum += q;
       outs.push_back(-(q - c.centre0).dot(c.x_A));
       ys.push_back((q - c.centre0).dot(c.y_A));
@@ -868,9 +1070,60 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
     const double front = percentile(outs, 0.9);
     const double along = -(centre - c.centre0).dot(c.x_A);
     centre += c.x_A * (along - std::max(0.0, front - 0.008));
-    return centre;
+    found.push_back({centre, ext_y, ext_z, comp.size(), k});
   }
-  return std::nullopt;
+  if (found.empty()) return std::nullopt;
+  // The demonstrator's hand on the handle stands in front of it: where the first patch was the
+  // hand (the handle under it in every frame before), frames that show the bare handle see a
+  // patch at the same height, nearer the front. Two or more of them, agreeing, are the handle.
+  const auto in_front = [&](const Eigen::Vector3d& p) { return -(p - c.centre0).dot(c.x_A); };
+  const auto height = [&](const Eigen::Vector3d& p) { return (p - c.centre0).dot(c.z_A); };
+  const auto across = [&](const Eigen::Vector3d& p) { return (p - c.centre0).dot(c.y_A); };
+  const Found& first = found.front();
+  std::vector<const Found*> behind;
+  // Only frames with the part closed: moved back by a state a little off, a patch moves too.
+  for (const Found& f : found) {
+    if (&f == &first) continue;
+    if (f.frame > 0 && c.states[static_cast<std::size_t>(f.frame)] > closed_state) continue;
+    if (in_front(f.centre) < in_front(first.centre) - 0.01 &&
+        std::abs(height(f.centre) - height(first.centre)) < 0.015 &&
+        std::abs(across(f.centre) - across(first.centre)) < 0.5 * first.ext_y + 0.03) {
+      behind.push_back(&f);
+    }
+  }
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    for (const auto& f : found) {
+      const Eigen::Vector3d q = f.centre - c.centre0;
+      std::fprintf(stderr, "  handle frame %d: at %.3f %.3f %.3f ext %.3f x %.3f (%zu cells)\n",
+                   f.frame, q.dot(c.x_A), q.dot(c.y_A), q.dot(c.z_A), f.ext_y, f.ext_z, f.cells);
+    }
+  }
+  // The largest group of them that agree within 6 mm out of the front and 1 cm in height.
+  std::vector<const Found*> best;
+  std::size_t best_cells = 0;
+  for (const Found* f : behind) {
+    std::vector<const Found*> group;
+    std::size_t cells = 0;
+    for (const Found* g : behind) {
+      if (std::abs(in_front(g->centre) - in_front(f->centre)) < 0.006 &&
+          std::abs(height(g->centre) - height(f->centre)) < 0.01) {
+        group.push_back(g);
+        cells += g->cells;
+      }
+    }
+    if (group.size() >= 2 && cells > best_cells) {
+      best_cells = cells;
+      best = std::move(group);
+    }
+  }
+  if (best.empty() || 5 * best_cells < first.cells) return first.centre;
+  std::vector<double> xs, ys, zs;
+  for (const Found* f : best) {
+    xs.push_back(f->centre.x());
+    ys.push_back(f->centre.y());
+    zs.push_back(f->centre.z());
+  }
+  return Eigen::Vector3d(percentile(xs, 0.5), percentile(ys, 0.5), percentile(zs, 0.5));
 }
 
 void Detector::evaluate(Candidate& c) const {
@@ -1313,6 +1566,34 @@ void Detector::evaluate(Candidate& c) const {
       for (std::size_t i = 0; i < c.door_lows.size(); ++i)
         std::fprintf(stderr, " %.3f..%.3f", c.door_lows[i], c.door_highs[i]);
       std::fprintf(stderr, "\n");
+    }
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "door reach %.3f; with a clear far edge:", reach);
+      for (double r : c.door_clear_reaches) std::fprintf(stderr, " %.3f", r);
+      std::fprintf(stderr, "\n");
+    }
+    {
+      // The key frame may have had the panel's far edge out of the image or behind the arm.
+      // The closed door in the reference shows all of it unless the arm was already in front;
+      // the frames that show the open panel's far edge against the scene behind it measure it
+      // too and say whether the closed panel ran on into a face flush with it.
+      const auto closed_reach = closed_door_reach(c);
+      std::optional<double> clear;
+      if (c.door_clear_reaches.size() >= 2) clear = percentile(c.door_clear_reaches, 0.5);
+      std::optional<double> better;
+      if (closed_reach && *closed_reach + pad > reach - 0.02 &&
+          (!clear || *closed_reach < *clear + 0.03)) {
+        better = *closed_reach;
+      } else if (clear) {
+        better = *clear;
+      }
+      if (better) {
+        // The reference's outermost cells lie within half a grid step of the edge.
+        reach = *better + (better == closed_reach ? 0.0 : pad);
+        c.occluded = false;
+        (axis_vertical ? c.h.width_m : c.h.height_m) = reach;
+        c.door_reach = reach;
+      }
     }
     if (c.door_lows.size() >= 3) {
       // Frames where part of the panel is hidden or out of view show less of it: the more

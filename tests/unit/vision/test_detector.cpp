@@ -13,6 +13,7 @@
 #include "core/sim/scenario.hpp"
 #include "core/sim/sim_camera.hpp"
 #include "core/vision/detector.hpp"
+#include "core/vision/evaluation.hpp"
 #include "core/vision/model_json.hpp"
 #include "core/vision/ply_export.hpp"
 
@@ -396,16 +397,41 @@ TEST(Detector, DoesNotTakeSlicesOfATurningDoorForADrawer) {
   fs::remove_all(rec.dir);
 }
 
-TEST(Detector, DoubtsADoorWhoseFarEdgeTheArmHides) {
+TEST(Detector, MeasuresADoorWhoseOpenFarEdgeIsHiddenFromItsClosedPanel) {
   // Seed 2026, sample 128: a door seen from the left, 40 degrees off its normal, opened by 59
   // degrees; the arm passes so close to the camera that it returns no depth, and it hides the
-  // open panel's far part. The reach from the hinge is a lower bound (14 cm short), so the
-  // answer must not be confident (it was, with 0.68).
-  const Recorded rec = record_sample("door_far_edge", 2026, 128);
+  // open panel's far part (its reach from the hinge was 14 cm short). Sample 111: a door 78 cm
+  // wide whose open panel runs out of the image (28 cm short). Before it opens, each is a whole
+  // panel in front of the cabinet's face: its reach comes from there. The arm's hand covers
+  // sample 128's handle at the start; the handle is the patch under it.
+  for (const int sample : {128, 111}) {
+    const Recorded rec = record_sample("door_far_edge", 2026, sample);
+    const vision::DetectionResult m = detect_with_up(rec);
+    ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << sample << ": " << m.reason;
+    EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.015) << sample;
+    EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.015) << sample;
+    ASSERT_TRUE(m.handle_C.has_value()) << sample;
+    const vision::SampleErrors e =
+        vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+    EXPECT_LT(e.handle_height_error_m, 0.01) << sample;
+    EXPECT_LT(e.handle_depth_error_m, 0.01) << sample;
+    EXPECT_TRUE(e.success) << sample;
+    fs::remove_all(rec.dir);
+  }
+}
+
+TEST(Detector, TakesTheHandleUnderTheHandThatCoversItAtTheStart) {
+  // Seed 2026, sample 16: the demonstrator's hand is on the door's knob from the first frames,
+  // so the reference shows hand and knob as one patch 2 cm too far out; the frames before the
+  // grasp and after the release show the bare knob nearer the door.
+  const Recorded rec = record_sample("hand_on_knob", 2026, 16);
   const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
-  EXPECT_LT(m.confidence, 0.5);
-  EXPECT_NE(m.reason.find("far edge"), std::string::npos) << m.reason;
+  ASSERT_TRUE(m.handle_C.has_value());
+  const vision::SampleErrors e =
+      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+  EXPECT_LT(e.handle_depth_error_m, 0.01);
+  EXPECT_LT(e.handle_height_error_m, 0.01);
   fs::remove_all(rec.dir);
 }
 
