@@ -276,8 +276,10 @@ struct Candidate {
   int tracked_frames = 0;
   double first_closed_fraction = 0.0;         // drawers: see track_drawer
   std::vector<double> door_lows, door_highs;  // doors: the panel's extent along the hinge
-  std::vector<double>
-      door_clear_reaches;  // doors: the panel's reach in frames its far edge is seen
+  // Doors: the panel's reach in the frames that show its far edge, and per frame the panel's
+  // cells at its angle.
+  std::vector<double> door_clear_reaches;
+  std::vector<std::vector<int>> door_cells;
   double hinge_gap_m = 0.0, hinge_gap_max_m = 1.0;  // doors: the open panel's start, its limit
   double max_speed = 0.0;        // drawers: the largest change of state between frames, per second
   bool force_prismatic = false;  // evaluate as a drawer whatever the track's planes turned
@@ -387,6 +389,7 @@ class Detector {
   void track_drawer(Candidate& c) const;
   void track_door(Candidate& c) const;
   std::optional<double> closed_door_reach(const Candidate& c) const;
+  std::optional<std::pair<double, double>> closed_door_span(const Candidate& c) const;
   std::optional<double> clear_door_reach(const Candidate& c, int k, double angle,
                                          const std::vector<std::pair<double, double>>& far) const;
   std::optional<Eigen::Vector3d> find_handle(const Candidate& c) const;
@@ -665,6 +668,7 @@ void Detector::track_door(Candidate& c) const {
   // about the hinge (the panel gives one angle, the arm scattered ones); few moved points there
   // means closed.
   c.states.assign(s_.depth_m.size(), 0.0);
+  c.door_cells.assign(s_.depth_m.size(), {});
   c.tracked_frames = 1;
   for (std::size_t k = 1; k < s_.depth_m.size(); ++k) {
     if (blank_[k]) {
@@ -677,7 +681,7 @@ void Detector::track_door(Candidate& c) const {
     std::vector<Eigen::Vector3d> points;
     // The moved points in the door's band along the hinge, within `limit` times its reach:
     // (angle, distance from the hinge, point).
-    const auto gather = [&](double limit, const auto& take) {
+    const auto gather = [&](double from_m, double limit, const auto& take) {
       for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
         if (!m[static_cast<std::size_t>(cell)]) continue;
         const auto p = at(static_cast<int>(k), cell);
@@ -686,12 +690,18 @@ void Detector::track_door(Candidate& c) const {
         const double along = q.dot(c.hinge_axis);
         if (along < c.door_v0 || along > c.door_v1) continue;
         const double dist = (q - c.hinge_axis * along).norm();
-        if (dist < 0.3 * c.door_reach || dist > limit * c.door_reach) continue;
+        if (dist < from_m || dist > limit * c.door_reach) continue;
         take(detail::door_angle(*p, c.hinge_point, c.hinge_axis, c.closed_dir, c.open_side), dist,
-             *p);
+             *p, cell);
       }
     };
-    gather(1.05, [&](double angle, double, const Eigen::Vector3d& p) {
+    // Near the hinge the panel barely moves and its points' angles scatter: not in the vote.
+    std::vector<std::pair<double, double>> near;  // (angle, distance from the hinge)
+    std::vector<int> cells;
+    gather(0.02, 1.05, [&](double angle, double dist, const Eigen::Vector3d& p, int cell) {
+      near.emplace_back(angle, dist);
+      cells.push_back(cell);
+      if (dist < 0.3 * c.door_reach) return;
       angles.push_back(angle);
       points.push_back(p);
     });
@@ -736,13 +746,20 @@ void Detector::track_door(Candidate& c) const {
         c.door_lows.push_back(percentile(along, 0.005));
         c.door_highs.push_back(percentile(along, 0.995));
       }
+      // The panel's cells: within 1.2 cm of its plane at that angle.
+      for (std::size_t i = 0; i < near.size(); ++i) {
+        if (std::abs(near[i].first - *v) * near[i].second < 0.012) {
+          c.door_cells[k].push_back(cells[i]);
+        }
+      }
       // Beyond the reach the key frame showed (its far edge may have been out of the image or
       // hidden there): the panel's own continuation.
       if (std::sin(*v) * c.door_reach >= 0.05) {
         std::vector<std::pair<double, double>> far;  // (angle, distance from the hinge)
-        gather(2.5, [&](double angle, double dist, const Eigen::Vector3d&) {
-          far.emplace_back(angle, dist);
-        });
+        gather(0.3 * c.door_reach, 2.5,
+               [&](double angle, double dist, const Eigen::Vector3d&, int) {
+                 far.emplace_back(angle, dist);
+               });
         if (const auto reach = clear_door_reach(c, static_cast<int>(k), *v, far)) {
           c.door_clear_reaches.push_back(*reach);
         }
@@ -759,6 +776,57 @@ void Detector::track_door(Candidate& c) const {
   for (std::size_t k = 1; k < c.states.size(); ++k) {
     c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
   }
+}
+
+std::optional<std::pair<double, double>> Detector::closed_door_span(const Candidate& c) const {
+  // The closed door's extent along the hinge in the reference: its plane's cells between the
+  // hinge and its reach, in a band 5 cm wider than the open panel showed, connected to those
+  // inside that band.
+  const double lo = c.door_v0 - 0.05, hi = c.door_v1 + 0.05;
+  const int n = g_.cols * g_.rows;
+  std::vector<char> mask(static_cast<std::size_t>(n), 0);
+  std::vector<double> xs(static_cast<std::size_t>(n), 0.0), vs(static_cast<std::size_t>(n), 0.0);
+  for (int cell = 0; cell < n; ++cell) {
+    const auto p = ref_at(cell);
+    if (!p || std::abs(c.closed.distance(*p)) > 0.008) continue;
+    const Eigen::Vector3d q = *p - c.hinge_point;
+    const double v = q.dot(c.hinge_axis), x = q.dot(c.closed_dir);
+    if (v < lo || v > hi || x < 0.02 || x > c.door_reach - 0.02) continue;
+    mask[static_cast<std::size_t>(cell)] = 1;
+    xs[static_cast<std::size_t>(cell)] = x;
+    vs[static_cast<std::size_t>(cell)] = v;
+  }
+  std::vector<int> best;
+  int best_inside = 0;
+  for (auto& comp : components(mask, g_)) {
+    int inside = 0;
+    for (int cell : comp) {
+      const double v = vs[static_cast<std::size_t>(cell)];
+      inside += v > c.door_v0 + 0.01 && v < c.door_v1 - 0.01;
+    }
+    if (inside > best_inside) {
+      best_inside = inside;
+      best = std::move(comp);
+    }
+  }
+  if (best.size() < 100) return std::nullopt;
+  std::vector<double> along, across;
+  for (int cell : best) {
+    along.push_back(vs[static_cast<std::size_t>(cell)]);
+    across.push_back(xs[static_cast<std::size_t>(cell)]);
+  }
+  const auto span = side_extent(along, across);
+  for (int cell : best) {
+    const int gu = cell % g_.cols, gv = cell / g_.cols;
+    const bool border = gu <= 2 || gv <= 2 || gu >= g_.cols - 3 || gv >= g_.rows - 3;
+    const double v = vs[static_cast<std::size_t>(cell)];
+    if (border && (v < span.first + 0.02 || v > span.second - 0.02)) return std::nullopt;
+  }
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr, "door closed in the reference along the hinge: %.3f..%.3f\n", span.first,
+                 span.second);
+  }
+  return span;
 }
 
 std::optional<double> Detector::closed_door_reach(const Candidate& c) const {
@@ -1608,6 +1676,19 @@ void Detector::evaluate(Candidate& c) const {
         (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;
       }
     }
+    // The open panel may show less of itself along the hinge than the closed door did (an edge
+    // seen at a grazing angle, or without depth beyond it). A few centimetres more there are
+    // the door's; much more is a neighbour joined to it.
+    // A side that runs to the band's limit is joined to something beside the door.
+    if (const auto span = closed_door_span(c)) {
+      const double limit_lo = c.door_v0 - 0.05, limit_hi = c.door_v1 + 0.05;
+      const double more_lo = v0 - span->first, more_hi = span->second - v1;
+      if (span->first > limit_lo + 0.01 && more_lo > 0.01 && more_lo < 0.04) v0 = span->first;
+      if (span->second < limit_hi - 0.01 && more_hi > 0.01 && more_hi < 0.04) v1 = span->second;
+      c.door_v0 = v0;
+      c.door_v1 = v1;
+      (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;
+    }
     c.centre0 = h + c.closed_dir * 0.5 * reach + a * 0.5 * (v0 + v1);
     c.centre0 -= c.x_A * c.closed.distance(c.centre0);
   } else {
@@ -1910,7 +1991,36 @@ DetectionResult Detector::run_lit() {
       }
     }
     Candidate as_drawer = c;
+    Candidate fresh = c;
     evaluate(c);
+    if (c.h.cls == ArticulationClass::kDoor && !c.states.empty()) {
+      // The track's largest plane need not be the door at its widest: the key frame may show it
+      // nearly closed, merged with the face, or the arm. Evaluated again from the frame the door
+      // was followed to its largest angle, with the panel's cells there.
+      const auto most = std::max_element(c.states.begin(), c.states.end());
+      const int k_open = static_cast<int>(most - c.states.begin());
+      const double key_state = c.states[static_cast<std::size_t>(c.key_frame)];
+      if (k_open != c.key_frame && *most >= 0.2 && key_state < 0.7 * *most &&
+          static_cast<int>(c.door_cells[static_cast<std::size_t>(k_open)].size()) >=
+              o_.min_moving_points) {
+        Candidate again = fresh;
+        again.key_frame = k_open;
+        again.region = c.door_cells[static_cast<std::size_t>(k_open)];
+        again.track_turn_rad = std::max(c.track_turn_rad, *most);
+        again.other_state = c.closed;
+        evaluate(again);
+        if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+          std::fprintf(stderr, "door keyed again at frame %d: %s %s score %.1f (was %s %.1f)\n",
+                       k_open, to_string(again.h.cls).c_str(), again.h.verdict.c_str(),
+                       again.h.score, c.h.verdict.c_str(), c.h.score);
+        }
+        const bool was_ok = c.h.verdict.empty();
+        if (again.h.cls == ArticulationClass::kDoor && again.h.verdict.empty() &&
+            (!was_ok || again.h.score > c.h.score)) {
+          c = std::move(again);
+        }
+      }
+    }
     if (c.h.cls != ArticulationClass::kDrawer && c.closed_angle < 0.07) {
       // Planes of the arm linked into a front's track can make a sliding front look as if it
       // turned. Followed as a drawer, a front that slides keeps most of its face at one offset
