@@ -239,10 +239,13 @@ struct CampaignOptions {
   int trials = 20;
   std::int64_t seed = 1;
   std::string preset = "mixed";
-  double speedup = 10.0;
+  // The fastest clock the campaign allows: 40 trials (seed 2026) ended in the same phases at
+  // 10x and 20x, with the same lateral forces within 0.1 N (docs/benchmarks.md).
+  double speedup = 20.0;
   std::string workspace = "drawerbench-campaign";
   bool json = false;
   int first_sample = 0;
+  int frames = 20;  // per demonstration, as in the detection benchmark's dataset
 };
 
 // A campaign's cell is set up as a lab sets one up: the robot reaches the part. The sample's
@@ -251,8 +254,7 @@ struct CampaignOptions {
 // singularity), no detector could make the trial work, and the sample is drawn again. Returns
 // the planner's refusal, or "" when the true model can be planned (or the planner does not take
 // that kind of part: then the trial itself reports it).
-std::string true_model_refusal(const sim::DatasetSample& sample, calibration::CalibrationFile cal,
-                               const fs::path& scratch) {
+std::string true_model_refusal(const sim::DatasetSample& sample, calibration::CalibrationFile cal) {
   // First the cheap test: the part's centre beyond the arm's reach (0.85 m from the shoulder
   // to the flange, plus the gripper and a margin) needs no recording to be refused.
   for (const auto& cab : sample.scenario.cabinets) {
@@ -273,8 +275,7 @@ std::string true_model_refusal(const sim::DatasetSample& sample, calibration::Ca
   d.frames = 2;
   d.write_labels = false;
   d.distractor.reset();
-  const auto truth = nlohmann::json::parse(sim::write_demonstration(sample.scenario, d, scratch));
-  fs::remove_all(scratch);
+  const auto truth = nlohmann::json::parse(sim::demonstration_truth(sample.scenario, d));
   vision::DetectionResult m;
   const bool door = truth["class"].get<std::string>() == "door";
   m.cls = door ? vision::ArticulationClass::kDoor : vision::ArticulationClass::kDrawer;
@@ -324,6 +325,10 @@ int run_campaign(const CampaignOptions& o) {
   if (!(o.speedup >= 1.0 && o.speedup <= 20.0)) {
     throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
   }
+  if (o.frames < 5 || o.frames > 300) {
+    throw InputError("--frames", "", "value " + std::to_string(o.frames),
+                     "use 5..300 frames per demonstration (the detector needs at least 5)");
+  }
   bool known = false;
   for (const auto& p : sim::dataset_presets()) known = known || p.name == o.preset;
   if (!known) {
@@ -352,7 +357,7 @@ int run_campaign(const CampaignOptions& o) {
       sim::DatasetSample sample;
       for (int tries = 0;; ++tries) {
         sample = sim::generate_sample(o.preset, static_cast<std::uint64_t>(o.seed), next_sample++);
-        const std::string refusal = true_model_refusal(sample, cal, folder / "reach-check");
+        const std::string refusal = true_model_refusal(sample, cal);
         if (refusal.empty()) break;
         ++redrawn;
         // The reason without the numbers, so that the summary groups them.
@@ -367,6 +372,8 @@ int run_campaign(const CampaignOptions& o) {
       SimTrialConfig cfg;
       cfg.scenario = sample.scenario;
       cfg.demo = sample.demo;
+      cfg.demo.frames = o.frames;
+      cfg.demo.write_labels = false;  // the simulator's segmentation: datasets only
       cfg.demo.close_again = true;
       cfg.speedup = o.speedup;
       cfg.quiet = true;
@@ -515,6 +522,9 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
   cp->add_option("--preset", c->preset, "conditions (sim dataset presets: mixed, thesis, hard)")
       ->capture_default_str();
   cp->add_option("--speedup", c->speedup, "simulated clock speed-up")->capture_default_str();
+  cp->add_option("--frames", c->frames,
+                 "frames per demonstration (the detection benchmark's dataset has 20)")
+      ->capture_default_str();
   cp->add_option("--workspace", c->workspace, "workspace folder for the logs")
       ->capture_default_str();
   cp->add_flag("--json", c->json, "print JSON");

@@ -162,8 +162,11 @@ json matrix_json(const Eigen::Isometry3d& t) {
 
 }  // namespace
 
-std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
-                                const std::filesystem::path& out) {
+namespace {
+
+// The demonstration: rendered and written to *out, or (out == nullptr) only its ground truth.
+std::string demonstration(const Scenario& scenario, const DemoOptions& o,
+                          const std::filesystem::path* out) {
   if (o.frames < 2 || o.frames > 10000) {
     throw InputError("--frames", "", std::to_string(o.frames) + " frames", "use 2..10000");
   }
@@ -302,7 +305,8 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
   const auto& k = o.camera.intrinsics;
   meta.intrinsics = {k.width, k.height, k.fx, k.fy, k.cx, k.cy};
   meta.depth_scale_m = o.camera.depth.depth_scale_m;
-  recording::DemonstrationWriter writer(out, meta);
+  std::optional<recording::DemonstrationWriter> writer;
+  if (out) writer.emplace(*out, meta);
 
   SimCamera camera(o.camera);
   std::mt19937_64 rng(scenario.seed * 0x9E3779B97F4A7C15ULL + 17);
@@ -367,6 +371,13 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
       extra.push_back(std::move(box));
     }
     extra.insert(extra.end(), o.clutter.begin(), o.clutter.end());
+    if (!writer) {
+      // Only the truth: the scene once (its labels), no frames.
+      if (i == 0) camera.set_scene(model_cell ? *model_cell : cell, std::move(extra));
+      states.push_back(state);
+      frames_gt.push_back({{"index", i}, {door ? "state_rad" : "state_m", state}});
+      continue;
+    }
     camera.set_scene(model_cell ? *model_cell : cell, std::move(extra));
     const auto frame = camera.capture(T_B_C, rng);
     states.push_back(state);
@@ -382,8 +393,8 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
         f.labels[p] = static_cast<std::uint16_t>(std::min<std::uint32_t>(frame->label[p], 65535U));
       }
     }
-    writer.add(f, t, tcp.to_array(), q);
-    frames_gt.push_back({{"index", static_cast<int>(writer.meta().frames.size()) - 1},
+    writer->add(f, t, tcp.to_array(), q);
+    frames_gt.push_back({{"index", static_cast<int>(writer->meta().frames.size()) - 1},
                          {door ? "state_rad" : "state_m", state}});
   }
 
@@ -415,8 +426,19 @@ std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
     gt["hinge_axis_C"] = {axis.x(), axis.y(), axis.z()};
   }
   const std::string text = gt.dump(2) + "\n";
-  writer.write_json("ground_truth.json", text);
+  if (writer) writer->write_json("ground_truth.json", text);
   return text;
+}
+
+}  // namespace
+
+std::string write_demonstration(const Scenario& scenario, const DemoOptions& o,
+                                const std::filesystem::path& out) {
+  return demonstration(scenario, o, &out);
+}
+
+std::string demonstration_truth(const Scenario& scenario, const DemoOptions& o) {
+  return demonstration(scenario, o, nullptr);
 }
 
 }  // namespace drawerbench::sim

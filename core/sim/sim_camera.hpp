@@ -85,4 +85,9 @@ struct DemoOptions {
 std::string write_demonstration(const Scenario& scenario, const DemoOptions& options,
                                 const std::filesystem::path& out);
 
+// The ground truth write_demonstration would write, without rendering or writing anything (the
+// frames' indices are 0..frames-1: no frame is dropped). For checks that need only the truth,
+// such as whether the robot can work in a drawn cell.
+std::string demonstration_truth(const Scenario& scenario, const DemoOptions& options);
+
 }  // namespace drawerbench::sim

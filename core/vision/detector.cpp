@@ -280,6 +280,11 @@ struct Candidate {
   // cells at its angle.
   std::vector<double> door_clear_reaches;
   std::vector<std::vector<int>> door_cells;
+  // Doors found by the hinge search (hinge_search): their closed plane, hinge and largest angle.
+  std::optional<Plane> forced_closed;
+  std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> forced_hinge;  // point, axis
+  double forced_angle = 0.0;
+  bool closed_found = false;                        // evaluate found the plane it closed onto
   double hinge_gap_m = 0.0, hinge_gap_max_m = 1.0;  // doors: the open panel's start, its limit
   double max_speed = 0.0;        // drawers: the largest change of state between frames, per second
   bool force_prismatic = false;  // evaluate as a drawer whatever the track's planes turned
@@ -389,10 +394,27 @@ class Detector {
   void track_drawer(Candidate& c) const;
   void track_door(Candidate& c) const;
   std::optional<double> closed_door_reach(const Candidate& c) const;
+  // How far a door's hinge is from the nearer of vertical and horizontal-in-its-front (degrees).
+  double hinge_tilt_deg(const Candidate& c) const {
+    const Eigen::Vector3d a = c.hinge_axis.normalized();
+    const double to_up = std::acos(std::clamp(std::abs(a.dot(up_)), 0.0, 1.0));
+    const double to_level = std::asin(std::clamp(std::abs(a.dot(up_)), 0.0, 1.0));
+    return std::min(to_up, to_level) * 180.0 / M_PI;
+  }
+  struct HingeFound {
+    Eigen::Vector3d point, axis;
+    int frame = 0;           // where the door was found at its largest angle
+    double angle = 0.0;      // that angle
+    std::vector<int> cells;  // the panel's cells there
+    double explained = 0.0;  // share of the moved points in front of the face the door explains
+  };
+  std::optional<HingeFound> hinge_search(const Candidate& c) const;
   std::optional<std::pair<double, double>> closed_door_span(const Candidate& c) const;
   std::optional<double> clear_door_reach(const Candidate& c, int k, double angle,
                                          const std::vector<std::pair<double, double>>& far) const;
-  std::optional<Eigen::Vector3d> find_handle(const Candidate& c) const;
+  // `under_hand`: also look for the bare handle under the demonstrator's hand (the chosen
+  // hypothesis; the others keep the first patch found, for the operator to accept).
+  std::optional<Eigen::Vector3d> find_handle(const Candidate& c, bool under_hand = true) const;
   bool consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0, Eigen::Vector3d& point,
                        Eigen::Vector3d& axis, int& planes) const;
 
@@ -778,6 +800,154 @@ void Detector::track_door(Candidate& c) const {
   }
 }
 
+std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) const {
+  // A door turns about a line in its closed plane, along "up": in every frame its panel's
+  // points lie on one ray from that line, seen along it. For each position of the line across
+  // the candidate (1 cm steps, then 2 mm) and each side the panel may lie on, the moved points
+  // in front of the closed plane are binned by their angle about it; the frames' peaks add up.
+  // The arm's points scatter over the angles, a panel's do not. Only vertical hinges: a flap's
+  // horizontal one scores as well on the arm's points moving up and down in front of a door
+  // (the tracked planes still find flaps).
+  const Plane& pl = c.closed;
+  std::vector<Eigen::Vector3d> p0;
+  for (int cell : c.region) {
+    if (const auto p = ref_at(cell)) p0.push_back(*p);
+  }
+  if (p0.size() < 50) return std::nullopt;
+  Eigen::Vector3d o = Eigen::Vector3d::Zero();
+  for (const auto& p : p0) o += p;
+  o /= static_cast<double>(p0.size());
+  o -= pl.n * pl.distance(o);
+  const Eigen::Vector3d x_A = pl.n;
+  Eigen::Vector3d z_A = up_ - x_A * x_A.dot(up_);
+  if (z_A.norm() < 0.3) return std::nullopt;
+  z_A.normalize();
+  const Eigen::Vector3d y_A = z_A.cross(x_A);
+  // Per frame, the moved points in front of the plane (at most 600, evenly).
+  struct Pt {
+    double along_y, along_z, out;
+    int cell;
+  };
+  const int frames = static_cast<int>(s_.depth_m.size());
+  std::vector<std::vector<Pt>> pts(static_cast<std::size_t>(frames));
+  std::size_t total = 0;
+  for (int k = 1; k < frames; ++k) {
+    if (blank_[static_cast<std::size_t>(k)]) continue;
+    const auto& m = moved_mask(k);
+    std::vector<int> cells;
+    for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+      if (m[static_cast<std::size_t>(cell)]) cells.push_back(cell);
+    }
+    const std::size_t stride = std::max<std::size_t>(1, cells.size() / 600);
+    for (std::size_t i = 0; i < cells.size(); i += stride) {
+      const auto p = at(k, cells[i]);
+      if (!p) continue;
+      const Eigen::Vector3d q = *p - o;
+      const double out = -q.dot(x_A);
+      if (out < 0.015 || out > 1.5) continue;
+      pts[static_cast<std::size_t>(k)].push_back({q.dot(y_A), q.dot(z_A), out, cells[i]});
+    }
+    total += pts[static_cast<std::size_t>(k)].size();
+  }
+  if (total < 200) return std::nullopt;
+  // The candidate's extent across its plane (in the reference).
+  std::vector<double> ys, zs;
+  for (const auto& p : p0) {
+    ys.push_back((p - o).dot(y_A));
+    zs.push_back((p - o).dot(z_A));
+  }
+  const double bin = 0.02;
+  const int bins = static_cast<int>(std::ceil(1.9 / bin));
+  // Along the line, the candidate's extent and 10 cm more.
+  const double z_lo = percentile(zs, 0.02) - 0.1, z_hi = percentile(zs, 0.98) + 0.1;
+  struct Best {
+    double score = 0.0, eta = 0.0, sense = 1.0;
+  } best;
+  const auto score_of = [&](double eta, double sense, std::vector<std::pair<double, int>>* peaks) {
+    double score = 0.0;
+    std::vector<int> hist(static_cast<std::size_t>(bins));
+    for (int k = 1; k < frames; ++k) {
+      std::fill(hist.begin(), hist.end(), 0);
+      int n = 0;
+      for (const Pt& p : pts[static_cast<std::size_t>(k)]) {
+        if (p.along_z < z_lo || p.along_z > z_hi) continue;
+        const double across = sense * (p.along_y - eta);
+        const double r = std::hypot(across, p.out);
+        if (r < 0.08) continue;
+        const double phi = std::atan2(p.out, across);
+        if (phi < 0.02 || phi >= 1.9) continue;
+        ++hist[static_cast<std::size_t>(phi / bin)];
+        ++n;
+      }
+      int peak = 0, at_bin = 0;
+      for (int i = 1; i + 1 < bins; ++i) {
+        const int v = hist[static_cast<std::size_t>(i - 1)] + hist[static_cast<std::size_t>(i)] +
+                      hist[static_cast<std::size_t>(i + 1)];
+        if (v > peak) {
+          peak = v;
+          at_bin = i;
+        }
+      }
+      if (peaks) peaks->emplace_back(peak >= 15 ? (at_bin + 0.5) * bin : -1.0, peak);
+      if (peak >= 15) score += peak;
+    }
+    return score;
+  };
+  const double lo = percentile(ys, 0.02) - 0.15, hi = percentile(ys, 0.98) + 0.15;
+  for (const double sense : {1.0, -1.0}) {
+    for (double eta = lo; eta <= hi; eta += 0.01) {
+      const double sc = score_of(eta, sense, nullptr);
+      if (sc > best.score) best = {sc, eta, sense};
+    }
+  }
+  if (best.score <= 0.0) return std::nullopt;
+  for (double eta = best.eta - 0.01; eta <= best.eta + 0.01; eta += 0.002) {
+    const double sc = score_of(eta, best.sense, nullptr);
+    if (sc > best.score) best.score = sc, best.eta = eta;
+  }
+  std::vector<std::pair<double, int>> peaks;  // per frame from 1: (angle or -1, support)
+  score_of(best.eta, best.sense, &peaks);
+  HingeFound f;
+  f.axis = z_A;
+  f.point = o + y_A * best.eta;
+  f.explained = best.score / static_cast<double>(total);
+  // The key frame: the best-supported panel; the largest angle: among the well-supported ones
+  // (a few of the arm's points at one angle in a frame with the door closed are not the door).
+  int most = 0;
+  for (const auto& [a, n] : peaks) {
+    if (a > 0.0) most = std::max(most, n);
+  }
+  f.angle = -1.0;
+  for (int k = 1; k < frames; ++k) {
+    const auto [a, n] = peaks[static_cast<std::size_t>(k - 1)];
+    if (a <= 0.0 || 2 * n < most) continue;
+    if (n == most && f.frame == 0) f.frame = k;
+    f.angle = std::max(f.angle, a);
+  }
+  if (f.angle <= 0.0 || f.frame == 0) return std::nullopt;
+  const double key_angle = peaks[static_cast<std::size_t>(f.frame - 1)].first;
+  // The panel's cells at that angle in that frame (within 1.5 cm of its plane).
+  const Eigen::Vector3d& u = y_A;
+  const auto& m = moved_mask(f.frame);
+  for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+    if (!m[static_cast<std::size_t>(cell)]) continue;
+    const auto p = at(f.frame, cell);
+    if (!p) continue;
+    const Eigen::Vector3d q = *p - f.point;
+    const double across = best.sense * q.dot(u), out = -q.dot(x_A);
+    const double r = std::hypot(across, out);
+    if (r < 0.03) continue;
+    if (std::abs(std::atan2(out, across) - key_angle) * r < 0.015) f.cells.push_back(cell);
+  }
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr,
+                 "hinge search: hinge at %.3f (side %+.0f), explains %.2f of %zu points; "
+                 "largest angle %.3f in frame %d, %zu cells\n",
+                 best.eta, best.sense, f.explained, total, f.angle, f.frame, f.cells.size());
+  }
+  return f;
+}
+
 std::optional<std::pair<double, double>> Detector::closed_door_span(const Candidate& c) const {
   // The closed door's extent along the hinge in the reference: its plane's cells between the
   // hinge and its reach, in a band 5 cm wider than the open panel showed, connected to those
@@ -1012,7 +1182,7 @@ bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
   return true;
 }
 
-std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
+std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool under_hand) const {
   // Points standing 1-8 cm out of the front, inside its outline. The first frame is tried first
   // (the arm reaches the handle later), then the key frame, then (drawers) the others from the
   // last, each moved back by its state: the demonstrator's arm may hang in front of the handle
@@ -1045,7 +1215,7 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c) const {
   for (int k : order) {
     if (k >= 0 && blank_[static_cast<std::size_t>(k)]) continue;
     const double state = k > 0 ? c.states[static_cast<std::size_t>(k)] : 0.0;
-    if (!found.empty() && (state > closed_state || ++closed_searched > 6)) continue;
+    if (!found.empty() && (!under_hand || state > closed_state || ++closed_searched > 6)) continue;
     const Eigen::Vector3d shift = door ? Eigen::Vector3d::Zero() : Eigen::Vector3d(c.x_A * state);
     const Eigen::Matrix3d back =
         Eigen::AngleAxisd(door ? -sense * state : 0.0, c.hinge_axis.normalized())
@@ -1246,19 +1416,23 @@ void Detector::evaluate(Candidate& c) const {
     for (int v : hist) std::fprintf(stderr, " %d", v);
     std::fprintf(stderr, "\n");
   }
+  if (c.forced_closed) closed = *c.forced_closed;
   if (!closed) {
     c.h.verdict = "no plane behind the moving plane in the first frame (nothing it closed onto)";
     return;
   }
   c.closed = *closed;
   if (c.closed.n.z() < 0) c.closed = {-c.closed.n, -c.closed.d};
+  c.closed_found = true;
   std::size_t closed_in = 0;
   for (const auto& p : p0) closed_in += std::abs(c.closed.distance(p)) < o_.plane_inlier_m;
   double closed_fraction = static_cast<double>(closed_in) / static_cast<double>(p0.size());
   // Drawer or door: did the plane keep its orientation over its track, or turn?
   const double closed_angle = std::acos(std::clamp(c.closed.n.dot(c.open.n), -1.0, 1.0));
   c.closed_angle = closed_angle;
-  const double angle = std::max(c.track_turn_rad, c.track_turn_rad > 0.14 ? closed_angle : 0.0);
+  const double angle =
+      c.forced_hinge ? std::max(c.forced_angle, closed_angle)
+                     : std::max(c.track_turn_rad, c.track_turn_rad > 0.14 ? closed_angle : 0.0);
   c.x_A = c.closed.n;
   // Canonical in-plane axes from "up".
   Eigen::Vector3d z = up_ - c.x_A * c.x_A.dot(up_);
@@ -1269,7 +1443,7 @@ void Detector::evaluate(Candidate& c) const {
   c.z_A = z.normalized();
   c.y_A = c.z_A.cross(c.x_A);
 
-  if (angle < 0.07 || c.force_prismatic) {
+  if ((angle < 0.07 || c.force_prismatic) && !c.forced_hinge) {
     // Prismatic: the front keeps its orientation and slides along its normal. Its offset along
     // the normal is followed frame by frame (in oblique views the open front no longer covers
     // its closed footprint, so the same pixels cannot be compared with frame 0).
@@ -1496,7 +1670,7 @@ void Detector::evaluate(Candidate& c) const {
     centre -= c.x_A * c.open.distance(centre);  // onto the open plane
     centre += c.x_A * (c.closed.d - c.open.d);  // back to the closed state
     c.centre0 = centre;
-  } else if (angle > o_.min_angle_rad) {
+  } else if (angle > o_.min_angle_rad || c.forced_hinge) {
     // Revolute: the hinge is the line any two states of the door share. The closed plane is
     // frame 0's when it contains the hinge direction the track shows, else the track's other
     // state stands in for it.
@@ -1505,7 +1679,10 @@ void Detector::evaluate(Candidate& c) const {
     mean0 /= static_cast<double>(p0.size());
     Eigen::Vector3d a, h;
     int hinge_planes = 0;
-    if (!consensus_hinge(c, mean0, h, a, hinge_planes)) {
+    if (c.forced_hinge) {
+      h = c.forced_hinge->first;
+      a = c.forced_hinge->second;
+    } else if (!consensus_hinge(c, mean0, h, a, hinge_planes)) {
       a = c.other_state.n.cross(c.open.n).normalized();
       if (std::abs(c.closed.n.dot(a)) > 0.09 || closed_angle < o_.min_angle_rad) {
         c.closed = c.other_state;
@@ -1729,6 +1906,11 @@ void Detector::evaluate(Candidate& c) const {
                   " m/s), faster than a hand opens a drawer: not a front followed continuously";
   } else if (closed_fraction < 0.2) {
     c.h.verdict = "its pixels in the first frame are not one plane (not a closed front)";
+  } else if (const double tilt = hinge_tilt_deg(c);
+             c.h.cls == ArticulationClass::kDoor && o_.up_in_camera && tilt > 15.0) {
+    // Hinges are vertical (doors) or horizontal (flaps); the capture pose says where up is.
+    c.h.verdict = "its hinge is " + std::to_string(static_cast<int>(std::lround(tilt))) +
+                  " deg from both vertical and horizontal: not a door's";
   } else if (c.h.cls == ArticulationClass::kDoor && c.hinge_gap_m > 1.5 * c.hinge_gap_max_m) {
     c.h.verdict = "its open panel starts " + std::to_string(c.hinge_gap_m) +
                   " m from the line its states share: not a door turning about it";
@@ -1963,6 +2145,13 @@ DetectionResult Detector::run_lit() {
   std::sort(tracks.begin(), tracks.end(),
             [&](const Track& x, const Track& y) { return track_weight(x) > track_weight(y); });
   std::vector<Candidate> candidates;
+  // Candidates that failed a check, for the hinge search below: as set up, as first evaluated,
+  // and where they stand in `candidates`.
+  struct Rescue {
+    Candidate fresh, first_try;
+    std::size_t index;
+  };
+  std::vector<Rescue> rescues;
   for (std::size_t t = 0; t < tracks.size() && t < 4; ++t) {
     // The track's key frame: where its plane is largest.
     int key_member = tracks[t].members.front();
@@ -1993,6 +2182,9 @@ DetectionResult Detector::run_lit() {
     Candidate as_drawer = c;
     Candidate fresh = c;
     evaluate(c);
+    // As first evaluated, for the hinge search (only a candidate that failed a check needs it).
+    std::optional<Candidate> first_try;
+    if (!c.h.verdict.empty() && c.closed_found) first_try = c;
     if (c.h.cls == ArticulationClass::kDoor && !c.states.empty()) {
       // The track's largest plane need not be the door at its widest: the key frame may show it
       // nearly closed, merged with the face, or the arm. Evaluated again from the frame the door
@@ -2041,7 +2233,40 @@ DetectionResult Detector::run_lit() {
       }
       if (slides && (!door_ok || as_drawer.h.score >= 2.0 * c.h.score)) c = std::move(as_drawer);
     }
+    if (!c.h.verdict.empty() && first_try) {
+      rescues.push_back({std::move(fresh), std::move(*first_try), candidates.size()});
+    }
     candidates.push_back(std::move(c));
+  }
+  const auto valid = [](const Candidate& x) {
+    return x.h.verdict.empty() && x.h.cls != ArticulationClass::kUnknown;
+  };
+  if (std::none_of(candidates.begin(), candidates.end(), valid)) {
+    // No valid part as tracked (a jump, a hinge that explains nothing, too little turn):
+    // perhaps a door whose planes the tracks cut apart. Its hinge searched for directly, each
+    // candidate is evaluated again from the frame the door turned most, and kept when it passes
+    // every check.
+    for (const Rescue& rescue : rescues) {
+      const auto hinge = hinge_search(rescue.first_try);
+      if (!hinge || hinge->explained < 0.3 || hinge->angle < o_.min_angle_rad ||
+          static_cast<int>(hinge->cells.size()) < o_.min_moving_points) {
+        continue;
+      }
+      Candidate again = rescue.fresh;
+      again.key_frame = hinge->frame;
+      again.region = hinge->cells;
+      again.forced_closed = rescue.first_try.closed;
+      again.forced_hinge = std::make_pair(hinge->point, hinge->axis);
+      again.forced_angle = hinge->angle;
+      evaluate(again);
+      if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+        std::fprintf(stderr, "door from the hinge search: %s %s score %.1f\n",
+                     to_string(again.h.cls).c_str(), again.h.verdict.c_str(), again.h.score);
+      }
+      if (valid(again) && again.h.cls == ArticulationClass::kDoor) {
+        candidates[rescue.index] = std::move(again);
+      }
+    }
   }
   // The best-scored candidate without a reason against it wins: one that failed a check (a
   // jump, a hinge that explains nothing) does not hide a valid one behind it.
@@ -2064,7 +2289,7 @@ DetectionResult Detector::run_lit() {
       c.h.hinge_point_C = c.hinge_point;
       c.h.hinge_axis_C = c.hinge_axis;
     }
-    c.h.handle_C = find_handle(c);
+    c.h.handle_C = find_handle(c, &c == &candidates.front());
   }
   for (const auto& c : candidates) r.hypotheses.push_back(c.h);
   const Candidate* best = candidates.empty() ? nullptr : &candidates.front();

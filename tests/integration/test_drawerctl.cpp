@@ -1077,6 +1077,9 @@ TEST(Drawerctl, CampaignPrintsTheThesisTablesAndTotals) {
   const auto bad = run("campaign --preset nowhere");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.out.find("--preset"), std::string::npos) << bad.out;
+  const auto few = run("campaign --frames 3");
+  EXPECT_EQ(few.status, 2);
+  EXPECT_NE(few.out.find("--frames"), std::string::npos) << few.out;
   std::filesystem::remove_all(ws);
 }
 

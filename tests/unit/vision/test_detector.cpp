@@ -420,6 +420,44 @@ TEST(Detector, MeasuresADoorWhoseOpenFarEdgeIsHiddenFromItsClosedPanel) {
   }
 }
 
+TEST(Detector, FindsADoorItsTracksCutApartBySearchingItsHinge) {
+  // Seed 2026, sample 52: a door seen from below, opened by 52 degrees in a few frames; its
+  // planes fell into tracks that moved in jumps or explained no hinge, so nothing was valid.
+  // Searched for directly (the vertical line in the closed plane about which the frames' moved
+  // points line up), the hinge makes it a door within the limits.
+  const Recorded rec = record_sample("hinge_search", 2026, 52);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  const vision::SampleErrors e =
+      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+  EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
+                         << ", height " << e.height_error_m;
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, TakesNoDoorWhoseHingeIsNeitherVerticalNorHorizontal) {
+  // Seed 2026, sample 5: a drawer, and the demonstrator's arm beside it; planes of the arm met
+  // the closed plane in lines 30-40 degrees from vertical and made door hypotheses that passed
+  // every other check. Doors turn about vertical hinges, flaps about horizontal ones: such a
+  // hinge is refused with its reason, and no door hypothesis left standing has one.
+  const Recorded rec = record_sample("tilted_hinge", 2026, 5);
+  const vision::DetectionResult m = detect_with_up(rec);
+  EXPECT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const Eigen::Vector3d up = up_in_camera(rec.seq, rec.truth);
+  int refused = 0;
+  for (const auto& h : m.hypotheses) {
+    if (h.verdict.find("from both vertical and horizontal") != std::string::npos) ++refused;
+    const bool standing = h.verdict == "chosen" || h.verdict.rfind("lower score", 0) == 0;
+    if (h.cls != vision::ArticulationClass::kDoor || !standing) continue;
+    ASSERT_TRUE(h.hinge_axis_C.has_value());
+    const double tilt = angle_deg(*h.hinge_axis_C, up);
+    const double off = std::min({tilt, 180.0 - tilt, std::abs(90.0 - tilt)});
+    EXPECT_LT(off, 15.0) << h.verdict;
+  }
+  EXPECT_GE(refused, 1);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, TakesTheHandleUnderTheHandThatCoversItAtTheStart) {
   // Seed 2026, sample 16: the demonstrator's hand is on the door's knob from the first frames,
   // so the reference shows hand and knob as one patch 2 cm too far out; the frames before the
