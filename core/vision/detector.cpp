@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <numeric>
 #include <queue>
 #include <set>
@@ -410,6 +411,10 @@ class Detector {
   };
   std::optional<HingeFound> hinge_search(const Candidate& c) const;
   std::optional<std::pair<double, double>> closed_door_span(const Candidate& c) const;
+  std::vector<int> closed_region(const Candidate& c, double v_lo, double v_hi, double x_lo,
+                                 double x_hi, const std::function<bool(double x, double v)>& counts,
+                                 std::vector<double>& xs, std::vector<double>& vs) const;
+  bool at_image_border(int cell) const;  // within three grid cells of the image border
   std::optional<double> clear_door_reach(const Candidate& c, int k, double angle,
                                          const std::vector<std::pair<double, double>>& far) const;
   // `under_hand`: also look for the bare handle under the demonstrator's hand (the chosen
@@ -948,37 +953,54 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
   return f;
 }
 
-std::optional<std::pair<double, double>> Detector::closed_door_span(const Candidate& c) const {
-  // The closed door's extent along the hinge in the reference: its plane's cells between the
-  // hinge and its reach, in a band 5 cm wider than the open panel showed, connected to those
-  // inside that band.
-  const double lo = c.door_v0 - 0.05, hi = c.door_v1 + 0.05;
+std::vector<int> Detector::closed_region(const Candidate& c, double v_lo, double v_hi, double x_lo,
+                                         double x_hi,
+                                         const std::function<bool(double x, double v)>& counts,
+                                         std::vector<double>& xs, std::vector<double>& vs) const {
+  // The reference's cells on the closed door's plane with v along the hinge and x from it
+  // inside the window; of their connected regions, the one with the most cells `counts`.
   const int n = g_.cols * g_.rows;
   std::vector<char> mask(static_cast<std::size_t>(n), 0);
-  std::vector<double> xs(static_cast<std::size_t>(n), 0.0), vs(static_cast<std::size_t>(n), 0.0);
+  xs.assign(static_cast<std::size_t>(n), 0.0);
+  vs.assign(static_cast<std::size_t>(n), 0.0);
   for (int cell = 0; cell < n; ++cell) {
     const auto p = ref_at(cell);
     if (!p || std::abs(c.closed.distance(*p)) > 0.008) continue;
     const Eigen::Vector3d q = *p - c.hinge_point;
     const double v = q.dot(c.hinge_axis), x = q.dot(c.closed_dir);
-    if (v < lo || v > hi || x < 0.02 || x > c.door_reach - 0.02) continue;
+    if (v < v_lo || v > v_hi || x < x_lo || x > x_hi) continue;
     mask[static_cast<std::size_t>(cell)] = 1;
     xs[static_cast<std::size_t>(cell)] = x;
     vs[static_cast<std::size_t>(cell)] = v;
   }
   std::vector<int> best;
-  int best_inside = 0;
+  int best_count = 0;
   for (auto& comp : components(mask, g_)) {
-    int inside = 0;
+    int count = 0;
     for (int cell : comp) {
-      const double v = vs[static_cast<std::size_t>(cell)];
-      inside += v > c.door_v0 + 0.01 && v < c.door_v1 - 0.01;
+      count += counts(xs[static_cast<std::size_t>(cell)], vs[static_cast<std::size_t>(cell)]);
     }
-    if (inside > best_inside) {
-      best_inside = inside;
+    if (count > best_count) {
+      best_count = count;
       best = std::move(comp);
     }
   }
+  return best;
+}
+
+bool Detector::at_image_border(int cell) const {
+  const int gu = cell % g_.cols, gv = cell / g_.cols;
+  return gu <= 2 || gv <= 2 || gu >= g_.cols - 3 || gv >= g_.rows - 3;
+}
+
+std::optional<std::pair<double, double>> Detector::closed_door_span(const Candidate& c) const {
+  // The closed door's extent along the hinge in the reference: its plane's cells between the
+  // hinge and its reach, in a band 5 cm wider than the open panel showed, connected to those
+  // inside that band.
+  std::vector<double> xs, vs;
+  const std::vector<int> best = closed_region(
+      c, c.door_v0 - 0.05, c.door_v1 + 0.05, 0.02, c.door_reach - 0.02,
+      [&](double, double v) { return v > c.door_v0 + 0.01 && v < c.door_v1 - 0.01; }, xs, vs);
   if (best.size() < 100) return std::nullopt;
   std::vector<double> along, across;
   for (int cell : best) {
@@ -987,10 +1009,10 @@ std::optional<std::pair<double, double>> Detector::closed_door_span(const Candid
   }
   const auto span = side_extent(along, across);
   for (int cell : best) {
-    const int gu = cell % g_.cols, gv = cell / g_.cols;
-    const bool border = gu <= 2 || gv <= 2 || gu >= g_.cols - 3 || gv >= g_.rows - 3;
     const double v = vs[static_cast<std::size_t>(cell)];
-    if (border && (v < span.first + 0.02 || v > span.second - 0.02)) return std::nullopt;
+    if (at_image_border(cell) && (v < span.first + 0.02 || v > span.second - 0.02)) {
+      return std::nullopt;
+    }
   }
   if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
     std::fprintf(stderr, "door closed in the reference along the hinge: %.3f..%.3f\n", span.first,
@@ -1005,30 +1027,10 @@ std::optional<double> Detector::closed_door_reach(const Candidate& c) const {
   // connected to the part next to the hinge. The demonstrator's hand reaches it later.
   const double lo = c.door_v0 + 0.01, hi = c.door_v1 - 0.01;
   if (hi - lo < 0.03) return std::nullopt;
-  const int n = g_.cols * g_.rows;
-  std::vector<char> mask(static_cast<std::size_t>(n), 0);
-  std::vector<double> xs(static_cast<std::size_t>(n), 0.0), vs(static_cast<std::size_t>(n), 0.0);
-  for (int cell = 0; cell < n; ++cell) {
-    const auto p = ref_at(cell);
-    if (!p || std::abs(c.closed.distance(*p)) > 0.008) continue;
-    const Eigen::Vector3d q = *p - c.hinge_point;
-    const double v = q.dot(c.hinge_axis), x = q.dot(c.closed_dir);
-    if (v < lo || v > hi || x < -0.05 || x > 2.0) continue;
-    mask[static_cast<std::size_t>(cell)] = 1;
-    xs[static_cast<std::size_t>(cell)] = x;
-    vs[static_cast<std::size_t>(cell)] = v;
-  }
   const double near_hinge = std::min(0.3 * c.door_reach, 0.15);
-  std::vector<int> best;
-  int best_near = 0;
-  for (auto& comp : components(mask, g_)) {
-    int near = 0;
-    for (int cell : comp) near += xs[static_cast<std::size_t>(cell)] < near_hinge;
-    if (near > best_near) {
-      best_near = near;
-      best = std::move(comp);
-    }
-  }
+  std::vector<double> xs, vs;
+  const std::vector<int> best = closed_region(
+      c, lo, hi, -0.05, 2.0, [&](double x, double) { return x < near_hinge; }, xs, vs);
   if (best.size() < 100) return std::nullopt;
   std::vector<double> along, across;
   for (int cell : best) {
@@ -1038,9 +1040,9 @@ std::optional<double> Detector::closed_door_reach(const Candidate& c) const {
   const double reach = side_extent(along, across).second;
   // A far edge at the image border may go on beyond it.
   for (int cell : best) {
-    const int gu = cell % g_.cols, gv = cell / g_.cols;
-    const bool border = gu <= 2 || gv <= 2 || gu >= g_.cols - 3 || gv >= g_.rows - 3;
-    if (border && xs[static_cast<std::size_t>(cell)] > reach - 0.02) return std::nullopt;
+    if (at_image_border(cell) && xs[static_cast<std::size_t>(cell)] > reach - 0.02) {
+      return std::nullopt;
+    }
   }
   if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
     std::fprintf(stderr, "door closed in the reference: %zu cells, reach %.3f\n", best.size(),
