@@ -182,6 +182,22 @@ TEST(SimDemonstration, DoorsHaveAHingeAndAngles) {
   fs::remove_all(dir);
 }
 
+TEST(SimDemonstration, TheTruthAloneIsTheRecordingsTruth) {
+  // demonstration_truth: the ground truth without rendering (the campaign's reach check).
+  const fs::path dir = fresh_dir("door_truth");
+  sim::DemoOptions o;
+  o.part = "cabinet/door";
+  o.frames = 6;
+  o.opening = 0.8;
+  const auto scenario = sim::builtin_scenario("door_cabinet_e_series");
+  const auto written = nlohmann::json::parse(sim::write_demonstration(scenario, o, dir));
+  const auto alone = nlohmann::json::parse(sim::demonstration_truth(scenario, o));
+  EXPECT_EQ(alone, written);
+  o.part = "cabinet/attic";
+  EXPECT_THROW(sim::demonstration_truth(scenario, o), InputError);
+  fs::remove_all(dir);
+}
+
 TEST(SimDemonstration, BadOptionsAreInputErrors) {
   sim::DemoOptions o;
   o.part = "cabinet/attic";
