@@ -780,7 +780,8 @@ void Detector::track_door(Candidate& c) const {
         }
       }
       // Beyond the reach the key frame showed (its far edge may have been out of the image or
-      // hidden there): the panel's own continuation.
+      // hidden there): the panel's own continuation. Near closed, the far edge stands too
+      // little in front of the face to be told apart from it.
       if (std::sin(*v) * c.door_reach >= 0.05) {
         std::vector<std::pair<double, double>> far;  // (angle, distance from the hinge)
         gather(0.3 * c.door_reach, 2.5,
@@ -1054,7 +1055,6 @@ std::optional<double> Detector::closed_door_reach(const Candidate& c) const {
 std::optional<double> Detector::clear_door_reach(
     const Candidate& c, int k, double angle,
     const std::vector<std::pair<double, double>>& far) const {
-  // Near closed, the panel's far edge stands too little in front of the face to be told apart.
   // The panel's points at its angle, by distance from the hinge in 1 cm bins: the panel runs
   // outwards without a gap to its far edge (the arm beyond it at the same angle does not join).
   const double bin = 0.01;
