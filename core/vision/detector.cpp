@@ -1186,9 +1186,10 @@ bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
 
 std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool under_hand) const {
   // Points standing 1-8 cm out of the front, inside its outline. The first frame is tried first
-  // (the arm reaches the handle later), then the key frame, then (drawers) the others from the
-  // last, each moved back by its state: the demonstrator's arm may hang in front of the handle
-  // at the start. A patch larger than a handle (the hand on it, the arm) is not taken.
+  // (the arm reaches the handle later; doors: the reference before it), then the key frame,
+  // then the others from the last, each moved back to the closed state (drawers by their
+  // offset, doors turned about the hinge): the demonstrator's arm may hang in front of the
+  // handle at the start. A patch larger than a handle (the hand on it, the arm) is not taken.
   const double hw = 0.5 * c.h.width_m - 0.005, hh = 0.5 * c.h.height_m - 0.005;
   const int frames = static_cast<int>(s_.depth_m.size());
   const bool door = c.h.cls == ArticulationClass::kDoor;

@@ -173,26 +173,14 @@ TEST(SimDemonstration, DoorsHaveAHingeAndAngles) {
   o.part = "cabinet/door";
   o.frames = 6;
   o.opening = 0.8;
-  const auto gt = nlohmann::json::parse(
-      sim::write_demonstration(sim::builtin_scenario("door_cabinet_e_series"), o, dir));
+  const auto scenario = sim::builtin_scenario("door_cabinet_e_series");
+  const auto gt = nlohmann::json::parse(sim::write_demonstration(scenario, o, dir));
   EXPECT_EQ(gt["class"], "door");
   ASSERT_TRUE(gt.contains("states_rad"));
   EXPECT_TRUE(gt.contains("hinge_axis_C"));
   EXPECT_NEAR(gt["states_rad"][5].get<double>(), 0.8, 1e-6);
-  fs::remove_all(dir);
-}
-
-TEST(SimDemonstration, TheTruthAloneIsTheRecordingsTruth) {
-  // demonstration_truth: the ground truth without rendering (the campaign's reach check).
-  const fs::path dir = fresh_dir("door_truth");
-  sim::DemoOptions o;
-  o.part = "cabinet/door";
-  o.frames = 6;
-  o.opening = 0.8;
-  const auto scenario = sim::builtin_scenario("door_cabinet_e_series");
-  const auto written = nlohmann::json::parse(sim::write_demonstration(scenario, o, dir));
-  const auto alone = nlohmann::json::parse(sim::demonstration_truth(scenario, o));
-  EXPECT_EQ(alone, written);
+  // demonstration_truth: the same ground truth without rendering (the campaign's reach check).
+  EXPECT_EQ(nlohmann::json::parse(sim::demonstration_truth(scenario, o)), gt);
   o.part = "cabinet/attic";
   EXPECT_THROW(sim::demonstration_truth(scenario, o), InputError);
   fs::remove_all(dir);
