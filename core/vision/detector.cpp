@@ -378,11 +378,14 @@ class Detector {
   }
   const std::vector<char>& moved_mask(int k) const;
   // States of frames without depth (a dropped depth image): between their neighbours'.
-  void fill_blank_frames(std::vector<double>& states) const {
+  void fill_blank_frames(std::vector<double>& states) const { fill_frames(states, blank_); }
+  // States of the frames in `gaps` interpolated between the frames either side (the last
+  // state held after the end).
+  static void fill_frames(std::vector<double>& states, const std::vector<char>& gaps) {
     for (std::size_t k = 1; k < states.size(); ++k) {
-      if (!blank_[k]) continue;
+      if (!gaps[k]) continue;
       std::size_t next = k;
-      while (next < states.size() && blank_[next]) ++next;
+      while (next < states.size() && gaps[next]) ++next;
       const double a = states[k - 1], b = next < states.size() ? states[next] : a;
       for (std::size_t j = k; j < next; ++j) {
         states[j] =
@@ -395,6 +398,54 @@ class Detector {
   void track_drawer(Candidate& c) const;
   void track_door(Candidate& c) const;
   std::optional<double> closed_door_reach(const Candidate& c) const;
+  // Whether two hypotheses are the same moving part: a door's pieces that the key frames cut
+  // apart (the arm across the panel) turn about one line, reach as far from it and follow the
+  // same angles; a drawer's lie in one plane and follow the same travel.
+  static bool same_part(const Candidate& a, const Candidate& b) {
+    if (a.h.cls != b.h.cls || a.states.size() != b.states.size() || a.states.empty()) return false;
+    const bool door = a.h.cls == ArticulationClass::kDoor;
+    if (!door && a.h.cls != ArticulationClass::kDrawer) return false;
+    const double moved = door ? 0.05 : 0.02, agree = door ? 0.05 : 0.01;
+    std::vector<double> diffs;
+    for (std::size_t k = 0; k < a.states.size(); ++k) {
+      if (std::max(a.states[k], b.states[k]) >= moved) {
+        diffs.push_back(std::abs(a.states[k] - b.states[k]));
+      }
+    }
+    if (diffs.size() < 3 || percentile(diffs, 0.5) > agree) return false;
+    if (door) {
+      const Eigen::Vector3d ax = a.hinge_axis.normalized();
+      if (std::abs(ax.dot(b.hinge_axis.normalized())) < std::cos(3.0 * M_PI / 180.0)) return false;
+      const Eigen::Vector3d d = b.hinge_point - a.hinge_point;
+      return (d - ax * d.dot(ax)).norm() <= 0.02 && std::abs(a.door_reach - b.door_reach) <= 0.03 &&
+             a.closed_dir.dot(b.closed_dir) >= 0.95;
+    }
+    return a.x_A.dot(b.x_A) >= std::cos(3.0 * M_PI / 180.0) &&
+           std::abs(a.closed.distance(b.centre0)) <= 0.01;
+  }
+  // A door takes in the extent along its hinge of the same door's piece `b` where the two
+  // overlap or touch (within 2 cm) and `b` reaches more than 3 cm farther. Returns whether it
+  // grew.
+  bool join_door(Candidate& a, const Candidate& b) const {
+    const Eigen::Vector3d ax = a.hinge_axis.normalized();
+    const double shift = (b.hinge_point - a.hinge_point).dot(ax);
+    const bool same_sense = ax.dot(b.hinge_axis) > 0.0;
+    const double lo = same_sense ? shift + b.door_v0 : shift - b.door_v1;
+    const double hi = same_sense ? shift + b.door_v1 : shift - b.door_v0;
+    if (lo > a.door_v1 + 0.02 || hi < a.door_v0 - 0.02) return false;
+    // Each piece's hinge is measured on its own: a few centimetres more are that error.
+    const bool lower = lo<a.door_v0 - 0.03, higher = hi> a.door_v1 + 0.03;
+    if (!lower && !higher) return false;
+    if (lower) a.door_v0 = lo;
+    if (higher) a.door_v1 = hi;
+    const bool axis_vertical = std::abs(ax.dot(up_)) > 0.7;
+    (axis_vertical ? a.h.height_m : a.h.width_m) = a.door_v1 - a.door_v0;
+    a.centre0 =
+        a.hinge_point + a.closed_dir * 0.5 * a.door_reach + ax * 0.5 * (a.door_v0 + a.door_v1);
+    a.centre0 -= a.x_A * a.closed.distance(a.centre0);
+    a.h.centre_C = a.centre0;
+    return true;
+  }
   // How far a door's hinge is from the nearer of vertical and horizontal-in-its-front (degrees).
   double hinge_tilt_deg(const Candidate& c) const {
     const Eigen::Vector3d a = c.hinge_axis.normalized();
@@ -697,6 +748,45 @@ void Detector::track_door(Candidate& c) const {
   c.states.assign(s_.depth_m.size(), 0.0);
   c.door_cells.assign(s_.depth_m.size(), {});
   c.tracked_frames = 1;
+  // Frames whose angle is not known (no depth, or the panel not found while the door is open):
+  // interpolated between the frames either side.
+  std::vector<char> gaps = blank_;
+  // Seeing behind the closed panel's place (the face it closes onto, 1-2 cm behind it, or into
+  // the cabinet) means the door is open, wherever its panel is (out of the image, edge-on,
+  // behind the arm). The camera is on the front side.
+  // The cells whose rays cross the closed panel (away from its edges), and the depth along
+  // the optical axis at which they do: the same in every frame.
+  std::vector<std::pair<int, double>> through;
+  {
+    const auto& in = s_.intrinsics;
+    for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
+      const Eigen::Vector3d ray(((cell % g_.cols) * g_.step - in.cx) / in.fx,
+                                ((cell / g_.cols) * g_.step - in.cy) / in.fy, 1.0);
+      const double n_r = c.closed.n.dot(ray);
+      if (std::abs(n_r) < 1e-9) continue;
+      const double z = c.closed.d / n_r;
+      if (z <= 0.0) continue;
+      const Eigen::Vector3d q = ray * z - c.hinge_point;
+      const double along = q.dot(c.hinge_axis), across = q.dot(c.closed_dir);
+      if (along < c.door_v0 + 0.02 || along > c.door_v1 - 0.02) continue;
+      if (across < 0.15 * c.door_reach || across > 0.9 * c.door_reach) continue;
+      through.emplace_back(cell, z + 0.01 / std::abs(n_r));  // 1 cm behind the plane
+    }
+  }
+  const auto sees_behind = [&](int k) {
+    int behind = 0;
+    const auto& depth = s_.depth_m[static_cast<std::size_t>(k)];
+    for (const auto& [cell, z_behind] : through) {
+      const float z = depth[static_cast<std::size_t>((cell / g_.cols) * g_.step) * s_.width() +
+                            static_cast<std::size_t>((cell % g_.cols) * g_.step)];
+      behind += std::isfinite(z) && z > z_behind;
+    }
+    return behind;
+  };
+  // Only where the reference, with the door closed, shows nothing there (else this is not the
+  // place the candidate's door closes onto).
+  const int need_all = std::max(20, static_cast<int>(c.region.size() / 20));
+  const bool shut_in_reference = sees_behind(0) < need_all / 2;
   for (std::size_t k = 1; k < s_.depth_m.size(); ++k) {
     if (blank_[k]) {
       c.states[k] = c.states[k - 1];  // no depth in this frame: filled in below
@@ -750,7 +840,7 @@ void Detector::track_door(Candidate& c) const {
       return std::abs(es.eigenvectors().col(0).dot(c.hinge_axis)) < 0.3 &&
              std::sqrt(std::max(0.0, es.eigenvalues()(1))) > 0.02;
     };
-    const int need = std::max(20, static_cast<int>(c.region.size() / 20));
+    const int need = need_all;
     // A door turns little from one frame to the next: look near the last angle first, and only
     // then anywhere (the arm in the door's volume gives scattered angles of its own).
     const double prev = c.states[k - 1];
@@ -763,15 +853,66 @@ void Detector::track_door(Candidate& c) const {
     if (v) {
       c.states[k] = *v;
       ++c.tracked_frames;
-      // The panel's extent along the hinge in this frame.
-      std::vector<double> along;
-      for (std::size_t i = 0; i < angles.size(); ++i) {
-        if (std::abs(angles[i] - *v) < 0.03)
-          along.push_back((points[i] - c.hinge_point).dot(c.hinge_axis));
-      }
-      if (static_cast<int>(along.size()) >= need) {
-        c.door_lows.push_back(percentile(along, 0.005));
-        c.door_highs.push_back(percentile(along, 0.995));
+      // The panel's extent along the hinge in this frame: its moved points at this angle, from
+      // the key frame's band outwards in 1 cm bins (the key frame may have shown only a strip
+      // of it, the rest behind the arm or joined to another plane), across gaps of up to 12 cm
+      // (the arm across the panel).
+      {
+        const double wide = 0.6, bin = 0.01;
+        const int bins = static_cast<int>((c.door_v1 - c.door_v0 + 2 * wide) / bin) + 1;
+        std::vector<int> hist(static_cast<std::size_t>(bins), 0);
+        const auto count = [&](double along) {
+          const int b = static_cast<int>((along - c.door_v0 + wide) / bin);
+          if (b >= 0 && b < bins) ++hist[static_cast<std::size_t>(b)];
+        };
+        for (std::size_t i = 0; i < angles.size(); ++i) {
+          const Eigen::Vector3d q = points[i] - c.hinge_point;
+          const double along = q.dot(c.hinge_axis);
+          if (std::abs(angles[i] - *v) * (q - c.hinge_axis * along).norm() <= 0.01) count(along);
+        }
+        // Beside the band: within 1 cm of the panel's plane at this angle.
+        const Eigen::Vector3d dir = std::cos(*v) * c.closed_dir + std::sin(*v) * c.open_side;
+        const Eigen::Vector3d off = -std::sin(*v) * c.closed_dir + std::cos(*v) * c.open_side;
+        for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+          if (!m[static_cast<std::size_t>(cell)]) continue;
+          const auto p = at(static_cast<int>(k), cell);
+          if (!p) continue;
+          const Eigen::Vector3d q = *p - c.hinge_point;
+          const double along = q.dot(c.hinge_axis);
+          if ((along >= c.door_v0 && along <= c.door_v1) || std::abs(q.dot(off)) > 0.01) continue;
+          const double out = q.dot(dir);
+          if (out >= 0.3 * c.door_reach && out <= 1.05 * c.door_reach) count(along);
+        }
+        const int b0 = static_cast<int>(wide / bin), b1 = bins - 1 - b0;
+        std::vector<int> core(hist.begin() + b0, hist.begin() + b1 + 1);
+        int total = std::accumulate(core.begin(), core.end(), 0);
+        if (total >= need && !core.empty()) {
+          std::nth_element(core.begin(), core.begin() + core.size() / 2, core.end());
+          const int dense = std::max(3, core[core.size() / 2] / 4);
+          const int max_gap = 12;
+          int lo = b0, hi = b1;
+          for (int b = b0 - 1, gap = 0; b >= 0 && gap <= max_gap; --b) {
+            if (hist[static_cast<std::size_t>(b)] >= dense)
+              lo = b, gap = 0;
+            else
+              ++gap;
+          }
+          for (int b = b1 + 1, gap = 0; b < bins && gap <= max_gap; ++b) {
+            if (hist[static_cast<std::size_t>(b)] >= dense)
+              hi = b, gap = 0;
+            else
+              ++gap;
+          }
+          // Within the key band the panel's own extent (the band's ends may be empty).
+          if (lo == b0) {
+            while (lo < hi && hist[static_cast<std::size_t>(lo)] < dense) ++lo;
+          }
+          if (hi == b1) {
+            while (hi > lo && hist[static_cast<std::size_t>(hi)] < dense) --hi;
+          }
+          c.door_lows.push_back(c.door_v0 - wide + lo * bin);
+          c.door_highs.push_back(c.door_v0 - wide + (hi + 1) * bin);
+        }
       }
       // The panel's cells: within 1.2 cm of its plane at that angle.
       for (std::size_t i = 0; i < near.size(); ++i) {
@@ -792,14 +933,22 @@ void Detector::track_door(Candidate& c) const {
           c.door_clear_reaches.push_back(*reach);
         }
       }
+    } else if (shut_in_reference && sees_behind(static_cast<int>(k)) >= need) {
+      c.states[k] = c.states[k - 1];  // open, but the panel was not found: filled in below
+      gaps[k] = 1;
     } else if (static_cast<int>(angles.size()) < need) {
-      c.states[k] = 0.0;  // nothing in the door's volume moved: closed
+      c.states[k] = 0.0;  // nothing in the door's volume moved, and its place is shut: closed
       ++c.tracked_frames;
     } else {
       c.states[k] = c.states[k - 1];
     }
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "door frame %zu: %zu angles, %d behind, need %d -> %.3f%s\n", k,
+                   angles.size(), sees_behind(static_cast<int>(k)), need, c.states[k],
+                   gaps[k] ? " (gap)" : "");
+    }
   }
-  fill_blank_frames(c.states);
+  fill_frames(c.states, gaps);
   c.max_jump = 0.0;
   for (std::size_t k = 1; k < c.states.size(); ++k) {
     c.max_jump = std::max(c.max_jump, std::abs(c.states[k] - c.states[k - 1]));
@@ -1851,10 +2000,16 @@ void Detector::evaluate(Candidate& c) const {
       if (hi - lo < v1 - v0 - 0.01) {
         v0 = std::max(v0, lo);
         v1 = std::min(v1, hi);
-        c.door_v0 = v0;
-        c.door_v1 = v1;
-        (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;
+      } else {
+        // Or more, where most frames show it: the key frame showed only a strip of the panel.
+        const double lo_most = percentile(c.door_lows, 0.5) - pad;
+        const double hi_most = percentile(c.door_highs, 0.5) + pad;
+        if (lo_most < v0 - 0.01) v0 = lo_most;
+        if (hi_most > v1 + 0.01) v1 = hi_most;
       }
+      c.door_v0 = v0;
+      c.door_v1 = v1;
+      (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;
     }
     // The open panel may show less of itself along the hinge than the closed door did (an edge
     // seen at a grazing angle, or without depth beyond it). A few centimetres more there are
@@ -2279,9 +2434,31 @@ DetectionResult Detector::run_lit() {
     if (va != vb) return va;
     return a.h.score > b.h.score;
   });
+  // Pieces of the chosen part are not rivals: a door takes in their extent along its hinge, and
+  // the confidence's runner-up is the best other part.
+  std::vector<char> same(candidates.size(), 0);
+  if (!candidates.empty() && valid(candidates.front())) {
+    Candidate& first = candidates.front();
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (std::size_t i = 1; i < candidates.size(); ++i) {
+        if (same[i] || !valid(candidates[i]) || !same_part(first, candidates[i])) continue;
+        same[i] = 1;
+        if (first.h.cls == ArticulationClass::kDoor) grew = join_door(first, candidates[i]) || grew;
+      }
+      if (grew) std::fill(same.begin(), same.end(), 0);  // the grown door may join more
+      if (grew && std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+        std::fprintf(stderr, "door joined along its hinge: %.3f..%.3f\n", first.door_v0,
+                     first.door_v1);
+      }
+    }
+  }
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     Candidate& c = candidates[i];
-    if (c.h.verdict.empty()) c.h.verdict = i == 0 ? "chosen" : "lower score than the chosen one";
+    if (!c.h.verdict.empty()) continue;
+    c.h.verdict = i == 0    ? "chosen"
+                  : same[i] ? "the same moving part as the chosen one (its plane and motion agree)"
+                            : "lower score than the chosen one";
   }
   // Each drawer or door hypothesis carries the model it would be (the operator may accept it).
   for (Candidate& c : candidates) {
@@ -2321,7 +2498,10 @@ DetectionResult Detector::run_lit() {
   }
   r.handle_C = c.h.handle_C;
   // Confidence: the score's factors, and how far ahead of the runner-up it is.
-  const double second = candidates.size() > 1 ? candidates[1].h.score : 0.0;
+  double second = 0.0;
+  for (std::size_t i = 1; i < candidates.size(); ++i) {
+    if (!same[i]) second = std::max(second, candidates[i].h.score);
+  }
   const double margin = c.h.score > 0 ? 1.0 - second / c.h.score : 0.0;
   const double size_term = std::min(1.0, static_cast<double>(c.region.size()) / 400.0);
   r.confidence = std::clamp(size_term * (0.5 + 0.5 * margin), 0.0, 1.0);

@@ -309,13 +309,16 @@ TEST(Detector, RecognisesADoorAndItsHinge) {
 
 namespace {
 
-// A sample of the `mixed` dataset preset, recorded with 20 frames like `drawerctl sim dataset`.
-Recorded record_sample(const std::string& name, std::uint64_t seed, int index) {
+// A sample of the `mixed` dataset preset, recorded with 20 frames like `drawerctl sim dataset`;
+// with `closed_again`, pushed closed again before the person leaves, as a campaign records it.
+Recorded record_sample(const std::string& name, std::uint64_t seed, int index,
+                       bool closed_again = false) {
   const sim::DatasetSample sample = sim::generate_sample("mixed", seed, index);
   Recorded rec;
   rec.dir = temp_dir(name);
   sim::DemoOptions o = sample.demo;
   o.frames = 20;
+  if (closed_again) o.close_again = true;
   rec.truth = truth_of(sim::write_demonstration(sample.scenario, o, rec.dir));
   rec.seq = vision::load_depth_sequence(rec.dir);
   return rec;
@@ -433,6 +436,46 @@ TEST(Detector, FindsADoorItsTracksCutApartBySearchingItsHinge) {
   EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
                          << ", height " << e.height_error_m;
   fs::remove_all(rec.dir);
+}
+
+TEST(Detector, FollowsADoorThroughFramesThatShowItsPlaceOpenButNotItsPanel) {
+  // Seed 2026, sample 1195, opened and closed again within 20 frames, seen from below at 0.67 m:
+  // at its widest (60-67 degrees) the panel is edge-on at the image border, and the frames show
+  // the face behind the door's place instead. Read as closed, those frames made the door jump
+  // from 46 degrees to 0 and back ("something passing by"). Seeing behind the closed panel's
+  // place, the door is open: its angle there is interpolated, and the door is measured.
+  const Recorded rec = record_sample("door_out_of_view", 2026, 1195, true);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  const vision::SampleErrors e =
+      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+  EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
+                         << ", height " << e.height_error_m;
+  // From frame 8 to 11 the door was open 53-67 degrees: no frame between the open ones reads it
+  // closed.
+  ASSERT_EQ(m.states_rad.size(), 20u);
+  for (int k = 7; k <= 12; ++k) EXPECT_GT(m.states_rad[k], 0.3) << "frame " << k;
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, JoinsTheStripsOfADoorThatTheArmCutApart) {
+  // Seed 2026, samples 324 and 413, opened and closed again: the arm lies across the panel, so
+  // each key frame showed a strip of it, 12-13 cm of a 28-31 cm door. The panel's points at
+  // the door's angle beside the strip, and the other strips turning about the same hinge with
+  // the same angles, give its whole extent; those strips are the same part, not rivals that
+  // make the door doubtful.
+  for (const int sample : {324, 413}) {
+    const Recorded rec = record_sample("door_strips", 2026, sample, true);
+    const vision::DetectionResult m = detect_with_up(rec);
+    ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << sample << ": " << m.reason;
+    const vision::SampleErrors e =
+        vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+    EXPECT_LE(std::abs(e.height_error_m), 0.02) << sample;
+    EXPECT_TRUE(e.success) << sample << ": axis " << e.axis_error_deg << " deg, width "
+                           << e.width_error_m << ", height " << e.height_error_m;
+    EXPECT_GE(m.confidence, 0.5) << sample;
+    fs::remove_all(rec.dir);
+  }
 }
 
 TEST(Detector, TakesNoDoorWhoseHingeIsNeitherVerticalNorHorizontal) {
