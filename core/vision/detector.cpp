@@ -398,6 +398,49 @@ class Detector {
   void track_drawer(Candidate& c) const;
   void track_door(Candidate& c) const;
   std::optional<double> closed_door_reach(const Candidate& c) const;
+  std::size_t pixel_of(int cell) const {
+    return static_cast<std::size_t>((cell / g_.cols) * g_.step) * s_.width() +
+           static_cast<std::size_t>((cell % g_.cols) * g_.step);
+  }
+  // The closed door's place: the cells whose rays cross the closed panel (away from its edges),
+  // the depth at which they do, and the depth's change per metre off the plane along the ray.
+  // The same in every frame.
+  struct PlaceCell {
+    int cell;
+    double z, z_per_m;
+  };
+  std::vector<PlaceCell> door_place(const Candidate& c) const {
+    std::vector<PlaceCell> out;
+    const auto& in = s_.intrinsics;
+    for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
+      const Eigen::Vector3d ray(((cell % g_.cols) * g_.step - in.cx) / in.fx,
+                                ((cell / g_.cols) * g_.step - in.cy) / in.fy, 1.0);
+      const double n_r = c.closed.n.dot(ray);
+      if (std::abs(n_r) < 1e-9) continue;
+      const double z = c.closed.d / n_r;
+      if (z <= 0.0) continue;
+      const Eigen::Vector3d q = ray * z - c.hinge_point;
+      const double along = q.dot(c.hinge_axis), across = q.dot(c.closed_dir);
+      if (along < c.door_v0 + 0.02 || along > c.door_v1 - 0.02) continue;
+      if (across < 0.15 * c.door_reach || across > 0.9 * c.door_reach) continue;
+      out.push_back({cell, z, 1.0 / std::abs(n_r)});
+    }
+    return out;
+  }
+  // The share of the closed door's place whose reference depth lies on the closed plane.
+  double door_place_closed_fraction(const Candidate& c) const {
+    const std::vector<PlaceCell> place = door_place(c);
+    std::size_t on = 0, seen = 0;
+    for (const PlaceCell& pc : place) {
+      const float z = reference_[pixel_of(pc.cell)];
+      if (!std::isfinite(z)) continue;
+      ++seen;
+      on += std::abs(z - pc.z) < o_.plane_inlier_m * pc.z_per_m;
+    }
+    return seen < place.size() / 2 || seen == 0
+               ? 0.0
+               : static_cast<double>(on) / static_cast<double>(seen);
+  }
   // Whether two hypotheses are the same moving part: a door's pieces that the key frames cut
   // apart (the arm across the panel) turn about one line, reach as far from it and follow the
   // same angles; a drawer's lie in one plane and follow the same travel.
@@ -754,32 +797,13 @@ void Detector::track_door(Candidate& c) const {
   // Seeing behind the closed panel's place (the face it closes onto, 1-2 cm behind it, or into
   // the cabinet) means the door is open, wherever its panel is (out of the image, edge-on,
   // behind the arm). The camera is on the front side.
-  // The cells whose rays cross the closed panel (away from its edges), and the depth along
-  // the optical axis at which they do: the same in every frame.
-  std::vector<std::pair<int, double>> through;
-  {
-    const auto& in = s_.intrinsics;
-    for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
-      const Eigen::Vector3d ray(((cell % g_.cols) * g_.step - in.cx) / in.fx,
-                                ((cell / g_.cols) * g_.step - in.cy) / in.fy, 1.0);
-      const double n_r = c.closed.n.dot(ray);
-      if (std::abs(n_r) < 1e-9) continue;
-      const double z = c.closed.d / n_r;
-      if (z <= 0.0) continue;
-      const Eigen::Vector3d q = ray * z - c.hinge_point;
-      const double along = q.dot(c.hinge_axis), across = q.dot(c.closed_dir);
-      if (along < c.door_v0 + 0.02 || along > c.door_v1 - 0.02) continue;
-      if (across < 0.15 * c.door_reach || across > 0.9 * c.door_reach) continue;
-      through.emplace_back(cell, z + 0.01 / std::abs(n_r));  // 1 cm behind the plane
-    }
-  }
+  const std::vector<PlaceCell> through = door_place(c);
   const auto sees_behind = [&](int k) {
     int behind = 0;
     const auto& depth = s_.depth_m[static_cast<std::size_t>(k)];
-    for (const auto& [cell, z_behind] : through) {
-      const float z = depth[static_cast<std::size_t>((cell / g_.cols) * g_.step) * s_.width() +
-                            static_cast<std::size_t>((cell % g_.cols) * g_.step)];
-      behind += std::isfinite(z) && z > z_behind;
+    for (const PlaceCell& pc : through) {
+      const float z = depth[pixel_of(pc.cell)];
+      behind += std::isfinite(z) && z > pc.z + 0.01 * pc.z_per_m;  // 1 cm behind the plane
     }
     return behind;
   };
@@ -1097,8 +1121,10 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
   if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
     std::fprintf(stderr,
                  "hinge search: hinge at %.3f (side %+.0f), explains %.2f of %zu points; "
-                 "largest angle %.3f in frame %d, %zu cells\n",
-                 best.eta, best.sense, f.explained, total, f.angle, f.frame, f.cells.size());
+                 "largest angle %.3f in frame %d, %zu cells; point %.3f %.3f %.3f axis %.3f %.3f "
+                 "%.3f\n",
+                 best.eta, best.sense, f.explained, total, f.angle, f.frame, f.cells.size(),
+                 f.point.x(), f.point.y(), f.point.z(), f.axis.x(), f.axis.y(), f.axis.z());
   }
   return f;
 }
@@ -1579,6 +1605,12 @@ void Detector::evaluate(Candidate& c) const {
   std::size_t closed_in = 0;
   for (const auto& p : p0) closed_in += std::abs(c.closed.distance(p)) < o_.plane_inlier_m;
   double closed_fraction = static_cast<double>(closed_in) / static_cast<double>(p0.size());
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr,
+                 "closed plane n %.3f %.3f %.3f d %.3f%s: %zu of %zu reference points on it\n",
+                 c.closed.n.x(), c.closed.n.y(), c.closed.n.z(), c.closed.d,
+                 c.forced_closed ? " (forced)" : "", closed_in, p0.size());
+  }
   // Drawer or door: did the plane keep its orientation over its track, or turn?
   const double closed_angle = std::acos(std::clamp(c.closed.n.dot(c.open.n), -1.0, 1.0));
   c.closed_angle = closed_angle;
@@ -2035,6 +2067,10 @@ void Detector::evaluate(Candidate& c) const {
   }
   if (c.h.cls == ArticulationClass::kDrawer) {
     closed_fraction = std::max(closed_fraction, c.first_closed_fraction);
+  } else {
+    // Seen far off its normal, the open panel covers pixels beside the door's outline: the
+    // closed door is where its place shows the closed plane in the first frame.
+    closed_fraction = std::max(closed_fraction, door_place_closed_fraction(c));
   }
   c.h.centre_C = c.centre0;
   c.h.normal_C = c.x_A;

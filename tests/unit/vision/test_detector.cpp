@@ -478,6 +478,22 @@ TEST(Detector, JoinsTheStripsOfADoorThatTheArmCutApart) {
   }
 }
 
+TEST(Detector, FindsTheClosedDoorInItsPlaceWhenTheOpenPanelCoversPixelsBesideIt) {
+  // Seed 7, sample 48: a door seen 53 degrees off its normal. Its hinge, searched for, is
+  // right, but the open panel's pixels saw the wall beside the door in the first frame, not the
+  // closed door: "not one plane (not a closed front)". The closed door is where its place (the
+  // rays through the closed panel) shows the closed plane in the first frame.
+  const Recorded rec = record_sample("door_place", 7, 48);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  const vision::SampleErrors e =
+      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+  EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
+                         << ", height " << e.height_error_m;
+  EXPECT_LT(m.confidence, 0.5);  // seen 53 degrees off its normal
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, TakesNoDoorWhoseHingeIsNeitherVerticalNorHorizontal) {
   // Seed 2026, sample 5: a drawer, and the demonstrator's arm beside it; planes of the arm met
   // the closed plane in lines 30-40 degrees from vertical and made door hypotheses that passed
