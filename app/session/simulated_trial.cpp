@@ -11,6 +11,7 @@
 #include "core/common/file_io.hpp"
 #include "core/common/input_error.hpp"
 #include "core/geometry/ur_pose.hpp"
+#include "core/vision/evaluation.hpp"
 #include "core/vision/model_json.hpp"
 #include "core/workflow/trial_setup.hpp"
 
@@ -43,11 +44,13 @@ void check_simulated_fault(const std::string& fault, const std::string& field) {
 
 namespace {
 
-std::string detection_note(const vision::DetectionResult& model, double centre_error_m) {
+std::string detection_note(const vision::DetectionResult& model, double centre_error_m,
+                           const std::string& off) {
   std::ostringstream s;
   s << vision::to_string(model.cls) << " with confidence " << std::setprecision(2)
     << model.confidence << ", front centre " << std::setprecision(3) << centre_error_m * 1000.0
     << " mm from the truth";
+  if (!off.empty()) s << " (" << off << ")";
   if (model.cls == vision::ArticulationClass::kUnknown) s << " (" << model.reason << ")";
   return s.str();
 }
@@ -76,6 +79,7 @@ struct SimulatedTrial::Impl {
   Eigen::Isometry3d capture = Eigen::Isometry3d::Identity();
   bool detection_ok = false;
   double centre_error = 0.0;
+  std::string detection_off;  // what was off when the class was right: "width 24 mm", ...
   PlanAdjustments adjust;
   std::optional<planning::TrialPlan> plan;
   std::string plan_refusal;
@@ -190,8 +194,31 @@ void SimulatedTrial::Impl::judge_detection() {
   }
   const vision::DetectionResult& found = *m.model;
   m.centre_error = (found.T_C_A.block<3, 1>(0, 3) - T_true.block<3, 1>(0, 3)).norm();
-  m.detection_ok = vision::to_string(found.cls) == truth["class"].get<std::string>() &&
-                   found.confidence >= 0.5 && m.centre_error <= 0.01;
+  // The detection benchmark's criterion (docs/benchmarks.md): the class, the grasp point's
+  // height and depth within 1 cm, the opening axis within 3 degrees, width and height within
+  // 2 cm; and confident enough to act on.
+  const vision::EvaluationThresholds limits;
+  const vision::SampleErrors e = vision::compare_detection(
+      found, vision::read_ground_truth(m.folder / "demo" / "ground_truth.json"), limits);
+  m.detection_ok = e.success && found.confidence >= limits.confident;
+  m.detection_off.clear();
+  if (e.class_correct && !m.detection_ok) {
+    std::vector<std::string> off;
+    const auto by = [](const char* what, double v, double unit, const char* name) {
+      return std::string(what) + " off by " + std::to_string(std::lround(std::abs(v) * unit)) +
+             " " + name;
+    };
+    if (std::abs(e.handle_height_error_m) > limits.handle_height_m)
+      off.push_back(by("grasp height", e.handle_height_error_m, 1000.0, "mm"));
+    if (std::abs(e.handle_depth_error_m) > limits.handle_depth_m)
+      off.push_back(by("grasp depth", e.handle_depth_error_m, 1000.0, "mm"));
+    if (e.axis_error_deg > limits.axis_deg) off.push_back(by("axis", e.axis_error_deg, 1.0, "deg"));
+    if (e.width_error_m > limits.size_m) off.push_back(by("width", e.width_error_m, 1000.0, "mm"));
+    if (e.height_error_m > limits.size_m)
+      off.push_back(by("height", e.height_error_m, 1000.0, "mm"));
+    if (found.confidence < limits.confident) off.push_back("not confident enough to act on");
+    for (const auto& o : off) m.detection_off += (m.detection_off.empty() ? "" : ", ") + o;
+  }
 }
 
 void SimulatedTrial::detect() {
@@ -287,7 +314,8 @@ nlohmann::json SimulatedTrial::finish(workflow::Workspace& ws) {
   const bool success = m.detection_ok && protection_ok && open_close_ok;
   std::string comment = !plan.feasible ? "robot protection: " + m.plan_refusal : result.comment;
   if (!m.detection_ok)
-    comment = "detection: " + detection_note(*m.model, m.centre_error) + "; " + comment;
+    comment =
+        "detection: " + detection_note(*m.model, m.centre_error, m.detection_off) + "; " + comment;
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - m.t0).count() +
       m.c.calibration_s;

@@ -1017,6 +1017,12 @@ TEST(Drawerctl, DemoFaultsEndInASafeStopWithTheReasonAndTheLog) {
     EXPECT_NE(j["comment"].get<std::string>().find(c.reason), std::string::npos) << j["comment"];
     EXPECT_NE(j["comment"].get<std::string>().find("stopped"), std::string::npos) << j["comment"];
     EXPECT_GT(line_count(j["force_log"].get<std::string>()), 100U) << c.fault;
+    if (std::string(c.fault) == "grasp-miss") {
+      // The handle 3 cm too low is a detection outside the benchmark's 1 cm, and judged so.
+      EXPECT_FALSE(j["phases"]["detection"].get<bool>()) << j.dump(1);
+      EXPECT_NE(j["comment"].get<std::string>().find("grasp height off by"), std::string::npos)
+          << j["comment"];
+    }
     EXPECT_NE(read_text(j["events"].get<std::string>()).find(c.reason), std::string::npos)
         << c.fault;
   }
