@@ -348,6 +348,13 @@ int run_campaign(const CampaignOptions& o) {
   std::vector<double> peaks;
   int next_sample = o.first_sample, redrawn = 0;
   std::map<std::string, int> redraw_reasons;
+  // The campaign's demonstrations are a detection dataset too (its conditions, with every part
+  // closed again and in the robot's reach): `drawerctl eval detect --dataset <campaign folder>`.
+  nlohmann::json index = {{"format", "drawerbench-dataset"},
+                          {"version", 1},
+                          {"preset", o.preset},
+                          {"seed", o.seed},
+                          {"samples", nlohmann::json::array()}};
   for (int i = 0; i < o.trials; ++i) {
     const std::string name = base + "/trial-" + std::to_string(i);
     const fs::path folder = fs::path(o.workspace) / name;
@@ -380,6 +387,21 @@ int run_campaign(const CampaignOptions& o) {
       cfg.scenario_name = o.preset + " #" + std::to_string(i);
       cfg.seed = o.seed;
       const nlohmann::json j = run_simulated_trial(cfg, cal, cal_et, cal_er, folder, name, ws);
+      if (fs::exists(folder / "demo" / "ground_truth.json")) {
+        index["samples"].push_back({{"dir", "trial-" + std::to_string(i) + "/demo"},
+                                    {"part", sample.demo.part},
+                                    {"class", sample.door ? "door" : "drawer"},
+                                    {"view", sample.view},
+                                    {"distance_m", sample.distance_m},
+                                    {"azimuth_deg", sample.azimuth_deg},
+                                    {"elevation_deg", sample.elevation_deg},
+                                    {"fronts", sample.fronts},
+                                    {"dark_front", sample.dark_front},
+                                    {"low_light", sample.low_light},
+                                    {"clutter", sample.clutter},
+                                    {"distractor", sample.distractor}});
+        write_file_atomically(fs::path(o.workspace) / base / "index.json", index.dump(2) + "\n");
+      }
       t["view"] = sample.view;
       t["part"] = sample.door ? "door" : "drawer";
       t["distance_m"] = sample.distance_m;
@@ -431,6 +453,7 @@ int run_campaign(const CampaignOptions& o) {
     print_json(
         {{"preset", o.preset},
          {"seed", o.seed},
+         {"folder", (fs::path(o.workspace) / base).string()},
          {"trials", trials},
          {"totals", totals},
          {"calibration", {{"error_translation_m", cal_et}, {"error_rotation_deg", cal_er}}}});
@@ -460,7 +483,9 @@ int run_campaign(const CampaignOptions& o) {
             << std::fixed << std::setprecision(2)
             << "lateral force while opening and closing: median of per-trial peaks "
             << percentile(peaks, 0.5) << " N, p95 " << percentile(peaks, 0.95) << " N\n"
-            << std::setprecision(1) << seconds << " s in all\n";
+            << std::setprecision(1) << seconds << " s in all\n"
+            << "trials and demonstrations in " << (fs::path(o.workspace) / base).string()
+            << " (index.json: drawerctl eval detect --dataset there)\n";
   if (redrawn > 0) {
     std::cout << redrawn << " drawn cells were set up again because the robot could not work "
               << "in them (the planner refused their true model):";

@@ -1058,6 +1058,20 @@ TEST(Drawerctl, CampaignPrintsTheThesisTablesAndTotals) {
     // Every trial explains itself, success or not.
     EXPECT_FALSE(trial["comment"].get<std::string>().empty());
   }
+  // Its demonstrations are a detection dataset: evaluated against their ground truth, the
+  // detection rate is the campaign's own where every detection is confident.
+  const std::string folder = j["folder"].get<std::string>();
+  ASSERT_TRUE(std::filesystem::exists(std::filesystem::path(folder) / "index.json")) << folder;
+  const auto ev = run_json("eval detect --dataset " + folder + " --json");
+  EXPECT_EQ(ev["overall"]["count"], 2);
+  ASSERT_EQ(ev["samples"].size(), 2U);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& s = ev["samples"][i];
+    EXPECT_EQ(s["dir"], "trial-" + std::to_string(i) + "/demo");
+    if (s["confidence"].get<double>() >= 0.5) {
+      EXPECT_EQ(s["success"].get<bool>(), j["trials"][i]["detection"].get<bool>()) << s.dump(1);
+    }
+  }
   const auto text = run("campaign --trials 1 --seed 3 --preset thesis --workspace " + ws.string());
   EXPECT_EQ(text.status, 0) << text.out;
   EXPECT_NE(text.out.find("Table 6.1"), std::string::npos);
