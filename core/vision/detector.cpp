@@ -466,29 +466,6 @@ class Detector {
     return a.x_A.dot(b.x_A) >= std::cos(3.0 * M_PI / 180.0) &&
            std::abs(a.closed.distance(b.centre0)) <= 0.01;
   }
-  // A door takes in the extent along its hinge of the same door's piece `b` where the two
-  // overlap or touch (within 2 cm) and `b` reaches more than 3 cm farther. Returns whether it
-  // grew.
-  bool join_door(Candidate& a, const Candidate& b) const {
-    const Eigen::Vector3d ax = a.hinge_axis.normalized();
-    const double shift = (b.hinge_point - a.hinge_point).dot(ax);
-    const bool same_sense = ax.dot(b.hinge_axis) > 0.0;
-    const double lo = same_sense ? shift + b.door_v0 : shift - b.door_v1;
-    const double hi = same_sense ? shift + b.door_v1 : shift - b.door_v0;
-    if (lo > a.door_v1 + 0.02 || hi < a.door_v0 - 0.02) return false;
-    // Each piece's hinge is measured on its own: a few centimetres more are that error.
-    const bool lower = lo<a.door_v0 - 0.03, higher = hi> a.door_v1 + 0.03;
-    if (!lower && !higher) return false;
-    if (lower) a.door_v0 = lo;
-    if (higher) a.door_v1 = hi;
-    const bool axis_vertical = std::abs(ax.dot(up_)) > 0.7;
-    (axis_vertical ? a.h.height_m : a.h.width_m) = a.door_v1 - a.door_v0;
-    a.centre0 =
-        a.hinge_point + a.closed_dir * 0.5 * a.door_reach + ax * 0.5 * (a.door_v0 + a.door_v1);
-    a.centre0 -= a.x_A * a.closed.distance(a.centre0);
-    a.h.centre_C = a.centre0;
-    return true;
-  }
   // How far a door's hinge is from the nearer of vertical and horizontal-in-its-front (degrees).
   double hinge_tilt_deg(const Candidate& c) const {
     const Eigen::Vector3d a = c.hinge_axis.normalized();
@@ -807,6 +784,17 @@ void Detector::track_door(Candidate& c) const {
     }
     return behind;
   };
+  // The share of the door's place that shows the closed plane (within 1 cm) in frame k.
+  const auto shows_closed = [&](int k) {
+    if (through.empty()) return 0.0;
+    int on = 0;
+    const auto& depth = s_.depth_m[static_cast<std::size_t>(k)];
+    for (const PlaceCell& pc : through) {
+      const float z = depth[pixel_of(pc.cell)];
+      on += std::isfinite(z) && std::abs(z - pc.z) < 0.01 * pc.z_per_m;
+    }
+    return static_cast<double>(on) / static_cast<double>(through.size());
+  };
   // Only where the reference, with the door closed, shows nothing there (else this is not the
   // place the candidate's door closes onto).
   const int need_all = std::max(20, static_cast<int>(c.region.size() / 20));
@@ -814,6 +802,14 @@ void Detector::track_door(Candidate& c) const {
   for (std::size_t k = 1; k < s_.depth_m.size(); ++k) {
     if (blank_[k]) {
       c.states[k] = c.states[k - 1];  // no depth in this frame: filled in below
+      ++c.tracked_frames;
+      continue;
+    }
+    // Most of the door's place showing the closed panel, and nothing behind it: closed, whatever
+    // angle the arm's points in front of it would vote for (the arm leaving a door just shut).
+    if (shut_in_reference && shows_closed(static_cast<int>(k)) >= 0.5 &&
+        sees_behind(static_cast<int>(k)) < need_all) {
+      c.states[k] = 0.0;
       ++c.tracked_frames;
       continue;
     }
@@ -880,7 +876,8 @@ void Detector::track_door(Candidate& c) const {
       // The panel's extent along the hinge in this frame: its moved points at this angle, from
       // the key frame's band outwards in 1 cm bins (the key frame may have shown only a strip
       // of it, the rest behind the arm or joined to another plane), across gaps of up to 12 cm
-      // (the arm across the panel).
+      // (the arm across the panel). Only well open (0.15 rad): nearly closed, the panel is
+      // hard to tell from the face beside it.
       {
         const double wide = 0.6, bin = 0.01;
         const int bins = static_cast<int>((c.door_v1 - c.door_v0 + 2 * wide) / bin) + 1;
@@ -910,7 +907,7 @@ void Detector::track_door(Candidate& c) const {
         const int b0 = static_cast<int>(wide / bin), b1 = bins - 1 - b0;
         std::vector<int> core(hist.begin() + b0, hist.begin() + b1 + 1);
         int total = std::accumulate(core.begin(), core.end(), 0);
-        if (total >= need && !core.empty()) {
+        if (total >= need && !core.empty() && *v >= 0.15) {
           std::nth_element(core.begin(), core.begin() + core.size() / 2, core.end());
           const int dense = std::max(3, core[core.size() / 2] / 4);
           const int max_gap = 12;
@@ -967,9 +964,12 @@ void Detector::track_door(Candidate& c) const {
       c.states[k] = c.states[k - 1];
     }
     if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
-      std::fprintf(stderr, "door frame %zu: %zu angles, %d behind, need %d -> %.3f%s\n", k,
-                   angles.size(), sees_behind(static_cast<int>(k)), need, c.states[k],
-                   gaps[k] ? " (gap)" : "");
+      std::fprintf(stderr,
+                   "door frame %zu: %zu angles, %d behind, %.2f of %zu closed, need %d -> "
+                   "%.3f%s%s\n",
+                   k, angles.size(), sees_behind(static_cast<int>(k)),
+                   shows_closed(static_cast<int>(k)), through.size(), need, c.states[k],
+                   gaps[k] ? " (gap)" : "", shut_in_reference ? "" : " (place not shut at 0)");
     }
   }
   fill_frames(c.states, gaps);
@@ -2033,11 +2033,12 @@ void Detector::evaluate(Candidate& c) const {
         v0 = std::max(v0, lo);
         v1 = std::min(v1, hi);
       } else {
-        // Or more, where most frames show it: the key frame showed only a strip of the panel.
-        const double lo_most = percentile(c.door_lows, 0.5) - pad;
-        const double hi_most = percentile(c.door_highs, 0.5) + pad;
-        if (lo_most < v0 - 0.01) v0 = lo_most;
-        if (hi_most > v1 + 0.01) v1 = hi_most;
+        // Or more, by over 2 cm where two thirds of the frames show it: the key frame showed
+        // only a strip of the panel (a hand at the panel's edge shows in fewer).
+        const double lo_most = percentile(c.door_lows, 2.0 / 3.0) - pad;
+        const double hi_most = percentile(c.door_highs, 1.0 / 3.0) + pad;
+        if (lo_most < v0 - 0.02) v0 = lo_most;
+        if (hi_most > v1 + 0.02) v1 = hi_most;
       }
       c.door_v0 = v0;
       c.door_v1 = v1;
@@ -2470,23 +2471,12 @@ DetectionResult Detector::run_lit() {
     if (va != vb) return va;
     return a.h.score > b.h.score;
   });
-  // Pieces of the chosen part are not rivals: a door takes in their extent along its hinge, and
-  // the confidence's runner-up is the best other part.
+  // Pieces of the chosen part (the arm across a door may cut its plane into strips, each a
+  // track) are not rivals: the confidence's runner-up is the best other part.
   std::vector<char> same(candidates.size(), 0);
   if (!candidates.empty() && valid(candidates.front())) {
-    Candidate& first = candidates.front();
-    for (bool grew = true; grew;) {
-      grew = false;
-      for (std::size_t i = 1; i < candidates.size(); ++i) {
-        if (same[i] || !valid(candidates[i]) || !same_part(first, candidates[i])) continue;
-        same[i] = 1;
-        if (first.h.cls == ArticulationClass::kDoor) grew = join_door(first, candidates[i]) || grew;
-      }
-      if (grew) std::fill(same.begin(), same.end(), 0);  // the grown door may join more
-      if (grew && std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
-        std::fprintf(stderr, "door joined along its hinge: %.3f..%.3f\n", first.door_v0,
-                     first.door_v1);
-      }
+    for (std::size_t i = 1; i < candidates.size(); ++i) {
+      same[i] = valid(candidates[i]) && same_part(candidates.front(), candidates[i]);
     }
   }
   for (std::size_t i = 0; i < candidates.size(); ++i) {

@@ -458,12 +458,30 @@ TEST(Detector, FollowsADoorThroughFramesThatShowItsPlaceOpenButNotItsPanel) {
   fs::remove_all(rec.dir);
 }
 
-TEST(Detector, JoinsTheStripsOfADoorThatTheArmCutApart) {
+TEST(Detector, ReadsADoorJustShutAsClosedWhateverTheLeavingArmVotes) {
+  // Seed 2026, sample 377, opened and closed again: once the door was shut, the leaving arm's
+  // points in front of it voted for 28 degrees, the door seemed to stay open and "jump", and a
+  // drawer hypothesis of the arm won with confidence 0.68-0.91 (a campaign trial protective-
+  // stopped on it). Where most of the door's place shows the closed plane and nothing behind
+  // it, the door is closed.
+  const Recorded rec = record_sample("door_shut", 2026, 377, true);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  ASSERT_EQ(m.states_rad.size(), 20u);
+  for (int k = 15; k < 20; ++k) EXPECT_LT(m.states_rad[k], 0.05) << "frame " << k;
+  const vision::SampleErrors e =
+      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+  EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
+                         << ", height " << e.height_error_m;
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, MeasuresTheWholeDoorWhenTheArmCutsItsPlaneToAStrip) {
   // Seed 2026, samples 324 and 413, opened and closed again: the arm lies across the panel, so
   // each key frame showed a strip of it, 12-13 cm of a 28-31 cm door. The panel's points at
-  // the door's angle beside the strip, and the other strips turning about the same hinge with
-  // the same angles, give its whole extent; those strips are the same part, not rivals that
-  // make the door doubtful.
+  // the door's angle beside the strip give its whole extent; the other strips, turning about
+  // the same hinge with the same angles, are the same part, not rivals that make the door
+  // doubtful.
   for (const int sample : {324, 413}) {
     const Recorded rec = record_sample("door_strips", 2026, sample, true);
     const vision::DetectionResult m = detect_with_up(rec);
