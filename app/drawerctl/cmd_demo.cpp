@@ -388,18 +388,8 @@ int run_campaign(const CampaignOptions& o) {
       cfg.seed = o.seed;
       const nlohmann::json j = run_simulated_trial(cfg, cal, cal_et, cal_er, folder, name, ws);
       if (fs::exists(folder / "demo" / "ground_truth.json")) {
-        index["samples"].push_back({{"dir", "trial-" + std::to_string(i) + "/demo"},
-                                    {"part", sample.demo.part},
-                                    {"class", sample.door ? "door" : "drawer"},
-                                    {"view", sample.view},
-                                    {"distance_m", sample.distance_m},
-                                    {"azimuth_deg", sample.azimuth_deg},
-                                    {"elevation_deg", sample.elevation_deg},
-                                    {"fronts", sample.fronts},
-                                    {"dark_front", sample.dark_front},
-                                    {"low_light", sample.low_light},
-                                    {"clutter", sample.clutter},
-                                    {"distractor", sample.distractor}});
+        index["samples"].push_back(
+            sim::index_entry(sample, "trial-" + std::to_string(i) + "/demo"));
         write_file_atomically(fs::path(o.workspace) / base / "index.json", index.dump(2) + "\n");
       }
       t["view"] = sample.view;

@@ -335,6 +335,21 @@ DatasetSample generate_sample(const std::string& preset, std::uint64_t seed, int
                            std::to_string(index));
 }
 
+json index_entry(const DatasetSample& sample, const std::string& dir) {
+  return {{"dir", dir},
+          {"part", sample.demo.part},
+          {"class", sample.door ? "door" : "drawer"},
+          {"view", sample.view},
+          {"distance_m", sample.distance_m},
+          {"azimuth_deg", sample.azimuth_deg},
+          {"elevation_deg", sample.elevation_deg},
+          {"fronts", sample.fronts},
+          {"dark_front", sample.dark_front},
+          {"low_light", sample.low_light},
+          {"clutter", sample.clutter},
+          {"distractor", sample.distractor}};
+}
+
 int write_dataset(const std::filesystem::path& out, const std::string& preset, int count,
                   std::uint64_t seed, int frames) {
   if (count < 1 || count > 100000) {
@@ -357,18 +372,7 @@ int write_dataset(const std::filesystem::path& out, const std::string& preset, i
     std::ostringstream name;
     name << std::setw(6) << std::setfill('0') << i;
     write_demonstration(sample.scenario, sample.demo, out / name.str());
-    index["samples"].push_back({{"dir", name.str()},
-                                {"part", sample.demo.part},
-                                {"class", sample.door ? "door" : "drawer"},
-                                {"view", sample.view},
-                                {"distance_m", sample.distance_m},
-                                {"azimuth_deg", sample.azimuth_deg},
-                                {"elevation_deg", sample.elevation_deg},
-                                {"fronts", sample.fronts},
-                                {"dark_front", sample.dark_front},
-                                {"low_light", sample.low_light},
-                                {"clutter", sample.clutter},
-                                {"distractor", sample.distractor}});
+    index["samples"].push_back(index_entry(sample, name.str()));
     // The index is rewritten after every sample, so an interrupted run still describes what
     // it wrote.
     const auto tmp = out / "index.json.tmp";

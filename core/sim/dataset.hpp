@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ struct DatasetSample {
 // Draws sample `index` of a preset from a seed (the same seed and index give the same sample).
 // Throws InputError for an unknown preset.
 DatasetSample generate_sample(const std::string& preset, std::uint64_t seed, int index);
+
+// A sample's line in a dataset's index.json (docs/formats.md, "Datasets"): its directory there
+// and its conditions.
+nlohmann::json index_entry(const DatasetSample& sample, const std::string& dir);
 
 // Writes `count` samples to out/NNNNNN/ (each a demonstration with ground truth) and
 // out/index.json (the conditions of every sample). Returns the number written.
