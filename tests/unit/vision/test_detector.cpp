@@ -76,6 +76,17 @@ Recorded record(const std::string& name, const std::string& scenario, const std:
   return r;
 }
 
+// The detection's errors against the recording's ground truth, and a line describing them.
+vision::SampleErrors errors_of(const Recorded& rec, const vision::DetectionResult& m) {
+  return vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+}
+std::string describe(const vision::SampleErrors& e) {
+  return "axis " + std::to_string(e.axis_error_deg) + " deg, width " +
+         std::to_string(e.width_error_m) + " m, height " + std::to_string(e.height_error_m) +
+         " m, grasp height " + std::to_string(e.handle_height_error_m) + " m, depth " +
+         std::to_string(e.handle_depth_error_m) + " m";
+}
+
 // Detection with "up" as the robot knows it.
 vision::DetectionResult detect_with_up(const Recorded& rec) {
   vision::DetectorOptions opt;
@@ -414,8 +425,7 @@ TEST(Detector, MeasuresADoorWhoseOpenFarEdgeIsHiddenFromItsClosedPanel) {
     EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.015) << sample;
     EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.015) << sample;
     ASSERT_TRUE(m.handle_C.has_value()) << sample;
-    const vision::SampleErrors e =
-        vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+    const vision::SampleErrors e = errors_of(rec, m);
     EXPECT_LT(e.handle_height_error_m, 0.01) << sample;
     EXPECT_LT(e.handle_depth_error_m, 0.01) << sample;
     EXPECT_TRUE(e.success) << sample;
@@ -431,10 +441,8 @@ TEST(Detector, FindsADoorItsTracksCutApartBySearchingItsHinge) {
   const Recorded rec = record_sample("hinge_search", 2026, 52);
   const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
-  const vision::SampleErrors e =
-      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
-  EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
-                         << ", height " << e.height_error_m;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
   fs::remove_all(rec.dir);
 }
 
@@ -447,10 +455,8 @@ TEST(Detector, FollowsADoorThroughFramesThatShowItsPlaceOpenButNotItsPanel) {
   const Recorded rec = record_sample("door_out_of_view", 2026, 1195, true);
   const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
-  const vision::SampleErrors e =
-      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
-  EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
-                         << ", height " << e.height_error_m;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
   // From frame 8 to 11 the door was open 53-67 degrees: no frame between the open ones reads it
   // closed.
   ASSERT_EQ(m.states_rad.size(), 20u);
@@ -469,10 +475,8 @@ TEST(Detector, ReadsADoorJustShutAsClosedWhateverTheLeavingArmVotes) {
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
   ASSERT_EQ(m.states_rad.size(), 20u);
   for (int k = 15; k < 20; ++k) EXPECT_LT(m.states_rad[k], 0.05) << "frame " << k;
-  const vision::SampleErrors e =
-      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
-  EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
-                         << ", height " << e.height_error_m;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
   fs::remove_all(rec.dir);
 }
 
@@ -486,11 +490,9 @@ TEST(Detector, MeasuresTheWholeDoorWhenTheArmCutsItsPlaneToAStrip) {
     const Recorded rec = record_sample("door_strips", 2026, sample, true);
     const vision::DetectionResult m = detect_with_up(rec);
     ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << sample << ": " << m.reason;
-    const vision::SampleErrors e =
-        vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+    const vision::SampleErrors e = errors_of(rec, m);
     EXPECT_LE(std::abs(e.height_error_m), 0.02) << sample;
-    EXPECT_TRUE(e.success) << sample << ": axis " << e.axis_error_deg << " deg, width "
-                           << e.width_error_m << ", height " << e.height_error_m;
+    EXPECT_TRUE(e.success) << sample << ": " << describe(e);
     EXPECT_GE(m.confidence, 0.5) << sample;
     fs::remove_all(rec.dir);
   }
@@ -504,10 +506,8 @@ TEST(Detector, FindsTheClosedDoorInItsPlaceWhenTheOpenPanelCoversPixelsBesideIt)
   const Recorded rec = record_sample("door_place", 7, 48);
   const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
-  const vision::SampleErrors e =
-      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
-  EXPECT_TRUE(e.success) << "axis " << e.axis_error_deg << " deg, width " << e.width_error_m
-                         << ", height " << e.height_error_m;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
   EXPECT_LT(m.confidence, 0.5);  // seen 53 degrees off its normal
   fs::remove_all(rec.dir);
 }
@@ -543,8 +543,7 @@ TEST(Detector, TakesTheHandleUnderTheHandThatCoversItAtTheStart) {
   const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
   ASSERT_TRUE(m.handle_C.has_value());
-  const vision::SampleErrors e =
-      vision::compare_detection(m, vision::read_ground_truth(rec.dir / "ground_truth.json"));
+  const vision::SampleErrors e = errors_of(rec, m);
   EXPECT_LT(e.handle_depth_error_m, 0.01);
   EXPECT_LT(e.handle_height_error_m, 0.01);
   fs::remove_all(rec.dir);
