@@ -237,6 +237,12 @@ std::vector<std::uint16_t> read_depth(const fs::path& dir, const DemonstrationMe
   return {depth.ptr<std::uint16_t>(), depth.ptr<std::uint16_t>() + depth.total()};
 }
 
+std::vector<std::uint8_t> read_grey(const fs::path& dir, const DemonstrationMeta& meta, int index) {
+  const FrameInfo& info = frame_info(meta, index);
+  const cv::Mat grey = load_image(dir, meta, info.color, CV_8UC1, cv::IMREAD_GRAYSCALE);
+  return {grey.data, grey.data + grey.total()};
+}
+
 Frame read_frame(const fs::path& dir, const DemonstrationMeta& meta, int index) {
   const FrameInfo& info = frame_info(meta, index);
   const auto load = [&](const std::string& rel, int type, int flags) {

@@ -72,5 +72,8 @@ Frame read_frame(const std::filesystem::path& dir, const DemonstrationMeta& meta
 // Only the depth image of a frame (what the detector needs; the same checks as read_frame).
 std::vector<std::uint16_t> read_depth(const std::filesystem::path& dir,
                                       const DemonstrationMeta& meta, int index);
+// Only the colour image of a frame, as 8-bit grey (row-major; the same checks as read_frame).
+std::vector<std::uint8_t> read_grey(const std::filesystem::path& dir, const DemonstrationMeta& meta,
+                                    int index);
 
 }  // namespace drawerbench::recording

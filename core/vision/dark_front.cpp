@@ -14,13 +14,20 @@
 //    other kind of edge too far out), so the size needs only the front's thickness, which
 //    overlay fronts share (DetectorOptions::dark_front_thickness_m).
 //
-// A hole that holds the handles of several fronts (stacked dark fronts whose gaps the sensor
-// does not resolve) cannot be split into fronts: that is said, not guessed. A handle that moves
-// but not along the face's normal (a dark door) is said too.
+// 5. Stacked dark fronts leave one hole: the gaps between them show only in colour, as lines a
+//    little darker than the fronts (find_seams, on the grey of the closed frames). The nearest
+//    seams on either side of the moving handle bound its front.
+//
+// A hole that still holds the handles of other fronts (gaps too dark to see, or no colour)
+// cannot be split into fronts: that is said, not guessed. A handle that moves but not along the
+// face's normal (a dark door) is said too.
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 
 #include "core/vision/detail.hpp"
@@ -156,6 +163,189 @@ bool inside(const std::vector<Point2>& h, const Point2& q) {
     if (cross(h[i], h[(i + 1) % h.size()], q) < 0) return false;
   }
   return true;
+}
+
+// The grey of what has no depth (a dark front, not its handle or the arm), averaged over the
+// given frames' colour images: NaN where no frame shows it. Pixels within 3 of one with depth
+// more than 1 cm in front of the plane n.X = d (the front's outer face) are left out: the
+// sensor drops the pixels along a depth edge, and their colour is the arm's or the handle's.
+// Empty without colour.
+std::vector<float> dark_grey(const DepthSequence& s, const std::vector<int>& frames,
+                             const Eigen::Vector3d& n_face, double d_face) {
+  if (!s.read_grey || frames.empty()) return {};
+  const int w = s.width(), h = s.height();
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  constexpr int kMargin = 3;
+  std::vector<float> sum(n, 0.0f), count(n, 0.0f);
+  std::vector<int> near_row(n), line;
+  const auto& in = s.intrinsics;
+  const auto in_front = [&](float z, int u, int v) {
+    if (!std::isfinite(z)) return false;
+    const Eigen::Vector3d X((u - in.cx) / in.fx * z, (v - in.cy) / in.fy * z, z);
+    return d_face - n_face.dot(X) > 0.01;
+  };
+  for (const int k : frames) {
+    const std::vector<std::uint8_t> g = s.read_grey(k);
+    if (g.size() != n) return {};
+    const auto& d = s.depth_m[static_cast<std::size_t>(k)];
+    // Pixels with depth within kMargin along the row, then within kMargin of those down the
+    // column: a square window, by running counts.
+    for (int v = 0; v < h; ++v) {
+      line.assign(static_cast<std::size_t>(w) + 1, 0);
+      for (int u = 0; u < w; ++u) {
+        line[static_cast<std::size_t>(u) + 1] =
+            line[static_cast<std::size_t>(u)] +
+            (in_front(d[static_cast<std::size_t>(v) * w + u], u, v) ? 1 : 0);
+      }
+      for (int u = 0; u < w; ++u) {
+        const int a = std::max(0, u - kMargin), b = std::min(w, u + kMargin + 1);
+        near_row[static_cast<std::size_t>(v) * w + u] =
+            line[static_cast<std::size_t>(b)] - line[static_cast<std::size_t>(a)];
+      }
+    }
+    for (int u = 0; u < w; ++u) {
+      line.assign(static_cast<std::size_t>(h) + 1, 0);
+      for (int v = 0; v < h; ++v) {
+        line[static_cast<std::size_t>(v) + 1] =
+            line[static_cast<std::size_t>(v)] +
+            (near_row[static_cast<std::size_t>(v) * w + u] > 0 ? 1 : 0);
+      }
+      for (int v = 0; v < h; ++v) {
+        const int a = std::max(0, v - kMargin), b = std::min(h, v + kMargin + 1);
+        if (line[static_cast<std::size_t>(b)] - line[static_cast<std::size_t>(a)] > 0) continue;
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        if (std::isfinite(d[i])) continue;
+        sum[i] += g[i];
+        count[i] += 1.0f;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    sum[i] = count[i] > 0.0f ? sum[i] / count[i] : std::numeric_limits<float>::quiet_NaN();
+  }
+  return sum;
+}
+
+// A gap between two fronts side by side or stacked: a line on the front plane that is darker
+// in the colour image than the front on both sides of it.
+struct Seam {
+  double at = 0.0;        // coordinate across the line
+  double half_gap = 0.0;  // half the gap's width
+  double contrast = 0.0;  // grey levels darker than the darker side
+};
+
+// Seams along `along` (lines at coordinate c of `across`, c in lo..hi) on the plane through
+// `origin` spanned by the two unit axes, in `grey` (the dark front's grey, NaN where it is not
+// seen). Each line is sampled about a pixel apart between line_lo and line_hi, where the line
+// and the bands beside it are seen: the line's grey is the mean over a 3 mm band
+// about it, each side's over a band 9-15 mm away. A seam is a local peak of the darkening (the
+// darker side's grey less the line's) by at least 0.3 grey levels and a tenth of the front's
+// grey, clear of the samples' noise, over at least half of the line.
+std::vector<Seam> find_seams(const DepthSequence& s, const std::vector<float>& grey,
+                             const Eigen::Vector3d& origin, const Eigen::Vector3d& along,
+                             const Eigen::Vector3d& across, double line_lo, double line_hi,
+                             double lo, double hi) {
+  std::vector<Seam> out;
+  if (grey.empty() || hi - lo < 0.01 || line_hi - line_lo < 0.05) return out;
+  const auto& in = s.intrinsics;
+  constexpr double kStep = 0.001;
+  constexpr double kCentre[] = {-0.001, 0.0, 0.001};
+  constexpr double kSide[] = {0.009, 0.011, 0.013, 0.015};
+  const auto project = [&](const Eigen::Vector3d& X) {
+    return Eigen::Vector2d(in.fx * X.x() / X.z() + in.cx, in.fy * X.y() / X.z() + in.cy);
+  };
+  // The mean grey of points X + across * offsets, false where one has depth or is outside.
+  const auto band = [&](const Eigen::Vector3d& X, const auto& offsets, double& mean) {
+    double sum = 0.0;
+    for (const double off : offsets) {
+      const Eigen::Vector3d Y = X + across * off;
+      if (Y.z() < 0.05) return false;
+      const Eigen::Vector2d q = project(Y);
+      const long u = std::lround(q.x()), v = std::lround(q.y());
+      if (u < 0 || v < 0 || u >= s.width() || v >= s.height()) return false;
+      const std::size_t px = static_cast<std::size_t>(v) * static_cast<std::size_t>(s.width()) +
+                             static_cast<std::size_t>(u);
+      if (!std::isfinite(grey[px])) return false;
+      sum += grey[px];
+    }
+    mean = sum / static_cast<double>(std::size(offsets));
+    return true;
+  };
+  constexpr double kMinusSide[] = {-0.009, -0.011, -0.013, -0.015};
+  std::vector<double> score, t_stat;
+  std::vector<std::array<double, 3>> g;
+  for (double c = lo; c <= hi + 1e-9; c += kStep) {
+    const Eigen::Vector3d X0 = origin + along * line_lo + across * c;
+    const Eigen::Vector3d X1 = origin + along * line_hi + across * c;
+    if (X0.z() < 0.05 || X1.z() < 0.05) {
+      score.push_back(0.0);
+      t_stat.push_back(0.0);
+      continue;
+    }
+    const int samples = std::clamp(static_cast<int>((project(X1) - project(X0)).norm()), 2, 4000);
+    g.clear();
+    for (int i = 0; i < samples; ++i) {
+      const Eigen::Vector3d X = X0 + (X1 - X0) * (static_cast<double>(i) / (samples - 1));
+      double m0 = 0.0, ma = 0.0, mb = 0.0;
+      if (band(X, kCentre, m0) && band(X, kMinusSide, ma) && band(X, kSide, mb)) {
+        g.push_back({m0, ma, mb});
+      }
+    }
+    const int n = static_cast<int>(g.size());
+    if (n < 30 || n * 2 < samples) {
+      score.push_back(0.0);
+      t_stat.push_back(0.0);
+      continue;
+    }
+    double m0 = 0.0, ma = 0.0, mb = 0.0;
+    for (const auto& v : g) m0 += v[0], ma += v[1], mb += v[2];
+    m0 /= n, ma /= n, mb /= n;
+    const int side = ma < mb ? 1 : 2;
+    const double side_mean = std::min(ma, mb), dip = side_mean - m0;
+    double var = 0.0;
+    for (const auto& v : g) var += (v[side] - v[0] - dip) * (v[side] - v[0] - dip);
+    var = std::max(1e-6, var / n);
+    // A gradient across the front makes one side darker and the other lighter: no dip.
+    const bool clear = dip >= 0.3 && dip >= 0.1 * side_mean;
+    score.push_back(clear ? dip : 0.0);
+    t_stat.push_back(dip / std::sqrt(var / n));
+  }
+  const int m = static_cast<int>(score.size());
+  if (debug()) {
+    int top = -1;
+    for (int i = 0; i < m; ++i) {
+      if (top < 0 || t_stat[static_cast<std::size_t>(i)] > t_stat[static_cast<std::size_t>(top)]) {
+        top = i;
+      }
+    }
+    if (top >= 0) {
+      std::fprintf(stderr, "    seam search %.3f..%.3f: clearest at %.3f, %.2f grey, t %.1f\n", lo,
+                   hi, lo + top * kStep, score[static_cast<std::size_t>(top)],
+                   t_stat[static_cast<std::size_t>(top)]);
+    }
+  }
+  const int nms = static_cast<int>(0.01 / kStep);
+  const auto clear = [&](int i) {
+    return score[static_cast<std::size_t>(i)] > 0.0 && t_stat[static_cast<std::size_t>(i)] >= 6.0;
+  };
+  for (int i = 0; i < m; ++i) {
+    const double si = score[static_cast<std::size_t>(i)];
+    if (!clear(i)) continue;
+    bool peak = true;
+    for (int j = std::max(0, i - nms); j <= std::min(m - 1, i + nms) && peak; ++j) {
+      const double sj = score[static_cast<std::size_t>(j)];
+      peak = j == i || !clear(j) || sj < si || (sj == si && j > i);
+    }
+    if (!peak) continue;
+    // The gap's width: where the darkening stays above half its peak (the 3 mm band about the
+    // line widens it by about that much).
+    int a = i, b = i;
+    while (a > 0 && score[static_cast<std::size_t>(a - 1)] > 0.5 * si) --a;
+    while (b + 1 < m && score[static_cast<std::size_t>(b + 1)] > 0.5 * si) ++b;
+    const double width = std::max(0.0, (b - a + 1) * kStep - 0.002);
+    out.push_back({lo + i * kStep, std::min(0.004, 0.5 * width), si});
+  }
+  return out;
 }
 
 }  // namespace
@@ -512,21 +702,6 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         continue;
       }
     }
-    int neighbours = 0;
-    for (std::size_t i = 0; i < islands.size(); ++i) {
-      if (i == best || islands[i].found_frames * 2 < frames) continue;
-      if ((islands[i].centroid - handle.centroid).norm() < 0.04) continue;  // the same handle
-      if (islands[i].travel < 0.01 && islands[i].cells.size() * 3 >= handle.cells.size()) {
-        ++neighbours;
-      }
-    }
-    if (neighbours > 0) {
-      say(4, "a dark front (no depth) shares its dark region with the handles of " +
-                 std::to_string(neighbours) +
-                 " other front(s): its outline cannot be told from theirs; record where the gaps "
-                 "between the fronts show, or light the fronts for the depth sensor");
-      continue;
-    }
     // States: the handle's displacement; frames where it was not found, between neighbours.
     std::vector<double> states = handle.states;
     for (int k = 0; k < frames; ++k) {
@@ -609,8 +784,94 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     const auto [blo0, bhi0] = side_extent(b0, a0);
     const auto [alo1, ahi1] = side_extent(a1, b1);
     const auto [blo1, bhi1] = side_extent(b1, a1);
-    const double alo = std::max(alo0, alo1), ahi = std::min(ahi0, ahi1);
-    const double blo = std::max(blo0, blo1), bhi = std::min(bhi0, bhi1);
+    double alo = std::max(alo0, alo1), ahi = std::min(ahi0, ahi1);
+    double blo = std::max(blo0, blo1), bhi = std::min(bhi0, bhi1);
+    // Stacked or side-by-side dark fronts leave one hole: the gaps between them, dark lines in
+    // the colour image, bound the front whose handle moved. A side on a seam is its edge, seen
+    // (neither cut by the image nor hidden).
+    bool seam_side[4] = {false, false, false, false};  // alo, ahi, blo, bhi
+    {
+      // Up to six frames in which the front is closed, spread over the recording.
+      std::vector<int> closed;
+      for (int k = 0; k < frames; ++k) {
+        const double st = handle.states[static_cast<std::size_t>(k)];
+        if (std::isfinite(st) && std::abs(st - s0) < 0.003) closed.push_back(k);
+      }
+      std::vector<int> use;
+      for (std::size_t i = 0; i < std::min<std::size_t>(6, closed.size()); ++i) {
+        use.push_back(closed[i * closed.size() / std::min<std::size_t>(6, closed.size())]);
+      }
+      const auto tg = std::chrono::steady_clock::now();
+      const std::vector<float> grey = dark_grey(s, use, P.n, P.d - t);
+      if (debug()) {
+        std::fprintf(stderr, "  grey of %zu closed frames: %.3f s\n", use.size(),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count());
+      }
+      const Eigen::Vector3d origin = x_A * (P.d - t);
+      const double hb = handle.centroid.dot(z_A), ha = handle.centroid.dot(y_A);
+      int split = 0;
+      for (const Seam& sm :
+           find_seams(s, grey, origin, y_A, z_A, alo + 0.02, ahi - 0.02, blo + 0.03, bhi - 0.03)) {
+        if (debug()) {
+          std::fprintf(stderr, "  horizontal seam at %.3f (handle %.3f): %.1f grey, gap %.1f mm\n",
+                       sm.at, hb, sm.contrast, 2000 * sm.half_gap);
+        }
+        if (sm.at < hb - 0.015 && sm.at + sm.half_gap > blo) {
+          blo = sm.at + sm.half_gap, seam_side[2] = true, ++split;
+        }
+        if (sm.at > hb + 0.015 && sm.at - sm.half_gap < bhi) {
+          bhi = sm.at - sm.half_gap, seam_side[3] = true, ++split;
+        }
+      }
+      for (const Seam& sm :
+           find_seams(s, grey, origin, z_A, y_A, blo + 0.02, bhi - 0.02, alo + 0.03, ahi - 0.03)) {
+        if (debug()) {
+          std::fprintf(stderr, "  vertical seam at %.3f (handle %.3f): %.1f grey, gap %.1f mm\n",
+                       sm.at, ha, sm.contrast, 2000 * sm.half_gap);
+        }
+        if (sm.at < ha - 0.015 && sm.at + sm.half_gap > alo) {
+          alo = sm.at + sm.half_gap, seam_side[0] = true, ++split;
+        }
+        if (sm.at > ha + 0.015 && sm.at - sm.half_gap < ahi) {
+          ahi = sm.at - sm.half_gap, seam_side[1] = true, ++split;
+        }
+      }
+      if (debug()) {
+        std::fprintf(stderr, "  seams: %.3f s\n",
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count());
+      }
+      if (split > 0) {
+        // The outline is the front's between its seams.
+        for (std::size_t i = 0; i < cells; ++i) {
+          if (!region[i]) continue;
+          const auto [u, v] = pixel(static_cast<int>(i));
+          const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+          const double nr = P.n.dot(ray);
+          if (nr < 1e-3) continue;
+          const Eigen::Vector3d X1 = ray * ((P.d - t) / nr);
+          const double a = X1.dot(y_A), b = X1.dot(z_A);
+          if (a < alo || a > ahi || b < blo || b > bhi) region[i] = 0;
+        }
+      }
+    }
+    // The handles of other fronts inside the outline: fronts whose gaps do not show.
+    int neighbours = 0;
+    for (std::size_t i = 0; i < islands.size(); ++i) {
+      if (i == best || islands[i].found_frames * 2 < frames) continue;
+      if ((islands[i].centroid - handle.centroid).norm() < 0.04) continue;  // the same handle
+      const double a = islands[i].centroid.dot(y_A), b = islands[i].centroid.dot(z_A);
+      if (a < alo || a > ahi || b < blo || b > bhi) continue;  // beyond a seam
+      if (islands[i].travel < 0.01 && islands[i].cells.size() * 3 >= handle.cells.size()) {
+        ++neighbours;
+      }
+    }
+    if (neighbours > 0) {
+      say(4, "a dark front (no depth) shares its dark region with the handles of " +
+                 std::to_string(neighbours) +
+                 " other front(s): its outline cannot be told from theirs; record where the gaps "
+                 "between the fronts show, or light the fronts for the depth sensor");
+      continue;
+    }
     const double width = ahi - alo, height = bhi - blo;
     if (width < 0.05 || height < 0.05 || width > 2.5 || height > 2.5) {
       say(4, "a dark region of implausible size (" + metres(width) + " x " + metres(height) +
@@ -646,10 +907,17 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
                             std::abs(X.dot(z_A) - blo), std::abs(X.dot(z_A) - bhi)};
       const int side = static_cast<int>(std::min_element(da, da + 4) - da);
       ++side_n[side];
+      if (seam_side[side]) continue;
       side_cut[side] += kind == 1;
       side_hid[side] += kind == 2;
     }
     bool cut = false, hidden = false;
+    if (debug()) {
+      for (int sd = 0; sd < 4; ++sd) {
+        std::fprintf(stderr, "  side %d: %d cells, %d cut, %d hidden\n", sd, side_n[sd],
+                     side_cut[sd], side_hid[sd]);
+      }
+    }
     for (int sd = 0; sd < 4; ++sd) {
       cut = cut || side_cut[sd] * 10 > side_n[sd] || side_n[sd] == 0;
       hidden = hidden || side_hid[sd] * 10 > side_n[sd] * 3;

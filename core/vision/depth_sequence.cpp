@@ -76,6 +76,9 @@ DepthSequence load_depth_sequence(const fs::path& demo_dir) {
     seq.tcp_poses.push_back(info.tcp_pose);
     seq.timestamps_s.push_back(info.timestamp_s);
   }
+  if (meta.depth_aligned_to_color) {
+    seq.read_grey = [demo_dir, meta](int k) { return recording::read_grey(demo_dir, meta, k); };
+  }
   if (!any_depth) {
     throw InputError((demo_dir / meta.frames.front().depth).parent_path().string(), "",
                      "no depth image of the recording has a valid pixel (all zero)",

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,11 +19,16 @@ struct DepthSequence {
   std::vector<std::vector<float>> depth_m;  // per frame, row-major width*height
   std::vector<std::array<double, 6>> tcp_poses;
   std::vector<double> timestamps_s;
+  // Reads frame k's colour image as 8-bit grey (row-major), when asked (dark fronts, which
+  // return no depth, show the gaps between them only in colour); empty where depth is not
+  // aligned to colour. May throw InputError naming the image.
+  std::function<std::vector<std::uint8_t>(int)> read_grey;
   int width() const { return intrinsics.width; }
   int height() const { return intrinsics.height; }
 };
 
-// Reads meta.json and every frame's depth image (colour and labels are not decoded) and checks
+// Reads meta.json and every frame's depth image (colour is read only when the detector asks
+// for it through read_grey, the labels never) and checks
 // what the detector relies on: at least 5 frames, a plausible depth scale (0.01 mm .. 10 mm per
 // unit), finite capture poses, depth in at least one frame. Throws InputError naming the file,
 // field or frame and the fix.

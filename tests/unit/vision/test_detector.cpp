@@ -688,12 +688,38 @@ TEST(Detector, SaysUnknownForADarkDoorAndForDarkFrontsItCannotSeparate) {
     fs::remove_all(rec.dir);
   }
   // Seed 2026, sample 93: two stacked dark fronts whose gap the sensor does not resolve: one
-  // hole holding both handles. Which part of it is the open drawer is not guessed.
+  // hole holding both handles. Without the colour image, which part of it is the open drawer is
+  // not guessed.
   {
-    const Recorded rec = record_sample("dark_merged", 2026, 93);
+    Recorded rec = record_sample("dark_merged", 2026, 93);
+    rec.seq.read_grey = nullptr;
     const vision::DetectionResult m = detect_with_up(rec);
     EXPECT_EQ(m.cls, vision::ArticulationClass::kUnknown) << m.reason;
     EXPECT_NE(m.reason.find("shares its dark region"), std::string::npos) << m.reason;
+    fs::remove_all(rec.dir);
+  }
+}
+
+TEST(Detector, SeparatesStackedDarkFrontsByTheGapsBetweenThemInColour) {
+  // Stacked dark fronts leave one hole in the depth image; the 5 mm gaps between them show
+  // only in colour, as lines a little darker than the fronts. Seed 2026, sample 93: both
+  // handles in the hole (it was "unknown"); 151, recorded as a campaign does (closed again):
+  // the upper front's handle out of view, and the hole, running out of the image, made the
+  // drawer 12 cm too tall and doubted; 321: low light, the gap only 0.7 grey levels darker, and
+  // the arm's edges crossing the front in the closed frames.
+  for (const auto& [sample, closed_again] :
+       {std::pair{93, false}, std::pair{151, true}, std::pair{321, true}}) {
+    const Recorded rec = record_sample("dark_stacked", 2026, sample, closed_again);
+    const vision::DetectionResult m = detect_with_up(rec);
+    ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << "sample " << sample << ": " << m.reason;
+    EXPECT_TRUE(m.front_without_depth) << "sample " << sample;
+    const vision::SampleErrors e = errors_of(rec, m);
+    EXPECT_LT(std::abs(e.height_error_m), 0.01) << "sample " << sample << ": " << describe(e);
+    EXPECT_LT(std::abs(e.width_error_m), 0.02) << "sample " << sample << ": " << describe(e);
+    EXPECT_LT(std::abs(e.handle_height_error_m), 0.01)
+        << "sample " << sample << ": " << describe(e);
+    EXPECT_EQ(m.reason.find("runs out of the image"), std::string::npos)
+        << "sample " << sample << ": " << m.reason;
     fs::remove_all(rec.dir);
   }
 }
