@@ -381,6 +381,22 @@ SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
       }
     }
   }
+  // A pixel whose ray meets the cabinet's face beyond a side with a dark neighbour: dark there
+  // may be the neighbour.
+  const bool any_neighbour = std::find(box.dark_neighbours.begin(), box.dark_neighbours.end(),
+                                       true) != box.dark_neighbours.end();
+  const auto beside_dark = [&](int u, int v) {
+    if (!any_neighbour) return false;
+    const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+    const double nr = box.x_A.dot(ray);
+    if (nr < 1e-3) return false;
+    const Eigen::Vector3d q = ray * (face_d / nr) - back0;
+    const double a = q.dot(box.y_A), b = q.dot(box.z_A);
+    return (box.dark_neighbours[0] && a < -0.5 * box.width) ||
+           (box.dark_neighbours[1] && a > 0.5 * box.width) ||
+           (box.dark_neighbours[2] && b < -0.5 * box.height) ||
+           (box.dark_neighbours[3] && b > 0.5 * box.height);
+  };
   std::vector<Point2> widest;
   corners(back0, widest);
   corners(back0 - box.x_A * (hi + box.thickness), widest);
@@ -426,7 +442,7 @@ SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
             const Eigen::Vector3d X((u - in.cx) / in.fx * z, (v - in.cy) / in.fy * z, z);
             err += face_d - box.x_A.dot(X) < cand + box.thickness - 0.02;
           }
-        } else if (outside_by(H, q) > kEdgeDropoutPx && !std::isfinite(z)) {
+        } else if (outside_by(H, q) > kEdgeDropoutPx && !std::isfinite(z) && !beside_dark(u, v)) {
           // Dark where the front cannot be.
           const bool had_depth = reference != nullptr ? std::isfinite((*reference)[px])
                                                       : outside_by(W, q) < -kEdgeDropoutPx;
@@ -441,6 +457,26 @@ SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
     }
   }
   best.perimeter_cells = perimeter_cells;
+  {
+    // The closed outline's edges, a cell apart, inside the image and without a dark neighbour.
+    int clear = 0;
+    for (int side = 0; side < 4; ++side) {
+      if (box.dark_neighbours[static_cast<std::size_t>(side)]) continue;
+      const bool along_z = side < 2;  // the -y and +y sides run along z_A
+      const double sign = side % 2 == 0 ? -0.5 : 0.5;
+      const Eigen::Vector3d mid =
+          back0 + (along_z ? box.y_A * (sign * box.width) : box.z_A * (sign * box.height));
+      const Eigen::Vector3d dir = along_z ? box.z_A : box.y_A;
+      const double len = along_z ? box.height : box.width;
+      const Point2 a = project(mid - dir * (0.5 * len)), b = project(mid + dir * (0.5 * len));
+      const int n = std::max(1, static_cast<int>((b - a).norm() / g.step));
+      for (int i = 0; i <= n; ++i) {
+        const Point2 q = a + (b - a) * (static_cast<double>(i) / n);
+        clear += q.x() >= 0 && q.y() >= 0 && q.x() < s.width() && q.y() < s.height();
+      }
+    }
+    best.clear_perimeter_cells = clear;
+  }
   // How well the fit is pinned down: the best misfit 2 cm or more away from it (a view that
   // shows none of the front's outline against the scene fits every opening equally well).
   best.runner_up_error_cells = -1;
@@ -932,7 +968,9 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // Where the hand covers the handle, the handle's offset is the hand's, a little too far
     // out. The front's silhouette says where it is.
     {
-      const DarkFrontBox box{out.centre0, x_A, y_A, z_A, width, height, t};
+      DarkFrontBox box{out.centre0, x_A, y_A, z_A, width, height, t};
+      for (int sd = 0; sd < 4; ++sd)
+        box.dark_neighbours[static_cast<std::size_t>(sd)] = seam_side[sd];
       for (int k = 1; k < frames; ++k) {
         const double st = states[static_cast<std::size_t>(k)];
         if (st < 0.01) continue;
@@ -963,6 +1001,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     out.region = region;
     out.cut = cut;
     out.hidden = hidden;
+    for (int sd = 0; sd < 4; ++sd) out.seams[static_cast<std::size_t>(sd)] = seam_side[sd];
     out.handle_cells = static_cast<int>(handle.cells.size());
     out.travel_m = handle.travel - s0;
     out.found = true;

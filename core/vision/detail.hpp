@@ -81,20 +81,25 @@ struct DarkFront {
   std::vector<char> region;  // grid cells of the closed front's outline
   bool cut = false;          // a side runs out of the image
   bool hidden = false;       // a side is hidden behind something nearer the camera
+  DarkNeighbours seams{};    // sides bounded by a gap to another dark front
   int handle_cells = 0;
 };
 // A dark front as a box: its outer face's centre (closed), axes, size and thickness.
 struct DarkFrontBox {
   Eigen::Vector3d centre0, x_A, y_A, z_A;
   double width = 0.0, height = 0.0, thickness = 0.018;
+  DarkNeighbours dark_neighbours{};  // beyond these sides, dark pixels may be a neighbour's
 };
 // The opening (lo..hi, 4 mm steps) whose silhouette of the box explains frame k's depth best:
 // nothing behind the front inside it, nothing dark outside the volume it swept where the scene
-// has depth (the reference scene's pixels if given). error_cells < 0 when nothing was tried.
+// has depth (the reference scene's pixels if given) and not beyond a side with a dark
+// neighbour. error_cells < 0 when nothing was tried.
 struct SilhouetteFit {
   double state = 0.0;
   long error_cells = -1;
-  int perimeter_cells = 0;          // of the closed front's silhouette, for a confidence
+  int perimeter_cells = 0;  // of the closed front's silhouette, for a confidence
+  // Of those, inside the image and on a side without a dark neighbour: where an opening shows.
+  int clear_perimeter_cells = 0;
   long runner_up_error_cells = -1;  // the best misfit 2 cm or more from `state` (-1: none)
 };
 SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,

@@ -270,7 +270,10 @@ struct Candidate {
   int track_frames = 0;  // frames in which this plane was found among the moved points
   std::vector<std::vector<int>> support;  // drawers: the front's cells in every frame
   bool truncated = false;                 // a side of the front never cleared the image border
-  bool occluded = false;        // a side was hidden (by something in front of it) in every frame
+  bool occluded = false;  // a side was hidden (by something in front of it) in every frame
+  // Doors: the closed panel in the reference shows the measured size, clear of the image border
+  // (its reach and its extent along the hinge agree with the measured ones within 1.5 cm).
+  bool size_seen_closed = false;
   double track_turn_rad = 0.0;  // largest angle between the key plane and another of the track
   Plane other_state;            // that other plane
   double max_jump = 0.0;
@@ -2059,6 +2062,15 @@ void Detector::evaluate(Candidate& c) const {
     }
     c.centre0 = h + c.closed_dir * 0.5 * reach + a * 0.5 * (v0 + v1);
     c.centre0 -= c.x_A * c.closed.distance(c.centre0);
+    {
+      // The open panel may run out of the image while the closed one, in the reference, shows
+      // the whole door: then the size is measured, not a lower bound.
+      const auto closed_reach = closed_door_reach(c);
+      const auto span = closed_door_span(c);
+      c.size_seen_closed = closed_reach && span && std::abs(*closed_reach - reach) < 0.015 &&
+                           std::abs(span->first - v0) < 0.015 &&
+                           std::abs(span->second - v1) < 0.015;
+    }
   } else {
     c.h.verdict =
         "the moving plane neither translated along its normal nor turned about an "
@@ -2153,6 +2165,7 @@ void Detector::consider_dark_front(DetectionResult& r) {
     h.handle_C = dark.handle_C;
     h.front_without_depth = true;
     h.front_thickness_m = o_.dark_front_thickness_m;
+    h.dark_neighbours = dark.seams;
   }
   bool take = false;
   if (dark.found) {
@@ -2197,6 +2210,7 @@ void Detector::consider_dark_front(DetectionResult& r) {
   r.handle_C = dark.handle_C;
   r.front_without_depth = true;
   r.front_thickness_m = o_.dark_front_thickness_m;
+  r.dark_neighbours = dark.seams;
   r.reason = "a front without depth (dark to the sensor) whose handle moved " +
              std::to_string(dark.travel_m) +
              " m along the normal of the cabinet's face around it: prismatic (outline from the "
@@ -2540,7 +2554,7 @@ DetectionResult Detector::run_lit() {
   }
   const bool cut = c.h.cls == ArticulationClass::kDrawer
                        ? c.truncated
-                       : at_border * 100 > static_cast<int>(c.region.size());
+                       : at_border * 100 > static_cast<int>(c.region.size()) && !c.size_seen_closed;
   if (c.h.cls == ArticulationClass::kDrawer && c.occluded && !cut) {
     r.confidence *= 0.6;
     r.reason +=
@@ -2595,6 +2609,7 @@ DetectionResult accept_hypothesis(const DetectionResult& detection, int index) {
   m.handle_C = h.handle_C;
   m.front_without_depth = h.front_without_depth;
   m.front_thickness_m = h.front_thickness_m;
+  m.dark_neighbours = h.dark_neighbours;
   m.confidence = 1.0;
   m.reason = "accepted by the operator: " + name + " (" + to_string(h.cls) + ", score " +
              std::to_string(h.score).substr(0, 6) + ") in place of the detector's choice (" +

@@ -37,6 +37,10 @@ DepthSequence load_depth_sequence(const std::filesystem::path& demo_dir);
 enum class ArticulationClass { kDrawer, kDoor, kUnknown };
 std::string to_string(ArticulationClass c);
 
+// Sides of a front without depth (-y_A, +y_A, -z_A, +z_A) beyond which, past a gap, lies
+// another front without depth: there its silhouette cannot be told from the neighbour's.
+using DarkNeighbours = std::array<bool, 4>;
+
 // One hypothesis the detector considered: a moving plane in the scene, the model fitted to it,
 // and why it won or lost.
 struct Hypothesis {
@@ -57,6 +61,7 @@ struct Hypothesis {
   std::optional<Eigen::Vector3d> hinge_point_C, hinge_axis_C, handle_C;
   bool front_without_depth = false;
   double front_thickness_m = 0.0;
+  DarkNeighbours dark_neighbours{};
 };
 
 // The model H of the issue: class, canonical front frame, size, opening direction and states.
@@ -76,6 +81,7 @@ struct DetectionResult {
   // its states from its silhouette, assuming a board this thick (estimate_state does the same).
   bool front_without_depth = false;
   double front_thickness_m = 0.0;
+  DarkNeighbours dark_neighbours{};
   std::vector<Hypothesis> hypotheses;
   double seconds = 0.0;  // detection time after loading
   // -1, or the hypothesis the operator accepted in place of the detector's choice.

@@ -1,5 +1,6 @@
 #include "core/vision/model_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -21,6 +22,16 @@ nlohmann::json optional_vec(const std::optional<Eigen::Vector3d>& v) {
   return v ? vec(*v) : nlohmann::json(nullptr);
 }
 
+constexpr const char* kSideNames[4] = {"-y", "+y", "-z", "+z"};
+
+nlohmann::json side_names(const DarkNeighbours& sides) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i) {
+    if (sides[static_cast<std::size_t>(i)]) out.push_back(kSideNames[i]);
+  }
+  return out;
+}
+
 nlohmann::json hypothesis_json(const Hypothesis& h) {
   nlohmann::json j = {{"class", to_string(h.cls)},        {"score", h.score},
                       {"moving_points", h.moving_points}, {"travel_m", h.travel_m},
@@ -36,6 +47,7 @@ nlohmann::json hypothesis_json(const Hypothesis& h) {
     if (h.front_without_depth) {
       j["front_without_depth"] = true;
       j["front_thickness_m"] = h.front_thickness_m;
+      j["dark_neighbour_sides"] = side_names(h.dark_neighbours);
     }
   }
   return j;
@@ -63,6 +75,7 @@ nlohmann::json model_to_json(const DetectionResult& m) {
   if (m.front_without_depth) {
     j["front_without_depth"] = true;
     j["front_thickness_m"] = m.front_thickness_m;
+    j["dark_neighbour_sides"] = side_names(m.dark_neighbours);
   }
   if (m.accepted_hypothesis >= 0) j["accepted_hypothesis"] = m.accepted_hypothesis;
   if (m.cls == ArticulationClass::kDoor) {
@@ -128,6 +141,23 @@ DetectionResult read_model(const std::filesystem::path& path) {
     }
     return T;
   };
+  // Optional (older files have none): the sides, named -y, +y, -z, +z, once each.
+  const auto sides = [&](const nlohmann::json& parent, const std::string& field) {
+    DarkNeighbours out{};
+    if (!parent.contains("dark_neighbour_sides")) return out;
+    const auto& v = parent["dark_neighbour_sides"];
+    if (!v.is_array()) fail(field, "must be a list of sides (\"-y\", \"+y\", \"-z\", \"+z\")");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::string name = v[i].is_string() ? v[i].get<std::string>() : std::string("?");
+      const auto at = std::find(std::begin(kSideNames), std::end(kSideNames), name);
+      if (at == std::end(kSideNames)) {
+        fail(field + "[" + std::to_string(i) + "]",
+             "must be one of \"-y\", \"+y\", \"-z\", \"+z\", not '" + name + "'");
+      }
+      out[static_cast<std::size_t>(at - std::begin(kSideNames))] = true;
+    }
+    return out;
+  };
   const auto numbers = [&](const nlohmann::json& v, const std::string& field) {
     std::vector<double> out;
     if (!v.is_array()) fail(field, "must be a list of numbers");
@@ -171,6 +201,7 @@ DetectionResult read_model(const std::filesystem::path& path) {
     if (!(m.front_thickness_m > 0.0 && m.front_thickness_m <= 0.1)) {
       fail("front_thickness_m", "must be a board thickness in metres, above 0 and at most 0.1");
     }
+    m.dark_neighbours = sides(j, "dark_neighbour_sides");
   }
   if (j.contains("opening_direction_C")) {
     m.opening_direction_C = vector3(j["opening_direction_C"], "opening_direction_C");
@@ -208,6 +239,7 @@ DetectionResult read_model(const std::filesystem::path& path) {
         if (h.front_without_depth) {
           h.front_thickness_m =
               number(e.value("front_thickness_m", nlohmann::json()), at + ".front_thickness_m");
+          h.dark_neighbours = sides(e, at + ".dark_neighbour_sides");
         }
       }
       m.hypotheses.push_back(std::move(h));

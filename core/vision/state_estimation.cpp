@@ -45,12 +45,20 @@ StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& 
     g.cols = sequence.width() / step;
     g.rows = sequence.height() / step;
     const detail::DarkFrontBox box{
-        c0, x, y, z, model.width_m, model.height_m, model.front_thickness_m};
+        c0, x, y, z, model.width_m, model.height_m, model.front_thickness_m, model.dark_neighbours};
     const detail::SilhouetteFit fit = detail::fit_dark_silhouette(
         sequence, frame, g, box, 0.0, std::max(0.1, max_state + 0.15), nullptr);
     if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
-      std::fprintf(stderr, "dark state fit: %.3f m, %ld cells off, runner-up %ld, perimeter %d\n",
-                   fit.state, fit.error_cells, fit.runner_up_error_cells, fit.perimeter_cells);
+      std::fprintf(
+          stderr, "dark state fit: %.3f m, %ld cells off, runner-up %ld, perimeter %d (%d clear)\n",
+          fit.state, fit.error_cells, fit.runner_up_error_cells, fit.perimeter_cells,
+          fit.clear_perimeter_cells);
+    }
+    if (fit.error_cells >= 0 && fit.clear_perimeter_cells * 4 < fit.perimeter_cells) {
+      out.reason =
+          "the dark front's outline is not seen clear of the image border and of its dark "
+          "neighbours from this view";
+      return out;
     }
     if (fit.error_cells < 0 || fit.error_cells > 2L * fit.perimeter_cells) {
       out.reason = "the dark front's silhouette does not fit where the model puts it";

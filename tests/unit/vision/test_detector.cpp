@@ -2,6 +2,7 @@
 // simulated camera records (with ground truth), and on broken input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -720,8 +721,56 @@ TEST(Detector, SeparatesStackedDarkFrontsByTheGapsBetweenThemInColour) {
         << "sample " << sample << ": " << describe(e);
     EXPECT_EQ(m.reason.find("runs out of the image"), std::string::npos)
         << "sample " << sample << ": " << m.reason;
+    EXPECT_TRUE(std::find(m.dark_neighbours.begin(), m.dark_neighbours.end(), true) !=
+                m.dark_neighbours.end())
+        << "sample " << sample;
+    if (sample == 151) {
+      // The upper front lies past the gap above (+z). Dark there says nothing about this
+      // front's opening: counted, it pulled single-frame estimates 8-18 cm too far open (the
+      // campaign's "verify open" failed on it). Each estimate is right or not given.
+      EXPECT_TRUE(m.dark_neighbours[3]);
+      const auto& states = rec.truth.json["states_m"];
+      int answered = 0;
+      for (std::size_t k = 0; k < states.size(); k += 2) {
+        const vision::StateEstimate est = vision::estimate_state(m, rec.seq, static_cast<int>(k));
+        if (!est.valid) continue;
+        ++answered;
+        EXPECT_NEAR(est.state, states[k].get<double>() - states[0].get<double>(), 0.015)
+            << "frame " << k;
+      }
+      EXPECT_GT(answered, 3);
+      // The model file keeps the sides, and names a side it does not know.
+      const fs::path model_path = rec.dir / "model.json";
+      std::ofstream(model_path) << vision::model_to_json(m).dump();
+      EXPECT_EQ(vision::read_model(model_path).dark_neighbours, m.dark_neighbours);
+      nlohmann::json bad = vision::model_to_json(m);
+      bad["dark_neighbour_sides"] = {"+z", "up"};
+      std::ofstream(model_path) << bad.dump();
+      try {
+        vision::read_model(model_path);
+        ADD_FAILURE() << "a side 'up' was accepted";
+      } catch (const InputError& err) {
+        EXPECT_NE(std::string(err.what()).find("dark_neighbour_sides[1]"), std::string::npos)
+            << err.what();
+      }
+    }
     fs::remove_all(rec.dir);
   }
+}
+
+TEST(Detector, TakesADoorsSizeFromItsClosedPanelWhenTheOpenPanelRunsOutOfTheImage) {
+  // Seed 2026, sample 390, recorded as a campaign does: the open panel swings out of the image,
+  // but in the reference the closed door shows whole, clear of the border, and its reach and
+  // extent along the hinge are the measured ones. The size is measured, not a lower bound (it
+  // was doubted to confidence 0.19, and the campaign trial refused).
+  const Recorded rec = record_sample("door_cut_open", 2026, 390, true);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  EXPECT_EQ(m.reason.find("runs out of the image"), std::string::npos) << m.reason;
+  EXPECT_GT(m.confidence, 0.5) << m.reason;
+  fs::remove_all(rec.dir);
 }
 
 TEST(Detector, SaysUnknownWithAReasonWhenNothingMovedOrTheCameraMoved) {
