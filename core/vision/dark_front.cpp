@@ -846,32 +846,28 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       const Eigen::Vector3d origin = x_A * (P.d - t);
       const double hb = handle.centroid.dot(z_A), ha = handle.centroid.dot(y_A);
       int split = 0;
-      for (const Seam& sm :
-           find_seams(s, grey, origin, y_A, z_A, alo + 0.02, ahi - 0.02, blo + 0.03, bhi - 0.03)) {
-        if (debug()) {
-          std::fprintf(stderr, "  horizontal seam at %.3f (handle %.3f): %.1f grey, gap %.1f mm\n",
-                       sm.at, hb, sm.contrast, 2000 * sm.half_gap);
+      // The seams across `across` (lines along `along`, sampled over line_lo..line_hi) between
+      // low and high: the nearest on each side of the handle's coordinate h becomes that side.
+      const auto bound = [&](const char* name, const Eigen::Vector3d& along,
+                             const Eigen::Vector3d& across, double line_lo, double line_hi,
+                             double h, double& low, double& high, bool& low_seam, bool& high_seam) {
+        for (const Seam& sm : find_seams(s, grey, origin, along, across, line_lo, line_hi,
+                                         low + 0.03, high - 0.03)) {
+          if (debug()) {
+            std::fprintf(stderr, "  %s seam at %.3f (handle %.3f): %.1f grey, gap %.1f mm\n", name,
+                         sm.at, h, sm.contrast, 2000 * sm.half_gap);
+          }
+          if (sm.at < h - 0.015 && sm.at + sm.half_gap > low) {
+            low = sm.at + sm.half_gap, low_seam = true, ++split;
+          }
+          if (sm.at > h + 0.015 && sm.at - sm.half_gap < high) {
+            high = sm.at - sm.half_gap, high_seam = true, ++split;
+          }
         }
-        if (sm.at < hb - 0.015 && sm.at + sm.half_gap > blo) {
-          blo = sm.at + sm.half_gap, seam_side[2] = true, ++split;
-        }
-        if (sm.at > hb + 0.015 && sm.at - sm.half_gap < bhi) {
-          bhi = sm.at - sm.half_gap, seam_side[3] = true, ++split;
-        }
-      }
-      for (const Seam& sm :
-           find_seams(s, grey, origin, z_A, y_A, blo + 0.02, bhi - 0.02, alo + 0.03, ahi - 0.03)) {
-        if (debug()) {
-          std::fprintf(stderr, "  vertical seam at %.3f (handle %.3f): %.1f grey, gap %.1f mm\n",
-                       sm.at, ha, sm.contrast, 2000 * sm.half_gap);
-        }
-        if (sm.at < ha - 0.015 && sm.at + sm.half_gap > alo) {
-          alo = sm.at + sm.half_gap, seam_side[0] = true, ++split;
-        }
-        if (sm.at > ha + 0.015 && sm.at - sm.half_gap < ahi) {
-          ahi = sm.at - sm.half_gap, seam_side[1] = true, ++split;
-        }
-      }
+      };
+      bound("horizontal", y_A, z_A, alo + 0.02, ahi - 0.02, hb, blo, bhi, seam_side[2],
+            seam_side[3]);
+      bound("vertical", z_A, y_A, blo + 0.02, bhi - 0.02, ha, alo, ahi, seam_side[0], seam_side[1]);
       if (debug()) {
         std::fprintf(stderr, "  seams: %.3f s\n",
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count());
