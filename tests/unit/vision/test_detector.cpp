@@ -697,6 +697,17 @@ TEST(Detector, SaysUnknownForADarkDoorAndForDarkFrontsItCannotSeparate) {
     const vision::DetectionResult m = detect_with_up(rec);
     EXPECT_EQ(m.cls, vision::ArticulationClass::kUnknown) << m.reason;
     EXPECT_NE(m.reason.find("shares its dark region"), std::string::npos) << m.reason;
+    // A colour image missing from the recording, read when the dark front needs it, is an
+    // error naming it.
+    rec.seq = vision::load_depth_sequence(rec.dir);
+    const fs::path colour0 = rec.dir / "color" / "000000.png";
+    ASSERT_TRUE(fs::remove(colour0));
+    try {
+      detect_with_up(rec);
+      ADD_FAILURE() << "detection went on without the colour image";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(colour0.string()), std::string::npos) << e.what();
+    }
     fs::remove_all(rec.dir);
   }
 }
