@@ -757,15 +757,16 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     }
     const double s0 = states.front();
     for (double& st : states) st = std::max(0.0, st - s0);
+    // The frames in which the handle is at its closed offset.
+    std::vector<int> closed;
+    for (int k = 0; k < frames; ++k) {
+      const double st = handle.states[static_cast<std::size_t>(k)];
+      if (std::isfinite(st) && std::abs(st - s0) < 0.003) closed.push_back(k);
+    }
     // The closed front's outline again, from every frame in which it is closed: a pixel of the
     // front has no depth in at least one of them and, in the others, only something in front
     // of the face (the arm, a passing object), never the face itself or what lies behind it.
     {
-      std::vector<int> closed;
-      for (int k = 0; k < frames; ++k) {
-        const double st = handle.states[static_cast<std::size_t>(k)];
-        if (std::isfinite(st) && std::abs(st - s0) < 0.003) closed.push_back(k);
-      }
       if (closed.size() >= 2) {
         std::vector<char> hole2(cells, 0);
         for (std::size_t i = 0; i < cells; ++i) {
@@ -803,18 +804,24 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     }
     // The outline on the cabinet's face and on the front's face.
     const double t = o.dark_front_thickness_m;
-    std::vector<double> a0, b0, a1, b1;
-    for (std::size_t i = 0; i < cells; ++i) {
-      if (!region[i]) continue;
+    // Where a cell's ray meets the plane `back` behind the front's face (0: the front's face,
+    // t: the cabinet's face); nullopt for a ray along the planes.
+    const auto on_plane = [&](std::size_t i, double back) -> std::optional<Eigen::Vector3d> {
       const auto [u, v] = pixel(static_cast<int>(i));
       const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
       const double nr = P.n.dot(ray);
-      if (nr < 1e-3) continue;
-      const Eigen::Vector3d X0 = ray * (P.d / nr), X1 = ray * ((P.d - t) / nr);
-      a0.push_back(X0.dot(y_A));
-      b0.push_back(X0.dot(z_A));
-      a1.push_back(X1.dot(y_A));
-      b1.push_back(X1.dot(z_A));
+      if (nr < 1e-3) return std::nullopt;
+      return ray * ((P.d - t + back) / nr);
+    };
+    std::vector<double> a0, b0, a1, b1;
+    for (std::size_t i = 0; i < cells; ++i) {
+      if (!region[i]) continue;
+      const auto X0 = on_plane(i, t), X1 = on_plane(i, 0.0);
+      if (!X0 || !X1) continue;
+      a0.push_back(X0->dot(y_A));
+      b0.push_back(X0->dot(z_A));
+      a1.push_back(X1->dot(y_A));
+      b1.push_back(X1->dot(z_A));
     }
     const auto [alo0, ahi0] = side_extent(a0, b0);
     const auto [blo0, bhi0] = side_extent(b0, a0);
@@ -828,11 +835,6 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     bool seam_side[4] = {false, false, false, false};  // alo, ahi, blo, bhi
     {
       // Up to six frames in which the front is closed, spread over the recording.
-      std::vector<int> closed;
-      for (int k = 0; k < frames; ++k) {
-        const double st = handle.states[static_cast<std::size_t>(k)];
-        if (std::isfinite(st) && std::abs(st - s0) < 0.003) closed.push_back(k);
-      }
       std::vector<int> use;
       for (std::size_t i = 0; i < std::min<std::size_t>(6, closed.size()); ++i) {
         use.push_back(closed[i * closed.size() / std::min<std::size_t>(6, closed.size())]);
@@ -876,12 +878,9 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         // The outline is the front's between its seams.
         for (std::size_t i = 0; i < cells; ++i) {
           if (!region[i]) continue;
-          const auto [u, v] = pixel(static_cast<int>(i));
-          const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
-          const double nr = P.n.dot(ray);
-          if (nr < 1e-3) continue;
-          const Eigen::Vector3d X1 = ray * ((P.d - t) / nr);
-          const double a = X1.dot(y_A), b = X1.dot(z_A);
+          const auto X1 = on_plane(i, 0.0);
+          if (!X1) continue;
+          const double a = X1->dot(y_A), b = X1->dot(z_A);
           if (a < alo || a > ahi || b < blo || b > bhi) region[i] = 0;
         }
       }
@@ -930,11 +929,9 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         kind = std::max(kind, k2);
       }
       if (kind < 0) continue;
-      const auto [u, v] = pixel(static_cast<int>(i));
-      const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
-      const double nr = P.n.dot(ray);
-      if (nr < 1e-3) continue;
-      const Eigen::Vector3d X = ray * (P.d / nr);
+      const auto on_face = on_plane(i, t);
+      if (!on_face) continue;
+      const Eigen::Vector3d& X = *on_face;
       const double da[4] = {std::abs(X.dot(y_A) - alo), std::abs(X.dot(y_A) - ahi),
                             std::abs(X.dot(z_A) - blo), std::abs(X.dot(z_A) - bhi)};
       const int side = static_cast<int>(std::min_element(da, da + 4) - da);
