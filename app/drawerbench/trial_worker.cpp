@@ -42,20 +42,35 @@ std::shared_ptr<const widgets::PreparedDemonstration> prepare(const fs::path& di
   }
 }
 
-// The steps before execution, then the runner's (workflow::TrialStep order), then the report.
-constexpr int kCalibrate = 0, kCapturePose = 1, kRecord = 2, kDetect = 3, kPlan = 4;
-constexpr int kFirstRunnerStep = 5;
+// The steps before execution (the second look's move among them), then the runner's
+// (workflow::TrialStep order, approach .. retreat), then the report.
+constexpr int kCalibrate = 0, kCapturePose = 1, kRecord = 2, kDetect = 3, kLookAgain = 4, kPlan = 5;
+constexpr int kFirstRunnerStep = 6;
 constexpr int kRunnerSteps = 11;
 constexpr int kReport = kFirstRunnerStep + kRunnerSteps;
 
 QString q(const std::string& s) { return QString::fromStdString(s); }
 
+// The sidebar's index of a runner step.
+int indexOf(workflow::TrialStep step) {
+  if (step == workflow::TrialStep::kLookAgain) return kLookAgain;
+  return kFirstRunnerStep + static_cast<int>(step) -
+         static_cast<int>(workflow::TrialStep::kApproach);
+}
+
 }  // namespace
 
 QStringList TrialWorker::stepNames() {
-  QStringList names = {"calibrate", "capture pose", "record demonstration", "detect", "plan"};
-  for (int i = 0; i < kRunnerSteps; ++i)
-    names << q(workflow::to_string(static_cast<workflow::TrialStep>(i)));
+  QStringList names = {"calibrate",
+                       "capture pose",
+                       "record demonstration",
+                       "detect",
+                       q(workflow::to_string(workflow::TrialStep::kLookAgain)),
+                       "plan"};
+  for (int i = 0; i < kRunnerSteps; ++i) {
+    names << q(workflow::to_string(
+        static_cast<workflow::TrialStep>(static_cast<int>(workflow::TrialStep::kApproach) + i)));
+  }
   names << "report";
   return names;
 }
@@ -166,12 +181,8 @@ session::TrialHooks TrialWorker::makeHooks(
     if (rest.rfind("done", 0) == 0) Q_EMIT stepFinished(index, true, QString());
     if (rest.rfind("failed", 0) == 0) Q_EMIT stepFinished(index, false, q(rest.substr(6)));
   };
-  hooks.go_ready = [this](workflow::TrialStep step) {
-    return pollGo(kFirstRunnerStep + static_cast<int>(step));
-  };
-  hooks.step_started = [this](workflow::TrialStep step) {
-    Q_EMIT stepStarted(kFirstRunnerStep + static_cast<int>(step));
-  };
+  hooks.go_ready = [this](workflow::TrialStep step) { return pollGo(indexOf(step)); };
+  hooks.step_started = [this](workflow::TrialStep step) { Q_EMIT stepStarted(indexOf(step)); };
   // 500 Hz samples: forces into the plot's feed (never blocks), joints at about 30 Hz.
   auto rate_count = std::make_shared<std::pair<int, double>>(0, 0.0);
   auto rate = std::make_shared<double>(0.0);
@@ -341,7 +352,7 @@ void TrialWorker::runTrial(const TrialSettings& s) {
     beginStep(kDetect);
     trial.detect();
     Q_EMIT detectionReady(*trial.model());
-    {
+    const auto emit_camera = [this, &trial] {
       const Eigen::Isometry3d T_C_B =
           (trial.capture_T_B_T() * trial.calibration().hand_eye->T_T_C).inverse();
       QVector<double> c(16), g(16), m(16);
@@ -349,14 +360,32 @@ void TrialWorker::runTrial(const TrialSettings& s) {
       Eigen::Map<Eigen::Matrix4d>(g.data()) = trial.calibration().tcp_to_gripper->T_T_G.matrix();
       Eigen::Map<Eigen::Matrix4d>(m.data()) = trial.calibration().hand_eye->T_T_C.matrix();
       Q_EMIT cameraPose(q(trial.scenario().robot.name), c, g, m);
-    }
-    endStep(kDetect, trial.detection_ok(),
-            QString("%1, confidence %2, centre %3 mm from the truth")
-                .arg(q(vision::to_string(trial.model()->cls)))
-                .arg(trial.model()->confidence, 0, 'f', 2)
-                .arg(trial.centre_error_m() * 1000.0, 0, 'f', 1));
+    };
+    emit_camera();
+    const auto detected = [&trial] {
+      return QString("%1, confidence %2, centre %3 mm from the truth")
+          .arg(q(vision::to_string(trial.model()->cls)))
+          .arg(trial.model()->confidence, 0, 'f', 2)
+          .arg(trial.centre_error_m() * 1000.0, 0, 'f', 1);
+    };
+    endStep(kDetect, trial.detection_ok(), detected());
 
-    // 5. Plan, with the feasibility checks.
+    // 5. The second look when the detector was unsure: a joint move in front of the front (in
+    //    step mode it waits for the operator's go, through the runner), the demonstration again.
+    if (trial.look_again()) {
+      Q_EMIT demonstrationReady(q(trial.demo_dir().string()), prepare(trial.demo_dir()));
+      Q_EMIT detectionReady(*trial.model());
+      emit_camera();
+      endStep(kLookAgain, trial.detection_ok(), q(trial.second_look_outcome()) + "; " + detected());
+    } else {
+      Q_EMIT stepStarted(kLookAgain);
+      endStep(kLookAgain, true,
+              trial.second_look_reason().empty()
+                  ? QString("not needed: the detection is good to act on as seen")
+                  : q(trial.second_look_reason() + "; " + trial.second_look_outcome()));
+    }
+
+    // 6. Plan, with the feasibility checks.
     planStep(trial, trial.calibration().hand_eye->T_T_C);
     executeAndReport(trial, ws);
   } catch (const std::exception& e) {
@@ -421,6 +450,8 @@ void TrialWorker::runOnRobot(const RobotRunSettings& s) {
             QString("%1, confidence %2 (the model shown)")
                 .arg(q(vision::to_string(s.model.cls)))
                 .arg(s.model.confidence, 0, 'f', 2));
+    Q_EMIT stepStarted(kLookAgain);
+    endStep(kLookAgain, true, "not on a robot run: it acts on the model shown");
     planStep(trial, c.calibration.hand_eye->T_T_C);
     executeAndReport(trial, ws);
   } catch (const std::exception& e) {

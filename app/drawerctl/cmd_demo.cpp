@@ -57,6 +57,7 @@ struct DemoOptions {
   std::string workspace = "drawerbench-demo";
   bool step = false;
   bool json = false;
+  bool no_second_look = false;
   // Injected faults (safety tests and training): none, grasp-miss (the detected handle 3 cm too
   // low), stuck (the drawer's friction 400 N), connection-drop (the controller's RTDE and
   // primary servers vanish 0.5 s into the opening), frame-loss (the verification camera
@@ -89,6 +90,7 @@ nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::Calibra
   trial.start_cell();
   trial.record();
   trial.detect();
+  trial.look_again();
   trial.plan();
   trial.execute();
   return trial.finish(ws);
@@ -133,6 +135,7 @@ int run_demo_main(const DemoOptions& o) {
   cfg.fault = o.fault;
   cfg.speedup = o.speedup;
   cfg.step = o.step;
+  cfg.second_look = !o.no_second_look;
   cfg.quiet = o.json;
   cfg.scenario_name = o.scenario;
   cfg.seed = o.seed;
@@ -246,6 +249,7 @@ struct CampaignOptions {
   bool json = false;
   int first_sample = 0;
   int frames = 20;  // per demonstration, as in the detection benchmark's dataset
+  bool no_second_look = false;
 };
 
 // A campaign's cell is set up as a lab sets one up: the robot reaches the part. The sample's
@@ -346,7 +350,7 @@ int run_campaign(const CampaignOptions& o) {
   nlohmann::json trials = nlohmann::json::array();
   int det = 0, prot = 0, oc = 0, full = 0;
   std::vector<double> peaks;
-  int next_sample = o.first_sample, redrawn = 0;
+  int next_sample = o.first_sample, redrawn = 0, looked = 0;
   std::map<std::string, int> redraw_reasons;
   // The campaign's demonstrations are a detection dataset too (its conditions, with every part
   // closed again and in the robot's reach): `drawerctl eval detect --dataset <campaign folder>`.
@@ -384,6 +388,7 @@ int run_campaign(const CampaignOptions& o) {
       cfg.demo.close_again = true;
       cfg.speedup = o.speedup;
       cfg.quiet = true;
+      cfg.second_look = !o.no_second_look;
       cfg.scenario_name = o.preset + " #" + std::to_string(i);
       cfg.seed = o.seed;
       const nlohmann::json j = run_simulated_trial(cfg, cal, cal_et, cal_er, folder, name, ws);
@@ -403,6 +408,8 @@ int run_campaign(const CampaignOptions& o) {
       t["peak_lateral_n"] = j["peak_lateral_n"];
       t["rms_lateral_n"] = j["rms_lateral_n"];
       t["trial_folder"] = j["trial_folder"];
+      t["second_look"] = j["second_look"];
+      if (j["second_look"]["looked"].get<bool>()) ++looked;
       if (j["opening_achieved_m"].get<double>() > 0.0)
         peaks.push_back(j["peak_lateral_n"].get<double>());
     } catch (const std::exception& e) {
@@ -438,6 +445,7 @@ int run_campaign(const CampaignOptions& o) {
                                  {"p95_peak_lateral_n", percentile(peaks, 0.95)},
                                  {"seconds", seconds},
                                  {"samples_redrawn", redrawn},
+                                 {"second_looks", looked},
                                  {"redraw_reasons", redraw_reasons}};
   if (o.json) {
     print_json(
@@ -473,6 +481,7 @@ int run_campaign(const CampaignOptions& o) {
             << std::fixed << std::setprecision(2)
             << "lateral force while opening and closing: median of per-trial peaks "
             << percentile(peaks, 0.5) << " N, p95 " << percentile(peaks, 0.95) << " N\n"
+            << "second looks (the camera moved in front of an unsure detection): " << looked << "\n"
             << std::setprecision(1) << seconds << " s in all\n"
             << "trials and demonstrations in " << (fs::path(o.workspace) / base).string()
             << " (index.json: drawerctl eval detect --dataset there)\n";
@@ -500,6 +509,8 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
   d->add_option("--fault", o->fault, "inject a fault: " + session::simulated_fault_list())
       ->capture_default_str();
   d->add_flag("--json", o->json, "print JSON");
+  d->add_flag("--no-second-look", o->no_second_look,
+              "act on the first detection even when it is unsure (no second look from in front)");
   d->callback([o, &exit_code] { exit_code = run_demo_main(*o); });
 
   auto ro = std::make_shared<RunOptions>();
@@ -543,6 +554,8 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
   cp->add_option("--workspace", c->workspace, "workspace folder for the logs")
       ->capture_default_str();
   cp->add_flag("--json", c->json, "print JSON");
+  cp->add_flag("--no-second-look", c->no_second_look,
+               "act on the first detection even when it is unsure (no second look from in front)");
   cp->callback([c, &exit_code] { exit_code = run_campaign(*c); });
 }
 

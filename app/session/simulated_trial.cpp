@@ -11,8 +11,10 @@
 #include "core/common/file_io.hpp"
 #include "core/common/input_error.hpp"
 #include "core/geometry/ur_pose.hpp"
+#include "core/planning/viewpoint.hpp"
 #include "core/vision/evaluation.hpp"
 #include "core/vision/model_json.hpp"
+#include "core/workflow/second_look.hpp"
 #include "core/workflow/trial_setup.hpp"
 
 namespace drawerbench::session {
@@ -75,7 +77,12 @@ struct SimulatedTrial::Impl {
   std::thread dropper;
 
   std::string truth_text;
+  std::string demo_sub = "demo";  // the recording the model acted on came from
   std::optional<vision::DetectionResult> model;
+  recording::CameraIntrinsics intrinsics;
+  std::optional<Eigen::Vector3d> up_C;
+  bool looked = false;
+  std::string second_look_reason, second_look_outcome;
   Eigen::Isometry3d capture = Eigen::Isometry3d::Identity();
   bool detection_ok = false;
   double centre_error = 0.0;
@@ -89,6 +96,8 @@ struct SimulatedTrial::Impl {
     if (!ok) throw std::logic_error(std::string("SimulatedTrial: ") + step + " out of order");
   }
   void judge_detection();  // detection_ok and centre_error of `model` against the truth
+  // The detector on folder/sub (the capture pose, up and the camera's pinhole kept).
+  vision::DetectionResult run_detector(const std::string& sub);
 };
 
 SimulatedTrial::SimulatedTrial(SimulatedTrialConfig config, calibration::CalibrationFile cal,
@@ -199,7 +208,7 @@ void SimulatedTrial::Impl::judge_detection() {
   // 2 cm; and confident enough to act on.
   const vision::EvaluationThresholds limits;
   const vision::SampleErrors e = vision::compare_detection(
-      found, vision::read_ground_truth(m.folder / "demo" / "ground_truth.json"), limits);
+      found, vision::read_ground_truth(m.folder / m.demo_sub / "ground_truth.json"), limits);
   m.detection_ok = e.success && found.confidence >= limits.confident;
   m.detection_off.clear();
   if (e.class_correct && !m.detection_ok) {
@@ -221,19 +230,26 @@ void SimulatedTrial::Impl::judge_detection() {
   }
 }
 
+vision::DetectionResult SimulatedTrial::Impl::run_detector(const std::string& sub) {
+  const vision::DepthSequence seq = vision::load_depth_sequence(folder / sub);
+  vision::DetectorOptions dopt;
+  capture = geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
+  dopt.up_in_camera =
+      (capture * cal.hand_eye->T_T_C).linear().transpose() * Eigen::Vector3d::UnitZ();
+  up_C = dopt.up_in_camera;
+  intrinsics = seq.intrinsics;
+  vision::DetectionResult found = vision::detect(seq, dopt);
+  if (c.fault == "grasp-miss" && found.handle_C) {
+    // The detected handle 3 cm lower than it is (along the front's z_A, "up").
+    *found.handle_C -= Eigen::Isometry3d(found.T_C_A).linear().col(2) * 0.03;
+  }
+  return found;
+}
+
 void SimulatedTrial::detect() {
   Impl& m = *impl_;
   m.need(!m.truth_text.empty() && !m.model, "detect");
-  const vision::DepthSequence seq = vision::load_depth_sequence(m.folder / "demo");
-  vision::DetectorOptions dopt;
-  m.capture = geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
-  dopt.up_in_camera =
-      (m.capture * m.cal.hand_eye->T_T_C).linear().transpose() * Eigen::Vector3d::UnitZ();
-  vision::DetectionResult model = vision::detect(seq, dopt);
-  if (m.c.fault == "grasp-miss" && model.handle_C) {
-    // The detected handle 3 cm lower than it is (along the front's z_A, "up").
-    *model.handle_C -= Eigen::Isometry3d(model.T_C_A).linear().col(2) * 0.03;
-  }
+  vision::DetectionResult model = m.run_detector("demo");
   write_file_atomically(m.folder / "model.json", vision::model_to_json(model).dump(2) + "\n");
   m.model = std::move(model);
   m.judge_detection();
@@ -241,6 +257,77 @@ void SimulatedTrial::detect() {
                       vision::to_string(m.model->cls) + ", confidence " +
                           std::to_string(m.model->confidence) + ", front centre " +
                           std::to_string(m.centre_error * 1000.0) + " mm from the truth");
+}
+
+bool SimulatedTrial::look_again() {
+  Impl& m = *impl_;
+  m.need(m.model && !m.plan, "look_again");
+  if (!m.c.second_look || m.looked) return false;
+  const auto target = workflow::second_look_target(*m.model, m.intrinsics, m.up_C);
+  if (!target) return false;
+  m.second_look_reason = target->why;
+  planning::ViewpointRequest vr;
+  vr.T_T_C = m.cal.hand_eye->T_T_C;
+  vr.T_B_A = m.capture * vr.T_T_C * target->T_C_A;
+  vr.width_m = target->width_m;
+  vr.height_m = target->height_m;
+  vr.door = target->door;
+  vr.travel_m = target->travel_m;
+  vr.image_width = m.intrinsics.width;
+  vr.image_height = m.intrinsics.height;
+  vr.fx = m.intrinsics.fx;
+  vr.fy = m.intrinsics.fy;
+  const sim::ControllerState st = m.cell->controller->state();
+  planning::ViewpointPlan view;
+  try {
+    view = planning::plan_viewpoint(m.scenario.robot, vr, {}, st.actual_q);
+  } catch (const std::invalid_argument& e) {
+    view.failure = e.what();
+  }
+  if (!view.feasible) {
+    m.second_look_outcome = "not looked again: " + view.failure;
+    m.runner->log_event("look again", "refused", target->why + "; " + view.failure);
+    return false;
+  }
+  m.runner->log_event("look again", "planned",
+                      target->why + "; camera " + std::to_string(view.distance_m).substr(0, 4) +
+                          " m in front, pan " + std::to_string(std::lround(view.pan_deg)) +
+                          " deg, tilt " + std::to_string(std::lround(view.tilt_deg)) + " deg");
+  m.looked = true;
+  const std::string failed = m.runner->move_joints(workflow::TrialStep::kLookAgain, view.q);
+  if (!failed.empty()) {
+    m.second_look_outcome = "the move to look again failed: " + failed;
+    return true;
+  }
+  sim::DemoOptions d = m.c.demo;
+  d.q = m.cell->controller->state().actual_q;
+  m.runner->log_event("record demonstration", "started", "second look, " + d.part);
+  const std::string truth = sim::write_demonstration(m.scenario, d, m.folder / "second-look");
+  m.runner->log_event("record demonstration", "done", std::to_string(d.frames) + " frames");
+  const Eigen::Isometry3d first_capture = m.capture;
+  vision::DetectionResult second = m.run_detector("second-look");
+  const bool take = workflow::prefer_second_look(*m.model, second);
+  const std::string said = vision::to_string(second.cls) + ", confidence " +
+                           std::to_string(second.confidence).substr(0, 4);
+  if (take) {
+    write_file_atomically(m.folder / "model-first-look.json",
+                          vision::model_to_json(*m.model).dump(2) + "\n");
+    write_file_atomically(m.folder / "model.json", vision::model_to_json(second).dump(2) + "\n");
+    m.model = std::move(second);
+    m.truth_text = truth;
+    m.demo_sub = "second-look";
+    m.judge_detection();
+    m.second_look_outcome = "looked again: " + said + " (acted on)";
+  } else {
+    write_file_atomically(m.folder / "model-second-look.json",
+                          vision::model_to_json(second).dump(2) + "\n");
+    m.capture = first_capture;
+    m.second_look_outcome = "looked again: " + said + " (the first look kept)";
+  }
+  m.runner->log_event("detect", m.detection_ok ? "done" : "failed",
+                      m.second_look_outcome + "; front centre " +
+                          std::to_string(m.centre_error * 1000.0) + " mm from the truth");
+  return true;
 }
 
 void SimulatedTrial::plan() {
@@ -360,6 +447,11 @@ nlohmann::json SimulatedTrial::finish(workflow::Workspace& ws) {
            {{"class", vision::to_string(m.model->cls)},
             {"confidence", m.model->confidence},
             {"centre_error_m", m.centre_error}}},
+          {"second_look",
+           {{"looked", m.looked},
+            {"acted_on", m.demo_sub == "second-look"},
+            {"reason", m.second_look_reason},
+            {"outcome", m.second_look_outcome}}},
           {"force_log", (m.folder / "force.csv").string()},
           {"events", (m.folder / "events.jsonl").string()},
           {"scripts", (m.folder / "script.urscript").string()},
@@ -374,7 +466,11 @@ const sim::SimController* SimulatedTrial::controller() const {
   return impl_->cell ? impl_->cell->controller.get() : nullptr;
 }
 fs::path SimulatedTrial::folder() const { return impl_->folder; }
-fs::path SimulatedTrial::demo_dir() const { return impl_->folder / "demo"; }
+fs::path SimulatedTrial::demo_dir() const { return impl_->folder / impl_->demo_sub; }
+const std::string& SimulatedTrial::second_look_reason() const { return impl_->second_look_reason; }
+const std::string& SimulatedTrial::second_look_outcome() const {
+  return impl_->second_look_outcome;
+}
 bool SimulatedTrial::recorded() const { return !impl_->truth_text.empty(); }
 const std::optional<vision::DetectionResult>& SimulatedTrial::model() const { return impl_->model; }
 bool SimulatedTrial::detection_ok() const { return impl_->detection_ok; }

@@ -54,6 +54,9 @@ struct SimulatedTrialConfig {
   std::optional<Eigen::Isometry3d> tcp_to_gripper;
   double lateral_limit_n = 40.0, axial_limit_n = 80.0;  // the force watchdog (TrialOptions)
   double waypoint_speed_m_s = 0.2;  // between the opening and closing waypoints (thesis: v = 0.2)
+  // When the detector is unsure of what it saw (workflow::second_look_target), look again: move
+  // the camera in front of the front and record the demonstration again from there.
+  bool second_look = true;
 };
 
 class SimulatedTrial {
@@ -71,6 +74,13 @@ class SimulatedTrial {
   void start_cell();  // "go to capture pose": the cell up, the robot at its recording pose
   void record();      // the simulated person opens (and closes) the part
   void detect();      // the detector on the recording; judged against the ground truth
+  // The second look, after detect() and before plan(): when the model is not good to act on as
+  // seen (workflow::second_look_target) and a view of the front straight on is feasible
+  // (planning::plan_viewpoint), the robot moves there, the person demonstrates again (recorded
+  // to second-look/) and the detector runs on it; the model acted on is then the better of the
+  // two (workflow::prefer_second_look; the other is kept as model-first-look.json or
+  // model-second-look.json). Returns whether the robot looked again. Every step is logged.
+  bool look_again();
   // The opening and step the next plan() uses (defaults: the demonstration's, 5 cm / 5 deg).
   void set_plan_adjustments(const PlanAdjustments& adjustments);
   void plan();     // plan_from_model; a refusal is kept, not thrown
@@ -83,7 +93,10 @@ class SimulatedTrial {
   const calibration::CalibrationFile& calibration() const;
   const sim::SimController* controller() const;  // after start_cell
   std::filesystem::path folder() const;
-  std::filesystem::path demo_dir() const;
+  std::filesystem::path demo_dir() const;  // the recording the model acted on came from
+  // Why a second look was wanted ("" when not), and what came of it ("" when not wanted).
+  const std::string& second_look_reason() const;
+  const std::string& second_look_outcome() const;
   bool recorded() const;
   const std::optional<vision::DetectionResult>& model() const;
   bool detection_ok() const;

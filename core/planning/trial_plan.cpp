@@ -24,40 +24,6 @@ std::string fmt(double v, int p = 3) {
 
 double deg(double rad) { return rad * 180.0 / M_PI; }
 
-// The carcass behind the front plane, as far as the model tells (base frame).
-kinematics::ObstacleBox carcass_box(const Eigen::Isometry3d& T_B_A, double w, double h,
-                                    const TrialPlanOptions& o) {
-  kinematics::ObstacleBox carcass;
-  carcass.name = "the cabinet";
-  carcass.pose = T_B_A * Eigen::Translation3d(o.carcass_depth_m / 2.0, 0, 0);
-  carcass.size =
-      Eigen::Vector3d(o.carcass_depth_m, w + 2 * o.carcass_margin_m, h + 2 * o.carcass_margin_m);
-  return carcass;
-}
-
-// The zone in front of the carcass beside the front (other fronts' handles), as four slabs
-// around the front's outline, base frame. Checked on the way to the pre-grasp and at the
-// pre-grasp and retreat poses: at the handle the gripper's body may lean over a neighbour's edge
-// farther out than its handles stand.
-std::vector<kinematics::ObstacleBox> handle_zone(const Eigen::Isometry3d& T_B_A, double w, double h,
-                                                 const TrialPlanOptions& o) {
-  std::vector<kinematics::ObstacleBox> boxes;
-  if (o.handle_zone_m <= 0.0 || o.carcass_margin_m <= 0.0) return boxes;
-  const double t = o.handle_zone_m, m = o.carcass_margin_m;
-  const auto slab = [&](double y, double z, double sy, double sz) {
-    kinematics::ObstacleBox b;
-    b.name = "the cabinet's face beside the front (other handles)";
-    b.pose = T_B_A * Eigen::Translation3d(-t / 2.0, y, z);
-    b.size = Eigen::Vector3d(t, sy, sz);
-    boxes.push_back(b);
-  };
-  slab(0.0, h / 2.0 + m / 2.0, w + 2.0 * m, m);   // above
-  slab(0.0, -h / 2.0 - m / 2.0, w + 2.0 * m, m);  // below
-  slab(w / 2.0 + m / 2.0, 0.0, m, h);             // one side
-  slab(-w / 2.0 - m / 2.0, 0.0, m, h);            // the other
-  return boxes;
-}
-
 // The cabinet around the drawer at opening d, in the base frame.
 std::vector<kinematics::ObstacleBox> cabinet_boxes(const Eigen::Isometry3d& T_B_A, double w,
                                                    double h, double d, const TrialPlanOptions& o) {
@@ -306,6 +272,40 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
 }
 
 }  // namespace
+
+// The carcass behind the front plane, as far as the model tells (base frame).
+kinematics::ObstacleBox carcass_box(const Eigen::Isometry3d& T_B_A, double w, double h,
+                                    const TrialPlanOptions& o) {
+  kinematics::ObstacleBox carcass;
+  carcass.name = "the cabinet";
+  carcass.pose = T_B_A * Eigen::Translation3d(o.carcass_depth_m / 2.0, 0, 0);
+  carcass.size =
+      Eigen::Vector3d(o.carcass_depth_m, w + 2 * o.carcass_margin_m, h + 2 * o.carcass_margin_m);
+  return carcass;
+}
+
+// The zone in front of the carcass beside the front (other fronts' handles), as four slabs
+// around the front's outline, base frame. Checked on the way to the pre-grasp and at the
+// pre-grasp and retreat poses: at the handle the gripper's body may lean over a neighbour's edge
+// farther out than its handles stand.
+std::vector<kinematics::ObstacleBox> handle_zone(const Eigen::Isometry3d& T_B_A, double w, double h,
+                                                 const TrialPlanOptions& o) {
+  std::vector<kinematics::ObstacleBox> boxes;
+  if (o.handle_zone_m <= 0.0 || o.carcass_margin_m <= 0.0) return boxes;
+  const double t = o.handle_zone_m, m = o.carcass_margin_m;
+  const auto slab = [&](double y, double z, double sy, double sz) {
+    kinematics::ObstacleBox b;
+    b.name = "the cabinet's face beside the front (other handles)";
+    b.pose = T_B_A * Eigen::Translation3d(-t / 2.0, y, z);
+    b.size = Eigen::Vector3d(t, sy, sz);
+    boxes.push_back(b);
+  };
+  slab(0.0, h / 2.0 + m / 2.0, w + 2.0 * m, m);   // above
+  slab(0.0, -h / 2.0 - m / 2.0, w + 2.0 * m, m);  // below
+  slab(w / 2.0 + m / 2.0, 0.0, m, h);             // one side
+  slab(-w / 2.0 - m / 2.0, 0.0, m, h);            // the other
+  return boxes;
+}
 
 std::vector<std::pair<Eigen::Vector3d, double>> thesis_body_spheres(
     const Eigen::Isometry3d& T_T_C) {

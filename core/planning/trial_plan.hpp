@@ -109,6 +109,14 @@ struct TrialPlan {
 std::vector<std::pair<Eigen::Vector3d, double>> thesis_body_spheres(const Eigen::Isometry3d& T_T_C);
 std::vector<std::pair<Eigen::Vector3d, double>> thesis_fingertip_spheres();
 
+// The cabinet as the model tells it (base frame): the carcass behind the front plane, o's
+// margins beyond the front on every side and o's depth deep; and the zone in front of the
+// carcass beside the front where other fronts' handles stand (four slabs around the outline).
+kinematics::ObstacleBox carcass_box(const Eigen::Isometry3d& T_B_A, double w, double h,
+                                    const TrialPlanOptions& o);
+std::vector<kinematics::ObstacleBox> handle_zone(const Eigen::Isometry3d& T_B_A, double w, double h,
+                                                 const TrialPlanOptions& o);
+
 // Grasp (eq. 3-13) at the handle, pre-grasp and retreat backed off along the approach axis,
 // opening waypoints (eq. 3-7) and closing back to the grasp, then feasibility before anything
 // moves: IK for every pose on one branch starting nearest q_now (no joint turning more than

@@ -1,7 +1,7 @@
 # core/workflow: the operator workflow and the workspace it records into (SQLite).
 find_package(SQLite3 REQUIRED)
 set(workflow_workspace_sources workspace.cpp)
-set(workflow_planning_sources trial_setup.cpp)
+set(workflow_planning_sources trial_setup.cpp second_look.cpp)
 set(workflow_execution_sources trial_runner.cpp)
 
 drawerbench_module(workflow

@@ -1,5 +1,6 @@
 #include "core/workflow/trial_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -42,6 +43,8 @@ struct Failure {
 
 std::string to_string(TrialStep s) {
   switch (s) {
+    case TrialStep::kLookAgain:
+      return "look again";
     case TrialStep::kApproach:
       return "approach";
     case TrialStep::kPreGrasp:
@@ -217,6 +220,25 @@ struct TrialRunner::Impl {
     }
   }
 
+  // In step-through mode, the operator's go for `step`: nullopt to go, else why not (an abort,
+  // or what the robot reported while it waited).
+  std::optional<Failure> gate(TrialStep step) {
+    if (o.step_through && o.go_ready) {
+      for (;;) {
+        // Waiting for the operator: the robot is still watched, and its samples still logged.
+        if (std::optional<Failure> f = poll()) return f;
+        const std::optional<bool> decision = o.go_ready(step);
+        if (decision && !*decision)
+          return Failure{"aborted by the operator before the step", false, false, true};
+        if (decision) return std::nullopt;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    }
+    if (o.step_through && o.go && !o.go(step))
+      return Failure{"aborted by the operator before the step", false, false, true};
+    return std::nullopt;
+  }
+
   std::optional<Failure> move(const std::string& name, const planning::PlannedPose& target,
                               bool straight) {
     robot::urscript::Program p("drawerbench_" + name);
@@ -268,6 +290,37 @@ TrialRunner::TrialRunner(TrialRobot& robot, TrialGripper& gripper, TrialCamera& 
 
 TrialRunner::~TrialRunner() = default;
 
+std::string TrialRunner::move_joints(TrialStep step, const kinematics::Joints& q) {
+  Impl& m = *impl_;
+  TrialResult r;  // poll() counts the samples it logs there
+  m.result = &r;
+  m.measure_forces = false;
+  const std::string name = to_string(step);
+  std::optional<Failure> f = m.gate(step);
+  if (!f) {
+    m.phase = name;
+    m.event(name, "started", "");
+    planning::PlannedPose target;
+    target.name = name;
+    target.q = q;
+    std::string program = name;  // a URScript program name: letters, digits and '_'
+    std::replace(program.begin(), program.end(), ' ', '_');
+    try {
+      f = m.move(program, target, false);
+    } catch (const std::exception& e) {
+      f = Failure{e.what()};
+    }
+  }
+  m.result = nullptr;
+  if (f) {
+    m.robot.stop();
+    m.event(name, "failed", f->why + " (robot stopped)");
+    return f->why;
+  }
+  m.event(name, "done", "");
+  return "";
+}
+
 void TrialRunner::log_event(const std::string& step, const std::string& state,
                             const std::string& detail) {
   impl_->event(step, state, detail);
@@ -313,23 +366,8 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
     m.event(to_string(step), "failed", f.why);
   };
   const auto timed = [&](TrialStep step, const std::function<std::optional<Failure>()>& body) {
-    if (m.o.step_through && m.o.go_ready) {
-      for (;;) {
-        // Waiting for the operator: the robot is still watched, and its samples still logged.
-        if (const std::optional<Failure> f = m.poll()) {
-          stop_robot(*f, step);
-          return false;
-        }
-        const std::optional<bool> decision = m.o.go_ready(step);
-        if (decision && !*decision) {
-          stop_robot(Failure{"aborted by the operator before the step", false, false, true}, step);
-          return false;
-        }
-        if (decision) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      }
-    } else if (m.o.step_through && m.o.go && !m.o.go(step)) {
-      stop_robot(Failure{"aborted by the operator before the step", false, false, true}, step);
+    if (const std::optional<Failure> f = m.gate(step)) {
+      stop_robot(*f, step);
       return false;
     }
     m.phase = to_string(step);

@@ -71,6 +71,7 @@ class TrialCamera {
 };
 
 enum class TrialStep {
+  kLookAgain,   // before planning: a joint move to see the front straight on (the second look)
   kApproach,    // joint move to the pre-grasp pose
   kPreGrasp,    // gripper ready and pre-shaped, straight in to the grasp pose
   kZeroSensor,  // zero_ftsensor() before touching anything
@@ -155,6 +156,12 @@ class TrialRunner {
 
   TrialResult run(const planning::TrialPlan& plan, const vision::DetectionResult& detection,
                   const Eigen::Isometry3d& T_T_C, const Eigen::Isometry3d& capture_T_B_T);
+
+  // A joint move before the trial (the second look's): in step-through mode it waits for the
+  // operator's go like the trial's motions, and it is watched like them (protective stops,
+  // program errors, a lost connection, the stop flag: the robot is stopped). Returns "" when the
+  // robot got there, else why it did not. Logged as `step`'s events and program.
+  std::string move_joints(TrialStep step, const kinematics::Joints& q);
 
   // Appends an event (for the steps before execution: capture, record, detect, plan).
   void log_event(const std::string& step, const std::string& state, const std::string& detail);

@@ -105,7 +105,7 @@ class TestMainWindow : public QObject {
       QVERIFY2(d->widget() != nullptr, name);
     }
     QCOMPARE(w.sidebar()->count(), TrialWorker::stepNames().size());
-    QCOMPARE(TrialWorker::stepNames().size(), 17);
+    QCOMPARE(TrialWorker::stepNames().size(), 18);
     for (int i = 0; i < w.sidebar()->count(); ++i)
       QCOMPARE(w.sidebar()->item(i)->data(Qt::UserRole).toString(), QString("pending"));
     // STOP: always enabled, on Escape, on the safety tool bar.

@@ -1068,7 +1068,9 @@ TEST(Drawerctl, CampaignPrintsTheThesisTablesAndTotals) {
   for (std::size_t i = 0; i < 2; ++i) {
     const auto& s = ev["samples"][i];
     EXPECT_EQ(s["dir"], "trial-" + std::to_string(i) + "/demo");
-    if (s["confidence"].get<double>() >= 0.5) {
+    // (Unless the trial looked again from in front and acted on that.)
+    if (s["confidence"].get<double>() >= 0.5 &&
+        !j["trials"][i]["second_look"]["acted_on"].get<bool>()) {
       EXPECT_EQ(s["success"].get<bool>(), j["trials"][i]["detection"].get<bool>()) << s.dump(1);
     }
   }
@@ -1100,6 +1102,45 @@ TEST(Drawerctl, CampaignPrintsTheThesisTablesAndTotals) {
   const auto few = run("campaign --frames 3");
   EXPECT_EQ(few.status, 2);
   EXPECT_NE(few.out.find("--frames"), std::string::npos) << few.out;
+  std::filesystem::remove_all(ws);
+}
+
+// Sample 304 of seed 2026 shows a drawer 52 degrees off its normal: the detector is right but
+// unsure (0.42). The trial moves the camera in front of it, the person demonstrates again, and
+// the model from there is acted on; without the second look the trial stops at detection.
+TEST(Drawerctl, CampaignLooksAgainFromInFrontWhenTheDetectorIsUnsure) {
+  const auto ws = temp_dir() / "second_look_ws";
+  std::filesystem::remove_all(ws);
+  const std::string args =
+      "campaign --trials 1 --seed 2026 --first-sample 304 --json --workspace " + ws.string();
+  const auto j = run_json(args);
+  ASSERT_EQ(j["trials"].size(), 1U);
+  const auto& t = j["trials"][0];
+  EXPECT_EQ(t["sample"], 304);
+  const auto& look = t["second_look"];
+  EXPECT_TRUE(look["looked"].get<bool>()) << look.dump(1);
+  EXPECT_TRUE(look["acted_on"].get<bool>()) << look.dump(1);
+  EXPECT_NE(look["reason"].get<std::string>().find("deg off its normal"), std::string::npos)
+      << look.dump(1);
+  EXPECT_TRUE(t["detection"].get<bool>()) << t.dump(1);
+  EXPECT_TRUE(t["success"].get<bool>()) << t.dump(1);
+  EXPECT_EQ(j["totals"]["second_looks"], 1);
+  const std::filesystem::path folder = t["trial_folder"].get<std::string>();
+  EXPECT_TRUE(std::filesystem::exists(folder / "second-look" / "meta.json"));
+  EXPECT_TRUE(std::filesystem::exists(folder / "model-first-look.json"));
+  const std::string events = read_text(folder / "events.jsonl");
+  EXPECT_NE(events.find(R"("state":"planned","step":"look again")"), std::string::npos) << events;
+  EXPECT_NE(events.find(R"("state":"done","step":"look again")"), std::string::npos);
+  // The model acted on is the second look's: evaluated against that recording's truth.
+  const auto model = nlohmann::json::parse(read_text(folder / "model.json"));
+  EXPECT_GE(model["confidence"].get<double>(), 0.5);
+
+  const auto once = run_json(args + " --no-second-look");
+  const auto& t1 = once["trials"][0];
+  EXPECT_FALSE(t1["second_look"]["looked"].get<bool>());
+  EXPECT_FALSE(t1["detection"].get<bool>()) << t1.dump(1);
+  EXPECT_NE(t1["comment"].get<std::string>().find("not confident enough"), std::string::npos)
+      << t1.dump(1);
   std::filesystem::remove_all(ws);
 }
 

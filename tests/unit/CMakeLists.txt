@@ -11,7 +11,7 @@ drawerbench_test(test_kinematics
 drawerbench_test(test_planning
   SOURCES planning/test_tcp_to_gripper.cpp planning/test_drawer_frame.cpp
           planning/test_grasp_and_waypoints.cpp planning/test_trial_plan.cpp
-          planning/test_door_plan.cpp
+          planning/test_door_plan.cpp planning/test_viewpoint.cpp
   LIBS DrawerBench::planning)
 drawerbench_test(test_robot
   SOURCES robot/test_urscript.cpp robot/test_drawer_program.cpp robot/test_rtde_protocol.cpp robot/test_primary_protocol.cpp
@@ -45,6 +45,7 @@ drawerbench_test(test_calibration
   SOURCES calibration/test_hand_eye.cpp calibration/test_board_and_files.cpp
   LIBS DrawerBench::calibration DrawerBench::workflow)
 drawerbench_test(test_workflow SOURCES workflow/test_trial_setup.cpp workflow/test_door_runner.cpp
+          workflow/test_second_look.cpp
   LIBS DrawerBench::workflow DrawerBench::sim)
 add_subdirectory(camera)
 # app/session: the simulated wrist camera as a camera source, capture poses from RTDE.

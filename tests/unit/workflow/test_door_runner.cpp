@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -263,6 +264,74 @@ TEST(DoorRunner, TheWatchdogStopsAStuckDoor) {
   EXPECT_TRUE(out.result.watchdog || out.result.protective_stop) << out.result.comment;
   EXPECT_NE(out.result.comment.find("stopped"), std::string::npos) << out.result.comment;
   EXPECT_LT(out.true_max_angle, 10.0 * kDeg);
+}
+
+// The runner's joint move outside a trial (the second look's): it gets there, waits for the
+// operator in step-through mode and stops on the stop flag, logging each.
+TEST(TrialRunnerMove, MovesTheArmWaitsForGoAndStops) {
+  sim::Scenario sc = sim::builtin_scenario("door_cabinet_e_series", 7);
+  sc.initial_q = sc.recording_q;
+  const auto folder =
+      std::filesystem::temp_directory_path() / ("runner_move_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(folder);
+  kinematics::Joints target = *sc.initial_q;
+  target[0] += 0.2;
+  target[3] -= 0.15;
+  {
+    sim::SimController ctrl(sc);
+    InProcessRobot robot(ctrl);
+    InProcessGripper gripper(ctrl);
+    NoCamera camera;
+    TrialOptions o;
+    o.folder = folder;
+    TrialRunner runner(robot, gripper, camera, sc.robot, o);
+    EXPECT_EQ(runner.move_joints(TrialStep::kLookAgain, target), "");
+    for (std::size_t j = 0; j < 6; ++j) EXPECT_NEAR(ctrl.state().actual_q[j], target[j], 1e-3) << j;
+  }
+  std::ifstream ev(folder / "events.jsonl");
+  const std::string events{std::istreambuf_iterator<char>(ev), {}};
+  EXPECT_NE(events.find(R"("step":"look again","time_s")"), std::string::npos) << events;
+  EXPECT_NE(events.find(R"("detail":"","state":"done","step":"look again")"), std::string::npos)
+      << events;
+  std::ifstream sc_file(folder / "script.urscript");
+  const std::string script{std::istreambuf_iterator<char>(sc_file), {}};
+  EXPECT_NE(script.find("def drawerbench_look_again():"), std::string::npos) << script;
+  EXPECT_NE(script.find("movej("), std::string::npos);
+  std::filesystem::remove_all(folder);
+
+  // Step-through: the operator says no; the arm stays.
+  {
+    sim::SimController ctrl(sc);
+    InProcessRobot robot(ctrl);
+    InProcessGripper gripper(ctrl);
+    NoCamera camera;
+    TrialOptions o;
+    o.step_through = true;
+    std::vector<TrialStep> asked;
+    o.go = [&asked](TrialStep s) {
+      asked.push_back(s);
+      return false;
+    };
+    TrialRunner runner(robot, gripper, camera, sc.robot, o);
+    EXPECT_EQ(runner.move_joints(TrialStep::kLookAgain, target),
+              "aborted by the operator before the step");
+    ASSERT_EQ(asked.size(), 1U);
+    EXPECT_EQ(asked[0], TrialStep::kLookAgain);
+    EXPECT_NEAR(ctrl.state().actual_q[0], (*sc.initial_q)[0], 1e-6);
+  }
+  // The stop flag: the move ends at once, the robot stopped.
+  {
+    sim::SimController ctrl(sc);
+    InProcessRobot robot(ctrl);
+    InProcessGripper gripper(ctrl);
+    NoCamera camera;
+    std::atomic<bool> stop{true};
+    TrialOptions o;
+    o.stop = &stop;
+    TrialRunner runner(robot, gripper, camera, sc.robot, o);
+    EXPECT_EQ(runner.move_joints(TrialStep::kLookAgain, target), "stopped by the operator");
+    EXPECT_LT(std::abs(ctrl.state().actual_q[0] - (*sc.initial_q)[0]), 0.05);
+  }
 }
 
 }  // namespace
