@@ -290,6 +290,7 @@ struct Candidate {
   double forced_angle = 0.0;
   bool closed_found = false;                        // evaluate found the plane it closed onto
   double hinge_gap_m = 0.0, hinge_gap_max_m = 1.0;  // doors: the open panel's start, its limit
+  double hinge_gap_seen_through = 1.0;  // of the gap's points seen, those behind the panel
   double max_speed = 0.0;        // drawers: the largest change of state between frames, per second
   bool force_prismatic = false;  // evaluate as a drawer whatever the track's planes turned
   double open_coverage = 0.0;    // drawers: the front's share of its key region while open
@@ -1979,6 +1980,34 @@ void Detector::evaluate(Candidate& c) const {
     // missing there. A panel that starts far from the line is not turning about it.
     c.hinge_gap_m = percentile(xs, 0.01);
     c.hinge_gap_max_m = 0.05 + 0.03 / std::max(0.1, std::sin(angle));
+    if (c.hinge_gap_m > 1.5 * c.hinge_gap_max_m) {
+      // Between the hinge and where the panel's points start, the panel may only have gone
+      // unseen: no depth there (a face seen at a grazing angle or too near the sensor) or
+      // something in front of it (the arm). Only a gap the camera saw through, to something
+      // behind the panel's plane, says that the panel does not reach the line.
+      const auto& in = s_.intrinsics;
+      const auto& depth = s_.depth_m[static_cast<std::size_t>(c.key_frame)];
+      int through = 0, judged = 0;
+      for (double t = c.hinge_gap_max_m; t < c.hinge_gap_m - 0.02; t += 0.02) {
+        for (int j = 1; j < 8; ++j) {
+          const Eigen::Vector3d p = h + open_dir * t + a * (v0 + (v1 - v0) * j / 8.0);
+          if (p.z() <= 0.05) continue;
+          const int u = static_cast<int>(std::lround(in.fx * p.x() / p.z() + in.cx));
+          const int vv = static_cast<int>(std::lround(in.fy * p.y() / p.z() + in.cy));
+          if (u < 0 || vv < 0 || u >= s_.width() || vv >= s_.height()) continue;
+          const float zd = depth[static_cast<std::size_t>(vv) * s_.width() + u];
+          if (!std::isfinite(zd) || zd < p.z() - 0.03) continue;  // unseen there
+          ++judged;
+          through += zd > p.z() + 0.03;
+        }
+      }
+      c.hinge_gap_seen_through =
+          judged == 0 ? 0.0 : static_cast<double>(through) / static_cast<double>(judged);
+      if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+        std::fprintf(stderr, "door gap to the hinge: seen through at %d of %d judged points\n",
+                     through, judged);
+      }
+    }
     if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
       std::fprintf(stderr, "door panel starts %.3f from the hinge (at most %.3f)\n", c.hinge_gap_m,
                    c.hinge_gap_max_m);
@@ -2118,7 +2147,8 @@ void Detector::evaluate(Candidate& c) const {
     // Hinges are vertical (doors) or horizontal (flaps); the capture pose says where up is.
     c.h.verdict = "its hinge is " + std::to_string(static_cast<int>(std::lround(tilt))) +
                   " deg from both vertical and horizontal: not a door's";
-  } else if (c.h.cls == ArticulationClass::kDoor && c.hinge_gap_m > 1.5 * c.hinge_gap_max_m) {
+  } else if (c.h.cls == ArticulationClass::kDoor && c.hinge_gap_m > 1.5 * c.hinge_gap_max_m &&
+             c.hinge_gap_seen_through > 0.3) {
     c.h.verdict = "its open panel starts " + std::to_string(c.hinge_gap_m) +
                   " m from the line its states share: not a door turning about it";
   } else if (c.h.cls == ArticulationClass::kDoor) {

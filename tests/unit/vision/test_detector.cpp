@@ -784,6 +784,22 @@ TEST(Detector, TakesADoorsSizeFromItsClosedPanelWhenTheOpenPanelRunsOutOfTheImag
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, TakesADoorWhoseOpenPanelGoesUnseenNearItsHinge) {
+  // Seed 2026, samples 539 (in front) and 443 (from the right), recorded as a campaign does: the
+  // well-open panel returns no depth near its hinge (seen at a grazing angle), so its points
+  // start 29-40 cm from the hinge line. The camera did not see through that gap, so the door
+  // is not refused as "not turning about the line" (it was "unknown").
+  for (const int sample : {539, 443}) {
+    const Recorded rec = record_sample("door_unseen_hinge", 2026, sample, true);
+    const vision::DetectionResult m = detect_with_up(rec);
+    ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << sample << ": " << m.reason;
+    const vision::SampleErrors e = errors_of(rec, m);
+    EXPECT_TRUE(e.success) << sample << ": " << describe(e);
+    EXPECT_GT(m.confidence, 0.5) << sample << ": " << m.reason;
+    fs::remove_all(rec.dir);
+  }
+}
+
 TEST(Detector, SaysUnknownWithAReasonWhenNothingMovedOrTheCameraMoved) {
   const Recorded rec = record("static", "thesis_two_drawers", "cabinet/lower", 0.2, false);
   // Nothing moved: every frame is the first one.
