@@ -82,6 +82,7 @@ struct SimulatedTrial::Impl {
   recording::CameraIntrinsics intrinsics;
   std::optional<Eigen::Vector3d> up_C;
   bool looked = false;
+  std::optional<kinematics::Joints> looked_from;  // the joints before the second look's move
   std::string second_look_reason, second_look_outcome;
   Eigen::Isometry3d capture = Eigen::Isometry3d::Identity();
   bool detection_ok = false;
@@ -295,6 +296,7 @@ bool SimulatedTrial::look_again() {
                           " deg, tilt " + std::to_string(std::lround(view.tilt_deg)) + " deg");
   m.looked = true;
   const std::string failed = m.runner->move_joints(workflow::TrialStep::kLookAgain, view.q);
+  if (failed.empty()) m.looked_from = st.actual_q;
   if (!failed.empty()) {
     m.second_look_outcome = "the move to look again failed: " + failed;
     return true;
@@ -362,6 +364,24 @@ void SimulatedTrial::plan() {
     try {
       plan = workflow::plan_from_model(m.scenario.robot, req, (m.folder / "model.json").string(),
                                        (m.folder / "calibration.json").string());
+      if (!plan.feasible && m.looked_from) {
+        // No arm configuration works from where the second look left the robot; one may from
+        // where it came from (the joint move back is the one checked on the way there).
+        workflow::TrialPlanRequest back = req;
+        back.q_now = *m.looked_from;
+        planning::TrialPlan from_back = workflow::plan_from_model(
+            m.scenario.robot, back, (m.folder / "model.json").string(),
+            (m.folder / "calibration.json").string());
+        if (from_back.feasible) {
+          m.runner->log_event("plan", "note",
+                              "not feasible from the second look's pose (" + plan.failure +
+                                  " at " + plan.failed_pose +
+                                  "); feasible from the pose before it: moving back");
+          const std::string failed =
+              m.runner->move_joints(workflow::TrialStep::kLookAgain, *m.looked_from);
+          if (failed.empty()) plan = std::move(from_back);
+        }
+      }
     } catch (const InputError& e) {
       m.plan_refusal = e.problem();
     }
