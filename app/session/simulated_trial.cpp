@@ -369,13 +369,13 @@ void SimulatedTrial::plan() {
         // where it came from (the joint move back is the one checked on the way there).
         workflow::TrialPlanRequest back = req;
         back.q_now = *m.looked_from;
-        planning::TrialPlan from_back = workflow::plan_from_model(
-            m.scenario.robot, back, (m.folder / "model.json").string(),
-            (m.folder / "calibration.json").string());
+        planning::TrialPlan from_back =
+            workflow::plan_from_model(m.scenario.robot, back, (m.folder / "model.json").string(),
+                                      (m.folder / "calibration.json").string());
         if (from_back.feasible) {
           m.runner->log_event("plan", "note",
-                              "not feasible from the second look's pose (" + plan.failure +
-                                  " at " + plan.failed_pose +
+                              "not feasible from the second look's pose (" + plan.failure + " at " +
+                                  plan.failed_pose +
                                   "); feasible from the pose before it: moving back");
           const std::string failed =
               m.runner->move_joints(workflow::TrialStep::kLookAgain, *m.looked_from);

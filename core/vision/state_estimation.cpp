@@ -54,7 +54,7 @@ StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& 
           fit.state, fit.error_cells, fit.runner_up_error_cells, fit.perimeter_cells,
           fit.clear_perimeter_cells);
     }
-    if (fit.error_cells >= 0 && fit.clear_perimeter_cells * 4 < fit.perimeter_cells) {
+    if (fit.error_cells >= 0 && fit.clear_perimeter_cells * 3 < fit.perimeter_cells) {
       out.reason =
           "the dark front's outline is not seen clear of the image border and of its dark "
           "neighbours from this view";

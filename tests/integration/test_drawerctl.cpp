@@ -1144,6 +1144,26 @@ TEST(Drawerctl, CampaignLooksAgainFromInFrontWhenTheDetectorIsUnsure) {
   std::filesystem::remove_all(ws);
 }
 
+// Sample 806 of seed 2026: a dark drawer below a dark neighbour. From the grasp pose the
+// verification camera sees less than a third of its outline clear of the border and of the
+// neighbour; the silhouette fit there read 0.384 m for 0.206 m and failed the trial. Now the
+// camera says it cannot measure, and the robot's own travel verifies the opening.
+TEST(Drawerctl, CampaignVerifiesADarkDrawerByTheRobotWhereTheCameraSeesTooLittleOfIt) {
+  const auto ws = temp_dir() / "verify_dark_ws";
+  std::filesystem::remove_all(ws);
+  const auto j = run_json("campaign --trials 1 --seed 2026 --first-sample 806 --json --workspace " +
+                          ws.string());
+  const auto& t = j["trials"][0];
+  EXPECT_TRUE(t["success"].get<bool>()) << t.dump(1);
+  const std::string events =
+      read_text(std::filesystem::path(t["trial_folder"].get<std::string>()) / "events.jsonl");
+  EXPECT_NE(events.find("state not measurable from this view: the dark front's outline is not "
+                        "seen clear"),
+            std::string::npos)
+      << events;
+  std::filesystem::remove_all(ws);
+}
+
 TEST(Drawerctl, RunExecutesAPlanOnAControllerInAnotherProcess) {
   const auto dir = temp_dir() / "run_robot";
   std::filesystem::remove_all(dir);
