@@ -166,6 +166,11 @@ int run_demo_main(const DemoOptions& o) {
               << std::setprecision(2) << j["detection"]["confidence"].get<double>() << ", centre "
               << std::setprecision(1) << j["detection"]["centre_error_m"].get<double>() * 1000.0
               << " mm off)\n"
+              << (j["second_look"]["looked"].get<bool>() ||
+                          !j["second_look"]["reason"].get<std::string>().empty()
+                      ? "  second look:      " + j["second_look"]["reason"].get<std::string>() +
+                            "; " + j["second_look"]["outcome"].get<std::string>() + "\n"
+                      : std::string())
               << "  robot protection: "
               << (j["phases"]["robot_protection"].get<bool>() ? "yes" : "no") << "\n"
               << "  opening/closing:  " << (j["phases"]["open_close"].get<bool>() ? "yes" : "no")

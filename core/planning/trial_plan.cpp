@@ -173,6 +173,22 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
         if (!q)
           return stop(i, "no solution within the joint limits near the previous pose", p.name);
         qs[i] = *q;
+        // Force mode yields across the path (sideways for a drawer, radially and along the
+        // hinge for a door: the TCP's x and y at the handle): the arm must still reach a pose
+        // that far off, or the controller stops it where the compliant pose leaves its reach.
+        if (i + 1 < seq.size() && o.compliance_margin_m > 0.0) {
+          const double m = o.compliance_margin_m;
+          for (const Eigen::Vector3d& d : {Eigen::Vector3d(m, 0, 0), Eigen::Vector3d(-m, 0, 0),
+                                           Eigen::Vector3d(0, m, 0), Eigen::Vector3d(0, -m, 0)}) {
+            const Eigen::Isometry3d off = p.T_B_T * Eigen::Translation3d(d);
+            if (kinematics::inverse_kinematics(model, off).empty()) {
+              return stop(i,
+                          "out of the robot's reach " + fmt(o.compliance_margin_m * 100.0, 0) +
+                              " cm across the path (force mode yields that far)",
+                          p.name);
+            }
+          }
+        }
       }
       const kinematics::Joints& q = qs[i];
       const kinematics::Joints& prev = i == 0 ? q_now : qs[i - 1];

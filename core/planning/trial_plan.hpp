@@ -65,6 +65,9 @@ struct TrialPlanOptions {
   // last feasible waypoint before it (at least min_door_opening_rad; said in checks).
   bool door_open_as_far_as_feasible = true;
   std::vector<kinematics::ObstacleBox> extra_obstacles;  // base frame (table, walls)
+  // The opening and closing waypoints must stay in reach this far across the path (the TCP's
+  // x and y: force mode yields there, following the real drawer or hinge).
+  double compliance_margin_m = 0.03;
   double floor_z_m = -0.05;
   double clearance_m = 0.02;
 };
