@@ -183,7 +183,7 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
             const Eigen::Isometry3d off = p.T_B_T * Eigen::Translation3d(d);
             if (kinematics::inverse_kinematics(model, off).empty()) {
               return stop(i,
-                          "out of the robot's reach " + fmt(o.compliance_margin_m * 100.0, 0) +
+                          "out of the robot's reach " + fmt(o.compliance_margin_m * 100.0, 1) +
                               " cm across the path (force mode yields that far)",
                           p.name);
             }
@@ -542,12 +542,14 @@ TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanIn
         "floor and extra obstacles",
         "camera holder against the forearm",
         "joint path to the pre-grasp, the straight approach and every arc segment"};
+    TrialPlanOptions od = o;  // a door's arc yields more than a drawer's rails
+    od.compliance_margin_m = o.door_compliance_margin_m;
     check_sequence(
         model, seq, n, [](const PlannedPose& pose) { return pose.angle_rad; },
         [&](double angle) {
           return door_boxes(plan.T_B_A, hinge, in.width_m, in.height_m, angle, o);
         },
-        o, q_now, handle_zone(plan.T_B_A, in.width_m, in.height_m, o), p);
+        od, q_now, handle_zone(plan.T_B_A, in.width_m, in.height_m, o), p);
     return p;
   };
   TrialPlan result = attempt(plan.opening_rad);

@@ -66,8 +66,11 @@ struct TrialPlanOptions {
   bool door_open_as_far_as_feasible = true;
   std::vector<kinematics::ObstacleBox> extra_obstacles;  // base frame (table, walls)
   // The opening and closing waypoints must stay in reach this far across the path (the TCP's
-  // x and y: force mode yields there, following the real drawer or hinge).
-  double compliance_margin_m = 0.03;
+  // x and y: force mode yields there, following the real part): a drawer's rails hold it within
+  // the axis error times the opening (3 deg over 0.3 m: 1.6 cm); a door's arc follows its real
+  // hinge, a few centimetres off the detected one.
+  double compliance_margin_m = 0.015;
+  double door_compliance_margin_m = 0.03;
   double floor_z_m = -0.05;
   double clearance_m = 0.02;
 };

@@ -114,7 +114,7 @@ TEST(TrialPlan, WaypointsMustStayInReachAsFarAsForceModeYieldsAcrossThePath) {
   // waypoint, and a compliant pose out of reach is a protective stop. Each opening and closing
   // waypoint's pose shifted by the margin along the TCP's x and y must have an IK solution.
   const auto& ur5 = kinematics::builtin_robot_model("ur5");
-  // A drawer the arm reaches comfortably: the default 3 cm margin is no obstacle.
+  // A drawer the arm reaches comfortably: the default margin (1.5 cm) is no obstacle.
   const TrialPlanInput in = drawer_at(Eigen::Vector3d(0.35, -0.62, 0.3));
   EXPECT_TRUE(plan_trial(ur5, in, options(), kHome).feasible);
   // A margin no arm gives along the whole path (40 cm to the side of a waypoint) refuses the
@@ -124,7 +124,7 @@ TEST(TrialPlan, WaypointsMustStayInReachAsFarAsForceModeYieldsAcrossThePath) {
   const TrialPlan p = plan_trial(ur5, in, wide, kHome);
   EXPECT_FALSE(p.feasible);
   EXPECT_EQ(p.failed_pose.rfind("open ", 0), 0U) << p.failed_pose;
-  EXPECT_NE(p.failure.find("out of the robot's reach 40 cm across the path"), std::string::npos)
+  EXPECT_NE(p.failure.find("out of the robot's reach 40.0 cm across the path"), std::string::npos)
       << p.failure;
   // Without the margin the same plan passes.
   TrialPlanOptions none = options();
