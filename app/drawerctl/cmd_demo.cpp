@@ -11,7 +11,9 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -58,6 +60,7 @@ struct DemoOptions {
   bool step = false;
   bool json = false;
   bool no_second_look = false;
+  int max_looks = 2;  // looks after the first, at most
   // Injected faults (safety tests and training): none, grasp-miss (the detected handle 3 cm too
   // low), stuck (the drawer's friction 400 N), connection-drop (the controller's RTDE and
   // primary servers vanish 0.5 s into the opening), frame-loss (the verification camera
@@ -73,7 +76,8 @@ struct SimTrialConfig : session::SimulatedTrialConfig {
 
 nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::CalibrationFile cal,
                                    double cal_et, double cal_er, const fs::path& folder,
-                                   const std::string& folder_name, workflow::Workspace& ws) {
+                                   const std::string& folder_name, workflow::Workspace& ws,
+                                   std::mutex* ws_mutex = nullptr) {
   session::TrialHooks hooks;
   hooks.step_through = c.step;
   if (c.step) {
@@ -93,6 +97,8 @@ nlohmann::json run_simulated_trial(const SimTrialConfig& c, calibration::Calibra
   trial.look_again();
   trial.plan();
   trial.execute();
+  if (ws_mutex == nullptr) return trial.finish(ws);
+  std::lock_guard lock(*ws_mutex);
   return trial.finish(ws);
 }
 
@@ -101,6 +107,11 @@ int run_demo_main(const DemoOptions& o) {
     throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
   }
   session::check_simulated_fault(o.fault, "--fault");
+  if (o.max_looks < 0 || o.max_looks > 2) {
+    throw InputError("--max-looks", "", "value " + std::to_string(o.max_looks),
+                     "use 0..2 looks after the first");
+  }
+
   const auto seed = static_cast<std::uint64_t>(o.seed);
   const auto t0 = std::chrono::steady_clock::now();
   const auto say = [&o](const std::string& s) {
@@ -136,6 +147,7 @@ int run_demo_main(const DemoOptions& o) {
   cfg.speedup = o.speedup;
   cfg.step = o.step;
   cfg.second_look = !o.no_second_look;
+  cfg.max_looks = o.max_looks;
   cfg.quiet = o.json;
   cfg.scenario_name = o.scenario;
   cfg.seed = o.seed;
@@ -255,6 +267,8 @@ struct CampaignOptions {
   int first_sample = 0;
   int frames = 20;  // per demonstration, as in the detection benchmark's dataset
   bool no_second_look = false;
+  int max_looks = 2;  // looks after the first, at most
+  int jobs = 0;       // trials at a time; 0: one per core, at most 4
 };
 
 // A campaign's cell is set up as a lab sets one up: the robot reaches the part. The sample's
@@ -327,6 +341,14 @@ int run_campaign(const CampaignOptions& o) {
   if (o.trials < 1 || o.trials > 10000) {
     throw InputError("--trials", "", "value " + std::to_string(o.trials), "use 1..10000 trials");
   }
+  if (o.max_looks < 0 || o.max_looks > 2) {
+    throw InputError("--max-looks", "", "value " + std::to_string(o.max_looks),
+                     "use 0..2 looks after the first");
+  }
+  if (o.jobs < 0 || o.jobs > 16) {
+    throw InputError("--jobs", "", "value " + std::to_string(o.jobs),
+                     "use 0 (one trial per core) .. 16 trials at a time");
+  }
   if (o.first_sample < 0) {
     throw InputError("--first-sample", "", "value " + std::to_string(o.first_sample),
                      "use a sample number of 0 or more");
@@ -352,10 +374,9 @@ int run_campaign(const CampaignOptions& o) {
   double cal_et = 0.0, cal_er = 0.0;
   const calibration::CalibrationFile cal = session::simulated_calibration(
       "thesis_two_drawers", static_cast<std::uint64_t>(o.seed), 10.0, &cal_et, &cal_er);
-  nlohmann::json trials = nlohmann::json::array();
   int det = 0, prot = 0, oc = 0, full = 0;
   std::vector<double> peaks;
-  int next_sample = o.first_sample, redrawn = 0, looked = 0;
+  int next_sample = o.first_sample, redrawn = 0, looked = 0, third = 0;
   std::map<std::string, int> redraw_reasons;
   // The campaign's demonstrations are a detection dataset too (its conditions, with every part
   // closed again and in the robot's reach): `drawerctl eval detect --dataset <campaign folder>`.
@@ -364,79 +385,130 @@ int run_campaign(const CampaignOptions& o) {
                           {"preset", o.preset},
                           {"seed", o.seed},
                           {"samples", nlohmann::json::array()}};
-  for (int i = 0; i < o.trials; ++i) {
-    const std::string name = base + "/trial-" + std::to_string(i);
-    const fs::path folder = fs::path(o.workspace) / name;
-    fs::create_directories(folder);
-    nlohmann::json t = {{"trial", i + 1}};
-    try {
+  // Trials run on `jobs` threads, each with its own simulated cell (its servers on ports of
+  // their own on 127.0.0.1) and clock. Trial i always gets the same cell: the cells are drawn
+  // in trial order under the lock, as one thread would draw them. The tables, the totals and
+  // the index list the trials in their order; the workspace database in the order they ended.
+  const int jobs = std::min(
+      o.jobs > 0 ? o.jobs
+                 : static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1U, 4U)),
+      o.trials);
+  std::mutex mutex;
+  int next_trial = 0, done = 0;
+  std::vector<nlohmann::json> results(static_cast<std::size_t>(o.trials));
+  std::map<int, nlohmann::json> index_entries;  // by trial
+  const auto worker = [&] {
+    for (;;) {
       sim::DatasetSample sample;
-      for (int tries = 0;; ++tries) {
-        sample = sim::generate_sample(o.preset, static_cast<std::uint64_t>(o.seed), next_sample++);
-        const std::string refusal = true_model_refusal(sample, cal);
-        if (refusal.empty()) break;
-        ++redrawn;
-        // The reason without the numbers, so that the summary groups them.
-        std::string kind = refusal.substr(0, refusal.find_first_of("0123456789(:"));
-        while (!kind.empty() && kind.back() == ' ') kind.pop_back();
-        ++redraw_reasons[kind];
-        if (tries >= 50) {
-          throw std::runtime_error("50 cells in a row the robot cannot work in; last: " + refusal);
+      int i = 0;
+      nlohmann::json t;
+      std::string draw_error;
+      {
+        std::lock_guard lock(mutex);
+        if (next_trial >= o.trials) return;
+        i = next_trial++;
+        t = {{"trial", i + 1}};
+        try {
+          for (int tries = 0;; ++tries) {
+            sample =
+                sim::generate_sample(o.preset, static_cast<std::uint64_t>(o.seed), next_sample++);
+            const std::string refusal = true_model_refusal(sample, cal);
+            if (refusal.empty()) break;
+            ++redrawn;
+            // The reason without the numbers, so that the summary groups them.
+            std::string kind = refusal.substr(0, refusal.find_first_of("0123456789(:"));
+            while (!kind.empty() && kind.back() == ' ') kind.pop_back();
+            ++redraw_reasons[kind];
+            if (tries >= 50) {
+              throw std::runtime_error("50 cells in a row the robot cannot work in; last: " +
+                                       refusal);
+            }
+          }
+          t["sample"] = next_sample - 1;
+        } catch (const std::exception& e) {
+          draw_error = e.what();
         }
       }
-      t["sample"] = next_sample - 1;
-      SimTrialConfig cfg;
-      cfg.scenario = sample.scenario;
-      cfg.demo = sample.demo;
-      cfg.demo.frames = o.frames;
-      cfg.demo.write_labels = false;  // the simulator's segmentation: datasets only
-      cfg.demo.close_again = true;
-      cfg.speedup = o.speedup;
-      cfg.quiet = true;
-      cfg.second_look = !o.no_second_look;
-      cfg.scenario_name = o.preset + " #" + std::to_string(i);
-      cfg.seed = o.seed;
-      const nlohmann::json j = run_simulated_trial(cfg, cal, cal_et, cal_er, folder, name, ws);
-      if (fs::exists(folder / "demo" / "ground_truth.json")) {
-        index["samples"].push_back(
-            sim::index_entry(sample, "trial-" + std::to_string(i) + "/demo"));
+      const std::string name = base + "/trial-" + std::to_string(i);
+      const fs::path folder = fs::path(o.workspace) / name;
+      std::optional<nlohmann::json> entry;
+      try {
+        if (!draw_error.empty()) throw std::runtime_error(draw_error);
+        fs::create_directories(folder);
+        SimTrialConfig cfg;
+        cfg.scenario = sample.scenario;
+        cfg.demo = sample.demo;
+        cfg.demo.frames = o.frames;
+        cfg.demo.write_labels = false;  // the simulator's segmentation: datasets only
+        cfg.demo.close_again = true;
+        cfg.speedup = o.speedup;
+        cfg.quiet = true;
+        cfg.second_look = !o.no_second_look;
+        cfg.max_looks = o.max_looks;
+        cfg.scenario_name = o.preset + " #" + std::to_string(i);
+        cfg.seed = o.seed;
+        const nlohmann::json j =
+            run_simulated_trial(cfg, cal, cal_et, cal_er, folder, name, ws, &mutex);
+        if (fs::exists(folder / "demo" / "ground_truth.json")) {
+          entry = sim::index_entry(sample, "trial-" + std::to_string(i) + "/demo");
+        }
+        t["view"] = sample.view;
+        t["part"] = sample.door ? "door" : "drawer";
+        t["distance_m"] = sample.distance_m;
+        t["detection"] = j["phases"]["detection"];
+        t["robot_protection"] = j["phases"]["robot_protection"];
+        t["open_close"] = j["phases"]["open_close"];
+        t["success"] = j["success"];
+        t["comment"] = j["comment"];
+        t["peak_lateral_n"] = j["peak_lateral_n"];
+        t["rms_lateral_n"] = j["rms_lateral_n"];
+        t["trial_folder"] = j["trial_folder"];
+        t["second_look"] = j["second_look"];
+        t["opening_achieved_m"] = j["opening_achieved_m"];
+      } catch (const std::exception& e) {
+        // A trial that cannot even start is a recorded failure, never the end of the campaign.
+        t["detection"] = false;
+        t["robot_protection"] = false;
+        t["open_close"] = false;
+        t["success"] = false;
+        t["comment"] = std::string("could not run: ") + e.what();
+        t["peak_lateral_n"] = 0.0;
+      }
+      std::lock_guard lock(mutex);
+      if (entry) {
+        index_entries[i] = std::move(*entry);
+        index["samples"] = nlohmann::json::array();
+        for (const auto& [k, e] : index_entries) index["samples"].push_back(e);
         write_file_atomically(fs::path(o.workspace) / base / "index.json", index.dump(2) + "\n");
       }
-      t["view"] = sample.view;
-      t["part"] = sample.door ? "door" : "drawer";
-      t["distance_m"] = sample.distance_m;
-      t["detection"] = j["phases"]["detection"];
-      t["robot_protection"] = j["phases"]["robot_protection"];
-      t["open_close"] = j["phases"]["open_close"];
-      t["success"] = j["success"];
-      t["comment"] = j["comment"];
-      t["peak_lateral_n"] = j["peak_lateral_n"];
-      t["rms_lateral_n"] = j["rms_lateral_n"];
-      t["trial_folder"] = j["trial_folder"];
-      t["second_look"] = j["second_look"];
-      if (j["second_look"]["looked"].get<bool>()) ++looked;
-      if (j["opening_achieved_m"].get<double>() > 0.0)
-        peaks.push_back(j["peak_lateral_n"].get<double>());
-    } catch (const std::exception& e) {
-      // A trial that cannot even start is a recorded failure, never the end of the campaign.
-      t["detection"] = false;
-      t["robot_protection"] = false;
-      t["open_close"] = false;
-      t["success"] = false;
-      t["comment"] = std::string("could not run: ") + e.what();
-      t["peak_lateral_n"] = 0.0;
+      ++done;
+      if (!o.json) {
+        std::cerr << "campaign: trial " << i + 1 << "/" << o.trials << " (" << done << " done): "
+                  << (t["success"].get<bool>() ? "success"
+                                               : "failed - " + t["comment"].get<std::string>())
+                  << "\n";
+      }
+      results[static_cast<std::size_t>(i)] = std::move(t);
     }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < jobs; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  nlohmann::json trials = nlohmann::json::array();
+  for (auto& t : results) {
     det += t["detection"].get<bool>() ? 1 : 0;
     prot += t["robot_protection"].get<bool>() ? 1 : 0;
     oc += t["open_close"].get<bool>() ? 1 : 0;
     full += t["success"].get<bool>() ? 1 : 0;
-    if (!o.json) {
-      std::cerr << "campaign: trial " << i + 1 << "/" << o.trials << ": "
-                << (t["success"].get<bool>() ? "success"
-                                             : "failed - " + t["comment"].get<std::string>())
-                << "\n";
+    if (t.contains("second_look") && t["second_look"]["looked"].get<bool>()) ++looked;
+    if (t.contains("second_look") && t["second_look"]["looks"].get<int>() >= 2) ++third;
+    if (t.contains("opening_achieved_m")) {
+      if (t["opening_achieved_m"].get<double>() > 0.0)
+        peaks.push_back(t["peak_lateral_n"].get<double>());
+      t.erase("opening_achieved_m");
     }
-    trials.push_back(t);
+    trials.push_back(std::move(t));
   }
   const double n = o.trials;
   const double seconds =
@@ -451,6 +523,8 @@ int run_campaign(const CampaignOptions& o) {
                                  {"seconds", seconds},
                                  {"samples_redrawn", redrawn},
                                  {"second_looks", looked},
+                                 {"third_looks", third},
+                                 {"jobs", jobs},
                                  {"redraw_reasons", redraw_reasons}};
   if (o.json) {
     print_json(
@@ -486,8 +560,10 @@ int run_campaign(const CampaignOptions& o) {
             << std::fixed << std::setprecision(2)
             << "lateral force while opening and closing: median of per-trial peaks "
             << percentile(peaks, 0.5) << " N, p95 " << percentile(peaks, 0.95) << " N\n"
-            << "second looks (the camera moved in front of an unsure detection): " << looked << "\n"
-            << std::setprecision(1) << seconds << " s in all\n"
+            << "second looks (the camera moved in front of an unsure detection): " << looked
+            << ", of which " << third << " looked a third time\n"
+            << std::setprecision(1) << seconds << " s in all (" << jobs
+            << (jobs == 1 ? " trial" : " trials") << " at a time)\n"
             << "trials and demonstrations in " << (fs::path(o.workspace) / base).string()
             << " (index.json: drawerctl eval detect --dataset there)\n";
   if (redrawn > 0) {
@@ -514,6 +590,9 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
   d->add_option("--fault", o->fault, "inject a fault: " + session::simulated_fault_list())
       ->capture_default_str();
   d->add_flag("--json", o->json, "print JSON");
+  d->add_option("--max-looks", o->max_looks,
+                "looks after the first at most, while the detection is not confident (0..2)")
+      ->capture_default_str();
   d->add_flag("--no-second-look", o->no_second_look,
               "act on the first detection even when it is unsure (no second look from in front)");
   d->callback([o, &exit_code] { exit_code = run_demo_main(*o); });
@@ -558,7 +637,14 @@ void add_demo_commands(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cp->add_option("--workspace", c->workspace, "workspace folder for the logs")
       ->capture_default_str();
+  cp->add_option("--jobs", c->jobs,
+                 "trials at a time, each with a cell of its own (0: one per core, at most 4); "
+                 "trial N gets the same cell whatever the number")
+      ->capture_default_str();
   cp->add_flag("--json", c->json, "print JSON");
+  cp->add_option("--max-looks", c->max_looks,
+                 "looks after the first at most, while the detection is not confident (0..2)")
+      ->capture_default_str();
   cp->add_flag("--no-second-look", c->no_second_look,
                "act on the first detection even when it is unsure (no second look from in front)");
   cp->callback([c, &exit_code] { exit_code = run_campaign(*c); });

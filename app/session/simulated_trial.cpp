@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iomanip>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -10,6 +12,7 @@
 #include "app/session/ur_ports.hpp"
 #include "core/common/file_io.hpp"
 #include "core/common/input_error.hpp"
+#include "core/common/text.hpp"
 #include "core/geometry/ur_pose.hpp"
 #include "core/planning/viewpoint.hpp"
 #include "core/vision/evaluation.hpp"
@@ -45,6 +48,10 @@ void check_simulated_fault(const std::string& fault, const std::string& field) {
 }
 
 namespace {
+
+// The recordings and models of the looks after the first.
+constexpr const char* kLookFolders[] = {"second-look", "third-look"};
+constexpr const char* kLookOrdinals[] = {"second", "third"};
 
 std::string detection_note(const vision::DetectionResult& model, double centre_error_m,
                            const std::string& off) {
@@ -82,7 +89,8 @@ struct SimulatedTrial::Impl {
   recording::CameraIntrinsics intrinsics;
   std::optional<Eigen::Vector3d> up_C;
   bool looked = false;
-  std::optional<kinematics::Joints> looked_from;  // the joints before the second look's move
+  int looks = 0;                                  // after the first
+  std::optional<kinematics::Joints> looked_from;  // the joints before the last look's move
   std::string second_look_reason, second_look_outcome;
   Eigen::Isometry3d capture = Eigen::Isometry3d::Identity();
   bool detection_ok = false;
@@ -97,8 +105,14 @@ struct SimulatedTrial::Impl {
     if (!ok) throw std::logic_error(std::string("SimulatedTrial: ") + step + " out of order");
   }
   void judge_detection();  // detection_ok and centre_error of `model` against the truth
-  // The detector on folder/sub (the capture pose, up and the camera's pinhole kept).
-  vision::DetectionResult run_detector(const std::string& sub);
+  // The detector on folder/sub, with the recording's capture pose and the base's up in its
+  // camera frame (the camera's pinhole is kept in `intrinsics`).
+  struct Look {
+    vision::DetectionResult model;
+    Eigen::Isometry3d capture = Eigen::Isometry3d::Identity();
+    std::optional<Eigen::Vector3d> up_C;
+  };
+  Look run_detector(const std::string& sub);
 };
 
 SimulatedTrial::SimulatedTrial(SimulatedTrialConfig config, calibration::CalibrationFile cal,
@@ -231,28 +245,31 @@ void SimulatedTrial::Impl::judge_detection() {
   }
 }
 
-vision::DetectionResult SimulatedTrial::Impl::run_detector(const std::string& sub) {
+SimulatedTrial::Impl::Look SimulatedTrial::Impl::run_detector(const std::string& sub) {
   const vision::DepthSequence seq = vision::load_depth_sequence(folder / sub);
   vision::DetectorOptions dopt;
-  capture = geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
+  Look look;
+  look.capture = geometry::to_isometry(geometry::UrPose::from_array(seq.tcp_poses.front()));
   dopt.up_in_camera =
-      (capture * cal.hand_eye->T_T_C).linear().transpose() * Eigen::Vector3d::UnitZ();
-  up_C = dopt.up_in_camera;
+      (look.capture * cal.hand_eye->T_T_C).linear().transpose() * Eigen::Vector3d::UnitZ();
+  look.up_C = dopt.up_in_camera;
   intrinsics = seq.intrinsics;
-  vision::DetectionResult found = vision::detect(seq, dopt);
-  if (c.fault == "grasp-miss" && found.handle_C) {
+  look.model = vision::detect(seq, dopt);
+  if (c.fault == "grasp-miss" && look.model.handle_C) {
     // The detected handle 3 cm lower than it is (along the front's z_A, "up").
-    *found.handle_C -= Eigen::Isometry3d(found.T_C_A).linear().col(2) * 0.03;
+    *look.model.handle_C -= Eigen::Isometry3d(look.model.T_C_A).linear().col(2) * 0.03;
   }
-  return found;
+  return look;
 }
 
 void SimulatedTrial::detect() {
   Impl& m = *impl_;
   m.need(!m.truth_text.empty() && !m.model, "detect");
-  vision::DetectionResult model = m.run_detector("demo");
-  write_file_atomically(m.folder / "model.json", vision::model_to_json(model).dump(2) + "\n");
-  m.model = std::move(model);
+  Impl::Look look = m.run_detector("demo");
+  write_file_atomically(m.folder / "model.json", vision::model_to_json(look.model).dump(2) + "\n");
+  m.model = std::move(look.model);
+  m.capture = look.capture;
+  m.up_C = look.up_C;
   m.judge_detection();
   m.runner->log_event("detect", m.detection_ok ? "done" : "failed",
                       vision::to_string(m.model->cls) + ", confidence " +
@@ -264,72 +281,129 @@ bool SimulatedTrial::look_again() {
   Impl& m = *impl_;
   m.need(m.model && !m.plan, "look_again");
   if (!m.c.second_look || m.looked) return false;
-  const auto target = workflow::second_look_target(*m.model, m.intrinsics, m.up_C);
-  if (!target) return false;
-  m.second_look_reason = target->why;
-  planning::ViewpointRequest vr;
-  vr.T_T_C = m.cal.hand_eye->T_T_C;
-  vr.T_B_A = m.capture * vr.T_T_C * target->T_C_A;
-  vr.width_m = target->width_m;
-  vr.height_m = target->height_m;
-  vr.door = target->door;
-  vr.travel_m = target->travel_m;
-  vr.image_width = m.intrinsics.width;
-  vr.image_height = m.intrinsics.height;
-  vr.fx = m.intrinsics.fx;
-  vr.fy = m.intrinsics.fy;
-  const sim::ControllerState st = m.cell->controller->state();
-  planning::ViewpointPlan view;
-  try {
-    view = planning::plan_viewpoint(m.scenario.robot, vr, {}, st.actual_q);
-  } catch (const std::invalid_argument& e) {
-    view.failure = e.what();
+  // Each look's target comes from the latest detection (the model, or for "unknown" its
+  // plausible fronts by score); a front looked at already (centre within 10 cm, normal within
+  // 20 deg) is not looked at again, and when a view of one is not feasible the next is tried.
+  struct Seen {
+    Eigen::Vector3d centre_B, normal_B;
+  };
+  std::vector<Seen> seen;
+  Impl::Look latest{*m.model, m.capture, m.up_C};
+  const int looks = std::clamp(m.c.max_looks, 0, static_cast<int>(std::size(kLookFolders)));
+  for (int k = 0; k < looks; ++k) {
+    const std::vector<workflow::SecondLookTarget> targets =
+        workflow::second_look_targets(latest.model, m.intrinsics, latest.up_C);
+    if (targets.empty()) break;
+    const sim::ControllerState st = m.cell->controller->state();
+    const workflow::SecondLookTarget* target = nullptr;
+    planning::ViewpointPlan view;
+    std::string refusals;
+    Seen at;
+    for (const workflow::SecondLookTarget& t : targets) {
+      planning::ViewpointRequest vr;
+      vr.T_T_C = m.cal.hand_eye->T_T_C;
+      vr.T_B_A = latest.capture * vr.T_T_C * t.T_C_A;
+      const Seen here{vr.T_B_A.translation(), vr.T_B_A.linear().col(0)};
+      const bool again = std::any_of(seen.begin(), seen.end(), [&](const Seen& s) {
+        return (s.centre_B - here.centre_B).norm() < 0.10 &&
+               s.normal_B.dot(here.normal_B) > std::cos(20.0 * M_PI / 180.0);
+      });
+      if (again) continue;
+      // A front sized below 10 cm (a detection gone wrong) is viewed as if it were 10 cm.
+      vr.width_m = std::max(t.width_m, 0.10);
+      vr.height_m = std::max(t.height_m, 0.10);
+      vr.door = t.door;
+      vr.travel_m = t.travel_m;
+      vr.image_width = m.intrinsics.width;
+      vr.image_height = m.intrinsics.height;
+      vr.fx = m.intrinsics.fx;
+      vr.fy = m.intrinsics.fy;
+      planning::ViewpointPlan v;
+      try {
+        v = planning::plan_viewpoint(m.scenario.robot, vr, {}, st.actual_q);
+      } catch (const std::invalid_argument& e) {
+        v.failure = e.what();
+      }
+      if (v.feasible) {
+        target = &t;
+        view = std::move(v);
+        at = here;
+        break;
+      }
+      refusals += (refusals.empty() ? "" : "; ") + v.failure;
+      m.runner->log_event("look again", "refused", t.why + "; " + v.failure);
+    }
+    if (target == nullptr) {
+      if (!refusals.empty()) {
+        if (k == 0) m.second_look_reason = targets.front().why;
+        m.second_look_outcome +=
+            std::string(k == 0 ? "" : "; ") + "not looked " +
+            (k == 0 ? "again" : "a " + std::string(kLookOrdinals[k]) + " time") + ": " + refusals;
+      }
+      break;
+    }
+    m.second_look_reason += (k == 0 ? "" : "; then ") + target->why;
+    m.runner->log_event("look again", "planned",
+                        target->why + "; camera " + fixed(view.distance_m, 2) +
+                            " m in front, pan " + fixed(view.pan_deg, 0) + " deg, tilt " +
+                            fixed(view.tilt_deg, 0) + " deg");
+    m.looked = true;
+    ++m.looks;
+    seen.push_back(at);
+    const std::string failed = m.runner->move_joints(workflow::TrialStep::kLookAgain, view.q);
+    if (!failed.empty()) {
+      m.second_look_outcome += std::string(k == 0 ? "" : "; ") + "the move to look " +
+                               (k == 0 ? "again" : "a " + std::string(kLookOrdinals[k]) + " time") +
+                               " failed: " + failed;
+      break;
+    }
+    // The move back from here to where it started is the move checked on the way here.
+    m.looked_from = st.actual_q;
+    const std::string sub = kLookFolders[k];
+    sim::DemoOptions d = m.c.demo;
+    d.q = m.cell->controller->state().actual_q;
+    m.runner->log_event("record demonstration", "started",
+                        std::string(kLookOrdinals[k]) + " look, " + d.part);
+    const std::string truth = sim::write_demonstration(m.scenario, d, m.folder / sub);
+    m.runner->log_event("record demonstration", "done", std::to_string(d.frames) + " frames");
+    Impl::Look found = m.run_detector(sub);
+    if (k == 0) {
+      write_file_atomically(m.folder / "model-first-look.json",
+                            vision::model_to_json(*m.model).dump(2) + "\n");
+    }
+    write_file_atomically(m.folder / ("model-" + std::string(kLookOrdinals[k]) + "-look.json"),
+                          vision::model_to_json(found.model).dump(2) + "\n");
+    const bool take = workflow::prefer_second_look(*m.model, found.model);
+    const std::string said =
+        vision::to_string(found.model.cls) + ", confidence " + fixed(found.model.confidence, 2);
+    const std::string looked =
+        k == 0 ? "looked again: " : "looked a " + std::string(kLookOrdinals[k]) + " time: ";
+    if (take) {
+      write_file_atomically(m.folder / "model.json",
+                            vision::model_to_json(found.model).dump(2) + "\n");
+      m.model = found.model;
+      m.capture = found.capture;
+      m.up_C = found.up_C;
+      m.truth_text = truth;
+      m.demo_sub = sub;
+      m.judge_detection();
+    }
+    m.second_look_outcome +=
+        std::string(k == 0 ? "" : "; ") + looked + said +
+        (take ? " (acted on)"
+              : (m.demo_sub == "demo" ? " (the first look kept)" : " (the second look kept)"));
+    m.runner->log_event("detect", m.detection_ok ? "done" : "failed",
+                        m.second_look_outcome + "; front centre " +
+                            fixed(m.centre_error * 1000.0, 1) + " mm from the truth");
+    // Confident now: no further look.
+    if ((m.model->cls == vision::ArticulationClass::kDrawer ||
+         m.model->cls == vision::ArticulationClass::kDoor) &&
+        m.model->confidence >= workflow::SecondLookOptions{}.min_confidence) {
+      break;
+    }
+    latest = std::move(found);
   }
-  if (!view.feasible) {
-    m.second_look_outcome = "not looked again: " + view.failure;
-    m.runner->log_event("look again", "refused", target->why + "; " + view.failure);
-    return false;
-  }
-  m.runner->log_event("look again", "planned",
-                      target->why + "; camera " + std::to_string(view.distance_m).substr(0, 4) +
-                          " m in front, pan " + std::to_string(std::lround(view.pan_deg)) +
-                          " deg, tilt " + std::to_string(std::lround(view.tilt_deg)) + " deg");
-  m.looked = true;
-  const std::string failed = m.runner->move_joints(workflow::TrialStep::kLookAgain, view.q);
-  if (failed.empty()) m.looked_from = st.actual_q;
-  if (!failed.empty()) {
-    m.second_look_outcome = "the move to look again failed: " + failed;
-    return true;
-  }
-  sim::DemoOptions d = m.c.demo;
-  d.q = m.cell->controller->state().actual_q;
-  m.runner->log_event("record demonstration", "started", "second look, " + d.part);
-  const std::string truth = sim::write_demonstration(m.scenario, d, m.folder / "second-look");
-  m.runner->log_event("record demonstration", "done", std::to_string(d.frames) + " frames");
-  const Eigen::Isometry3d first_capture = m.capture;
-  vision::DetectionResult second = m.run_detector("second-look");
-  const bool take = workflow::prefer_second_look(*m.model, second);
-  const std::string said = vision::to_string(second.cls) + ", confidence " +
-                           std::to_string(second.confidence).substr(0, 4);
-  if (take) {
-    write_file_atomically(m.folder / "model-first-look.json",
-                          vision::model_to_json(*m.model).dump(2) + "\n");
-    write_file_atomically(m.folder / "model.json", vision::model_to_json(second).dump(2) + "\n");
-    m.model = std::move(second);
-    m.truth_text = truth;
-    m.demo_sub = "second-look";
-    m.judge_detection();
-    m.second_look_outcome = "looked again: " + said + " (acted on)";
-  } else {
-    write_file_atomically(m.folder / "model-second-look.json",
-                          vision::model_to_json(second).dump(2) + "\n");
-    m.capture = first_capture;
-    m.second_look_outcome = "looked again: " + said + " (the first look kept)";
-  }
-  m.runner->log_event("detect", m.detection_ok ? "done" : "failed",
-                      m.second_look_outcome + "; front centre " +
-                          std::to_string(m.centre_error * 1000.0) + " mm from the truth");
-  return true;
+  return m.looked;
 }
 
 void SimulatedTrial::plan() {
@@ -469,7 +543,8 @@ nlohmann::json SimulatedTrial::finish(workflow::Workspace& ws) {
             {"centre_error_m", m.centre_error}}},
           {"second_look",
            {{"looked", m.looked},
-            {"acted_on", m.demo_sub == "second-look"},
+            {"acted_on", m.demo_sub != "demo"},
+            {"looks", m.looks},
             {"reason", m.second_look_reason},
             {"outcome", m.second_look_outcome}}},
           {"force_log", (m.folder / "force.csv").string()},

@@ -57,6 +57,9 @@ struct SimulatedTrialConfig {
   // When the detector is unsure of what it saw (workflow::second_look_target), look again: move
   // the camera in front of the front and record the demonstration again from there.
   bool second_look = true;
+  // Looks after the first, at most (0..2): when the second look's detection is still not
+  // confident, a third looks at the front it saw (or its next plausible front).
+  int max_looks = 2;
 };
 
 class SimulatedTrial {
@@ -75,11 +78,13 @@ class SimulatedTrial {
   void record();      // the simulated person opens (and closes) the part
   void detect();      // the detector on the recording; judged against the ground truth
   // The second look, after detect() and before plan(): when the model is not good to act on as
-  // seen (workflow::second_look_target) and a view of the front straight on is feasible
-  // (planning::plan_viewpoint), the robot moves there, the person demonstrates again (recorded
-  // to second-look/) and the detector runs on it; the model acted on is then the better of the
-  // two (workflow::prefer_second_look; the other is kept as model-first-look.json or
-  // model-second-look.json). Returns whether the robot looked again. Every step is logged.
+  // seen (workflow::second_look_targets) and a view of the front straight on is feasible
+  // (planning::plan_viewpoint; else the next plausible front's), the robot moves there, the
+  // person demonstrates again (recorded to second-look/) and the detector runs on it; the model
+  // acted on is then the better one (workflow::prefer_second_look). While that is not a
+  // confident drawer or door, a third look (third-look/) aims at what the second saw. Every
+  // look's model is kept (model-first-look.json, model-second-look.json, ...), model.json is the
+  // one acted on. Returns whether the robot looked again. Every step is logged.
   bool look_again();
   // The opening and step the next plan() uses (defaults: the demonstration's, 5 cm / 5 deg).
   void set_plan_adjustments(const PlanAdjustments& adjustments);

@@ -2,11 +2,11 @@
 
 #include <chrono>
 #include <ctime>
-#include <sstream>
 
 #include "core/common/file_io.hpp"
 #include "core/common/input_error.hpp"
 #include "core/common/json_fields.hpp"
+#include "core/common/text.hpp"
 #include "core/geometry/pose_json.hpp"
 
 namespace drawerbench::calibration {
@@ -14,12 +14,6 @@ namespace drawerbench::calibration {
 namespace {
 constexpr const char* kFormat = "drawerbench-calibration";
 
-std::string fmt(double v, int precision = 3) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << std::fixed << v;
-  return s.str();
-}
 }  // namespace
 
 std::string utc_now_iso8601() {
@@ -204,8 +198,8 @@ std::vector<std::string> calibration_problems(const CalibrationFile* f,
   } else {
     const auto& h = *f->hand_eye;
     if (h.reprojection_px > q.max_reprojection_px) {
-      p.push_back("hand-eye reprojection error " + fmt(h.reprojection_px) + " px is above " +
-                  fmt(q.max_reprojection_px) +
+      p.push_back("hand-eye reprojection error " + fixed(h.reprojection_px, 3) + " px is above " +
+                  fixed(q.max_reprojection_px, 3) +
                   " px: calibrate again (check the board's size and "
                   "that the robot stood still)");
     }
@@ -214,13 +208,14 @@ std::vector<std::string> calibration_problems(const CalibrationFile* f,
                   std::to_string(q.min_samples) + " are required: collect more");
     }
     if (h.sigma_translation_m > q.max_sigma_translation_m) {
-      p.push_back("hand-eye translation uncertainty " + fmt(h.sigma_translation_m * 1000.0, 2) +
-                  " mm is above " + fmt(q.max_sigma_translation_m * 1000.0, 2) +
+      p.push_back("hand-eye translation uncertainty " + fixed(h.sigma_translation_m * 1000.0, 2) +
+                  " mm is above " + fixed(q.max_sigma_translation_m * 1000.0, 2) +
                   " mm: add samples with larger rotations");
     }
     if (h.sigma_rotation_deg > q.max_sigma_rotation_deg) {
-      p.push_back("hand-eye rotation uncertainty " + fmt(h.sigma_rotation_deg) + " deg is above " +
-                  fmt(q.max_sigma_rotation_deg) + " deg: add samples with larger rotations");
+      p.push_back("hand-eye rotation uncertainty " + fixed(h.sigma_rotation_deg, 3) +
+                  " deg is above " + fixed(q.max_sigma_rotation_deg, 3) +
+                  " deg: add samples with larger rotations");
     }
   }
   if (q.need_tcp_to_gripper && !f->tcp_to_gripper) {

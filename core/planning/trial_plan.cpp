@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <sstream>
 #include <stdexcept>
 
+#include "core/common/text.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/kinematics/inverse_kinematics.hpp"
 #include "core/planning/grasp.hpp"
@@ -14,13 +14,6 @@
 namespace drawerbench::planning {
 
 namespace {
-
-std::string fmt(double v, int p = 3) {
-  std::ostringstream s;
-  s.precision(p);
-  s << std::fixed << v;
-  return s.str();
-}
 
 double deg(double rad) { return rad * 180.0 / M_PI; }
 
@@ -62,7 +55,7 @@ std::string grasp_at_handle(const TrialPlanInput& in, const TrialPlanOptions& o,
   Eigen::Vector3d grasp_A(-o.handle_standoff_m, 0.0, 0.0);
   if (in.handle_C) grasp_A = in.T_C_A.inverse() * *in.handle_C;
   if (grasp_A.x() > 0.01 || grasp_A.x() < -0.12) {
-    return "the handle is " + fmt(-grasp_A.x() * 1000.0, 0) +
+    return "the handle is " + fixed(-grasp_A.x() * 1000.0, 0) +
            " mm in front of the front face; a handle stands 0-120 mm out";
   }
   if (std::abs(grasp_A.y()) > in.width_m / 2.0 + 0.02 ||
@@ -183,7 +176,7 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
             const Eigen::Isometry3d off = p.T_B_T * Eigen::Translation3d(d);
             if (kinematics::inverse_kinematics(model, off).empty()) {
               return stop(i,
-                          "out of the robot's reach " + fmt(o.compliance_margin_m * 100.0, 1) +
+                          "out of the robot's reach " + fixed(o.compliance_margin_m * 100.0, 1) +
                               " cm across the path (force mode yields that far)",
                           p.name);
             }
@@ -201,7 +194,7 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
           const double limit = long_move ? 2.0 * o.max_joint_step_rad : o.max_joint_step_rad;
           if (step > limit) {
             return stop(i,
-                        "joint " + std::to_string(j + 1) + " would turn " + fmt(step, 2) +
+                        "joint " + std::to_string(j + 1) + " would turn " + fixed(step, 2) +
                             " rad from " + seq[i - 1].name + " (a flip between waypoints)",
                         p.name);
           }
@@ -210,17 +203,17 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
         // and straight moves fail there.
         if ((std::sin(q[4]) > 0) != (std::sin(prev[4]) > 0)) {
           return stop(i,
-                      "the wrist would pass through its singularity (q5 from " + fmt(prev[4], 3) +
-                          " to " + fmt(q[4], 3) + " rad) after " + seq[i - 1].name,
+                      "the wrist would pass through its singularity (q5 from " + fixed(prev[4], 3) +
+                          " to " + fixed(q[4], 3) + " rad) after " + seq[i - 1].name,
                       p.name);
         }
       }
       if (std::abs(std::sin(q[4])) < 0.1) {
-        return stop(i, "too close to the wrist singularity (q5 = " + fmt(q[4], 3) + " rad)",
+        return stop(i, "too close to the wrist singularity (q5 = " + fixed(q[4], 3) + " rad)",
                     p.name);
       }
       if (std::abs(std::sin(q[2])) < 0.05) {
-        return stop(i, "the arm would be stretched out (q3 = " + fmt(q[2], 3) + " rad)", p.name);
+        return stop(i, "the arm would be stretched out (q3 = " + fixed(q[2], 3) + " rad)", p.name);
       }
       a.margin = std::min(a.margin, std::abs(std::sin(q[4])));
       p.q = q;
@@ -366,9 +359,9 @@ TrialPlan plan_trial(const kinematics::RobotModel& model, const TrialPlanInput& 
   };
   plan.opening_m = o.opening_m ? *o.opening_m : in.largest_opening_seen_m - o.opening_margin_m;
   if (!(plan.opening_m >= o.min_opening_m)) {
-    return fail("the opening length " + fmt(plan.opening_m) + " m is below " +
-                    fmt(o.min_opening_m) + " m (the demonstration opened the drawer by " +
-                    fmt(in.largest_opening_seen_m) +
+    return fail("the opening length " + fixed(plan.opening_m, 3) + " m is below " +
+                    fixed(o.min_opening_m, 3) + " m (the demonstration opened the drawer by " +
+                    fixed(in.largest_opening_seen_m, 3) +
                     " m; give the length explicitly if the drawer opens further)",
                 "opening");
   }
@@ -461,7 +454,7 @@ TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanIn
   const Eigen::Vector3d x_A = plan.T_B_A.linear().col(0);
   if (std::abs(u.dot(x_A)) > std::sin(15.0 * M_PI / 180.0)) {
     return fail("the detected hinge axis is " +
-                    fmt(deg(std::asin(std::min(1.0, std::abs(u.dot(x_A))))), 0) +
+                    fixed(deg(std::asin(std::min(1.0, std::abs(u.dot(x_A))))), 0) +
                     " degrees out of the door's plane (at most 15)",
                 "hinge");
   }
@@ -470,14 +463,14 @@ TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanIn
   r -= u * u.dot(r);
   hinge.handle_radius_m = r.norm();
   if (hinge.handle_radius_m < o.min_door_radius_m) {
-    return fail("the handle is " + fmt(hinge.handle_radius_m * 1000.0, 0) +
-                    " mm from the hinge (at least " + fmt(o.min_door_radius_m * 1000.0, 0) +
+    return fail("the handle is " + fixed(hinge.handle_radius_m * 1000.0, 0) +
+                    " mm from the hinge (at least " + fixed(o.min_door_radius_m * 1000.0, 0) +
                     " mm to turn the door by it)",
                 "grasp");
   }
   if (hinge.handle_radius_m > in.width_m + 0.10) {
-    return fail("the handle is " + fmt(hinge.handle_radius_m, 3) +
-                    " m from the hinge, beyond the door's width of " + fmt(in.width_m, 3) + " m",
+    return fail("the handle is " + fixed(hinge.handle_radius_m, 3) +
+                    " m from the hinge, beyond the door's width of " + fixed(in.width_m, 3) + " m",
                 "grasp");
   }
   if (u.cross(r).dot(x_A) > 0.0) u = -u;
@@ -496,15 +489,15 @@ TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanIn
                                         : std::min(o.max_door_opening_rad,
                                                    in.largest_angle_seen_rad - o.door_margin_rad);
   if (!(plan.opening_rad >= o.min_door_opening_rad)) {
-    return fail("the opening angle " + fmt(deg(plan.opening_rad), 1) + " degrees is below " +
-                    fmt(deg(o.min_door_opening_rad), 1) +
+    return fail("the opening angle " + fixed(deg(plan.opening_rad), 1) + " degrees is below " +
+                    fixed(deg(o.min_door_opening_rad), 1) +
                     " degrees (the demonstration opened the door by " +
-                    fmt(deg(in.largest_angle_seen_rad), 1) +
+                    fixed(deg(in.largest_angle_seen_rad), 1) +
                     " degrees; give the angle explicitly if the door opens further)",
                 "opening");
   }
   if (plan.opening_rad > M_PI / 2.0 + 1e-9) {
-    return fail("the opening angle " + fmt(deg(plan.opening_rad), 1) +
+    return fail("the opening angle " + fixed(deg(plan.opening_rad), 1) +
                     " degrees is beyond 90 degrees (the grasp would have to turn past the "
                     "hinge's side)",
                 "opening");
@@ -566,8 +559,8 @@ TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanIn
     const std::string why = result.failure + " at " + where;
     result = attempt(shorter);
     if (result.feasible) {
-      result.checks.push_back("opening limited to " + fmt(deg(shorter), 1) + " of " +
-                              fmt(deg(wanted), 1) + " degrees: further, " + why);
+      result.checks.push_back("opening limited to " + fixed(deg(shorter), 1) + " of " +
+                              fixed(deg(wanted), 1) + " degrees: further, " + why);
     }
   }
   return result;

@@ -2,23 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
+#include "core/common/text.hpp"
 #include "core/kinematics/inverse_kinematics.hpp"
 #include "core/planning/trial_plan.hpp"
 
 namespace drawerbench::planning {
 
 namespace {
-
-std::string fmt(double v, int p = 2) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(p);
-  s << v;
-  return s.str();
-}
 
 // The camera looking along `d` at `centre` from `distance`, the image's up as close to `up` as
 // the view allows (optical frame: x right, y down, z forward).
@@ -46,7 +38,7 @@ ViewpointPlan plan_viewpoint(const kinematics::RobotModel& robot, const Viewpoin
   }
   for (const double s : {r.width_m, r.height_m}) {
     if (!(s >= 0.01 && s <= 3.0)) {
-      throw std::invalid_argument("plan_viewpoint: front size " + fmt(s, 3) +
+      throw std::invalid_argument("plan_viewpoint: front size " + fixed(s, 3) +
                                   " m outside 0.01 .. 3 m");
     }
   }
@@ -61,10 +53,10 @@ ViewpointPlan plan_viewpoint(const kinematics::RobotModel& robot, const Viewpoin
   const double swing = r.door ? r.width_m : (r.travel_m > 0.0 ? r.travel_m : 0.3);
   const double wanted = std::max({fit, swing + 0.3, o.min_distance_m});
   plan.distance_m = std::min(wanted, o.max_distance_m);
-  plan.checks.push_back("distance " + fmt(plan.distance_m) + " m (the front fits at " + fmt(fit) +
-                        " m, clear of its opening at " + fmt(swing + 0.3) + " m" +
-                        (wanted > o.max_distance_m ? ", limited to " + fmt(o.max_distance_m) : "") +
-                        ")");
+  plan.checks.push_back(
+      "distance " + fixed(plan.distance_m, 2) + " m (the front fits at " + fixed(fit, 2) +
+      " m, clear of its opening at " + fixed(swing + 0.3, 2) + " m" +
+      (wanted > o.max_distance_m ? ", limited to " + fixed(o.max_distance_m, 2) : "") + ")");
 
   TrialPlanOptions cab;
   cab.carcass_margin_m = o.carcass_margin_m;
@@ -96,7 +88,7 @@ ViewpointPlan plan_viewpoint(const kinematics::RobotModel& robot, const Viewpoin
     const Eigen::Vector3d d = Eigen::AngleAxisd(a, z_A) * (Eigen::AngleAxisd(b, y_A) * x_A);
     const Eigen::Isometry3d T_B_C = camera_at(centre, d, z_A, plan.distance_m);
     const Eigen::Isometry3d T_B_T = T_B_C * r.T_T_C.inverse();
-    const std::string view = "view pan " + fmt(pan, 0) + " deg, tilt " + fmt(tilt, 0) + " deg";
+    const std::string view = "view pan " + fixed(pan, 0) + " deg, tilt " + fixed(tilt, 0) + " deg";
     std::string why;
     const auto solutions = kinematics::inverse_kinematics(robot, T_B_T);
     std::optional<kinematics::Joints> q;
@@ -112,15 +104,15 @@ ViewpointPlan plan_viewpoint(const kinematics::RobotModel& robot, const Viewpoin
       for (std::size_t j = 0; j < 6 && why.empty(); ++j) {
         const double step = std::abs((*q)[j] - q_now[j]);
         if (step > o.max_joint_move_rad) {
-          why = "joint " + std::to_string(j + 1) + " would turn " + fmt(step) + " rad (limit " +
-                fmt(o.max_joint_move_rad) + ")";
+          why = "joint " + std::to_string(j + 1) + " would turn " + fixed(step, 2) +
+                " rad (limit " + fixed(o.max_joint_move_rad, 2) + ")";
         }
       }
     }
     if (why.empty() && std::abs(std::sin((*q)[4])) < 0.1)
-      why = "too close to the wrist singularity (q5 = " + fmt((*q)[4], 3) + " rad)";
+      why = "too close to the wrist singularity (q5 = " + fixed((*q)[4], 3) + " rad)";
     if (why.empty() && std::abs(std::sin((*q)[2])) < 0.05)
-      why = "the arm would be stretched out (q3 = " + fmt((*q)[2], 3) + " rad)";
+      why = "the arm would be stretched out (q3 = " + fixed((*q)[2], 3) + " rad)";
     if (why.empty()) why = kinematics::collision_reason(robot, *q, cell);
     for (int s = 1; s < 20 && why.empty(); ++s) {
       kinematics::Joints mid{};

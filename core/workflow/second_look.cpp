@@ -2,19 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+
+#include "core/common/text.hpp"
 
 namespace drawerbench::workflow {
 
 namespace {
-
-std::string fmt(double v, int p) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(p);
-  s << v;
-  return s.str();
-}
 
 bool is_part(vision::ArticulationClass c) {
   return c == vision::ArticulationClass::kDrawer || c == vision::ArticulationClass::kDoor;
@@ -28,12 +21,12 @@ double largest(const std::vector<double>& v) {
 
 }  // namespace
 
-std::optional<SecondLookTarget> second_look_target(const vision::DetectionResult& model,
-                                                   const recording::CameraIntrinsics& cam,
-                                                   const std::optional<Eigen::Vector3d>& up_C,
-                                                   const SecondLookOptions& o) {
-  SecondLookTarget t;
+std::vector<SecondLookTarget> second_look_targets(const vision::DetectionResult& model,
+                                                  const recording::CameraIntrinsics& cam,
+                                                  const std::optional<Eigen::Vector3d>& up_C,
+                                                  const SecondLookOptions& o) {
   if (is_part(model.cls)) {
+    SecondLookTarget t;
     t.T_C_A = Eigen::Isometry3d(model.T_C_A);
     t.width_m = model.width_m;
     t.height_m = model.height_m;
@@ -41,14 +34,14 @@ std::optional<SecondLookTarget> second_look_target(const vision::DetectionResult
     t.travel_m = largest(model.states_m);
     std::vector<std::string> why;
     if (model.confidence < o.min_confidence) {
-      why.push_back("confidence " + fmt(model.confidence, 2) + ", below " +
-                    fmt(o.min_confidence, 2));
+      why.push_back("confidence " + fixed(model.confidence, 2) + ", below " +
+                    fixed(o.min_confidence, 2));
     }
     const Eigen::Vector3d c = t.T_C_A.translation();
     const Eigen::Vector3d x_A = t.T_C_A.linear().col(0);
     if (c.norm() > 1e-6) {
       const double off = std::acos(std::clamp(x_A.dot(c.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
-      if (off > o.max_oblique_deg) why.push_back("seen " + fmt(off, 0) + " deg off its normal");
+      if (off > o.max_oblique_deg) why.push_back("seen " + fixed(off, 0) + " deg off its normal");
     }
     if (cam.fx > 0 && cam.fy > 0) {
       bool out = false;
@@ -66,12 +59,12 @@ std::optional<SecondLookTarget> second_look_target(const vision::DetectionResult
       }
       if (out) why.push_back("the front runs out of the image");
     }
-    if (why.empty()) return std::nullopt;
+    if (why.empty()) return {};
     for (const auto& w : why) t.why += (t.why.empty() ? "" : ", ") + w;
-    return t;
+    return {t};
   }
-  // "unknown": the likeliest front among the hypotheses, if any is one.
-  int best = -1;
+  // "unknown": the plausible fronts among the hypotheses, the likeliest first.
+  std::vector<int> fronts;
   for (std::size_t i = 0; i < model.hypotheses.size(); ++i) {
     const vision::Hypothesis& h = model.hypotheses[i];
     if (!is_part(h.cls)) continue;
@@ -85,20 +78,37 @@ std::optional<SecondLookTarget> second_look_target(const vision::DetectionResult
                     std::sin(o.max_tilt_deg * M_PI / 180.0)) {
       continue;  // not upright: not a front
     }
-    if (best < 0 || h.score > model.hypotheses[static_cast<std::size_t>(best)].score)
-      best = static_cast<int>(i);
+    fronts.push_back(static_cast<int>(i));
   }
-  if (best < 0) return std::nullopt;
-  const vision::Hypothesis& h = model.hypotheses[static_cast<std::size_t>(best)];
-  t.T_C_A = Eigen::Isometry3d(h.T_C_A);
-  t.width_m = h.width_m;
-  t.height_m = h.height_m;
-  t.door = h.cls == vision::ArticulationClass::kDoor;
-  t.travel_m = t.door ? 0.0 : largest(h.states);
-  t.hypothesis = best;
-  t.why = "unknown (" + model.reason + "); looking at hypothesis " + std::to_string(best) + " (" +
-          vision::to_string(h.cls) + ", " + fmt(h.width_m, 2) + " x " + fmt(h.height_m, 2) + " m)";
-  return t;
+  std::stable_sort(fronts.begin(), fronts.end(), [&](int a, int b) {
+    return model.hypotheses[static_cast<std::size_t>(a)].score >
+           model.hypotheses[static_cast<std::size_t>(b)].score;
+  });
+  std::vector<SecondLookTarget> out;
+  for (const int i : fronts) {
+    const vision::Hypothesis& h = model.hypotheses[static_cast<std::size_t>(i)];
+    SecondLookTarget t;
+    t.T_C_A = Eigen::Isometry3d(h.T_C_A);
+    t.width_m = h.width_m;
+    t.height_m = h.height_m;
+    t.door = h.cls == vision::ArticulationClass::kDoor;
+    t.travel_m = t.door ? 0.0 : largest(h.states);
+    t.hypothesis = i;
+    t.why = "unknown (" + model.reason + "); looking at hypothesis " + std::to_string(i) + " (" +
+            vision::to_string(h.cls) + ", " + fixed(h.width_m, 2) + " x " + fixed(h.height_m, 2) +
+            " m)";
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+std::optional<SecondLookTarget> second_look_target(const vision::DetectionResult& model,
+                                                   const recording::CameraIntrinsics& cam,
+                                                   const std::optional<Eigen::Vector3d>& up_C,
+                                                   const SecondLookOptions& o) {
+  std::vector<SecondLookTarget> all = second_look_targets(model, cam, up_C, o);
+  if (all.empty()) return std::nullopt;
+  return std::move(all.front());
 }
 
 bool prefer_second_look(const vision::DetectionResult& first, const vision::DetectionResult& second,

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/recording/demonstration.hpp"
 #include "core/vision/detector.hpp"
@@ -33,10 +34,18 @@ struct SecondLookTarget {
   int hypothesis = -1;    // for "unknown": the hypothesis looked at; -1: the model itself
 };
 
-// nullopt when the model is good to act on as it is: a drawer or door, confident, seen within
-// max_oblique_deg of its normal, its closed outline inside the image. Otherwise the front to look
-// at: the model's, or for "unknown" the best-scoring hypothesis that is a front; nullopt also when
-// "unknown" has no such hypothesis (nothing to look at). up_C: the base's up in the camera frame.
+// Every front worth a second look, the likeliest first: for a drawer or door that is not good
+// to act on as seen, the model's own front (one target); for "unknown", each hypothesis that is
+// a plausible front, by score. Empty when the model is good to act on as it is, or "unknown"
+// has no plausible front. up_C: the base's up in the camera frame.
+std::vector<SecondLookTarget> second_look_targets(const vision::DetectionResult& model,
+                                                  const recording::CameraIntrinsics& camera,
+                                                  const std::optional<Eigen::Vector3d>& up_C,
+                                                  const SecondLookOptions& options = {});
+
+// The first of second_look_targets, or nullopt: nullopt when the model is good to act on as it
+// is (a drawer or door, confident, seen within max_oblique_deg of its normal, its closed outline
+// inside the image) or "unknown" has no hypothesis that is a front (nothing to look at).
 std::optional<SecondLookTarget> second_look_target(const vision::DetectionResult& model,
                                                    const recording::CameraIntrinsics& camera,
                                                    const std::optional<Eigen::Vector3d>& up_C,

@@ -4,11 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
-#include <iomanip>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <thread>
 
+#include "core/common/text.hpp"
 #include "core/geometry/ur_pose.hpp"
 #include "core/robot/force_log.hpp"
 
@@ -18,12 +17,6 @@ namespace {
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-std::string fmt(double v, int p = 3) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(p) << v;
-  return s.str();
 }
 
 // The program's progress codes in output_int_register_24.
@@ -191,9 +184,9 @@ struct TrialRunner::Impl {
             true};
       }
       if (measure_forces && (lateral > o.lateral_limit_n || axial > o.axial_limit_n)) {
-        return Failure{"force watchdog: lateral " + fmt(lateral, 1) + " N (limit " +
-                           fmt(o.lateral_limit_n, 0) + "), axial " + fmt(axial, 1) + " N (limit " +
-                           fmt(o.axial_limit_n, 0) + ")",
+        return Failure{"force watchdog: lateral " + fixed(lateral, 1) + " N (limit " +
+                           fixed(o.lateral_limit_n, 0) + "), axial " + fixed(axial, 1) +
+                           " N (limit " + fixed(o.axial_limit_n, 0) + ")",
                        false, true};
       }
     }
@@ -214,7 +207,7 @@ struct TrialRunner::Impl {
       if (have_sample && !start) start = last.timestamp_s;
       if ((start && last.timestamp_s - *start > o.step_timeout_s) ||
           std::chrono::steady_clock::now() > wall_deadline) {
-        return Failure{"timed out after " + fmt(o.step_timeout_s, 0) + " s"};
+        return Failure{"timed out after " + fixed(o.step_timeout_s, 0) + " s"};
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
@@ -277,9 +270,9 @@ struct TrialRunner::Impl {
       return -1.0;
     }
     note = "camera: " +
-           (det.cls == vision::ArticulationClass::kDoor ? fmt(e.state * 180.0 / M_PI, 1) + " deg"
-                                                        : fmt(e.state) + " m") +
-           " (confidence " + fmt(e.confidence, 2) + ")";
+           (det.cls == vision::ArticulationClass::kDoor ? fixed(e.state * 180.0 / M_PI, 1) + " deg"
+                                                        : fixed(e.state, 3) + " m") +
+           " (confidence " + fixed(e.confidence, 2) + ")";
     return e.state;
   }
 };
@@ -493,12 +486,12 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
         const double robot_angle = m.door_angle(m.last.T_B_T);
         const double measured = r.opening_seen_rad > -1.0 ? r.opening_seen_rad : robot_angle;
         m.event("verify open", "measured",
-                note + "; robot: " + fmt(robot_angle * deg, 1) + " deg; expected " +
-                    fmt(plan.opening_rad * deg, 1) + " deg");
+                note + "; robot: " + fixed(robot_angle * deg, 1) + " deg; expected " +
+                    fixed(plan.opening_rad * deg, 1) + " deg");
         if (std::abs(measured - plan.opening_rad) > m.o.verify_tolerance_rad) {
-          return Failure{"the door is open " + fmt(measured * deg, 1) + " deg, expected " +
-                         fmt(plan.opening_rad * deg, 1) + " +- " +
-                         fmt(m.o.verify_tolerance_rad * deg, 1) +
+          return Failure{"the door is open " + fixed(measured * deg, 1) + " deg, expected " +
+                         fixed(plan.opening_rad * deg, 1) + " +- " +
+                         fixed(m.o.verify_tolerance_rad * deg, 1) +
                          " deg (stuck, or the grasp slipped)"};
         }
         r.opened = true;
@@ -510,11 +503,11 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
         r.opening_seen_m = m.seen_state(det, T_T_C, capture_T_B_T, note);
         const double measured = r.opening_seen_m >= 0 ? r.opening_seen_m : r.opening_achieved_m;
         m.event("verify open", "measured",
-                note + "; robot: " + fmt(r.opening_achieved_m) + " m; expected " +
-                    fmt(expected_open) + " m");
+                note + "; robot: " + fixed(r.opening_achieved_m, 3) + " m; expected " +
+                    fixed(expected_open, 3) + " m");
         if (std::abs(measured - expected_open) > m.o.verify_tolerance_m) {
-          return Failure{"the drawer is open " + fmt(measured) + " m, expected " +
-                         fmt(expected_open) + " +- " + fmt(m.o.verify_tolerance_m) +
+          return Failure{"the drawer is open " + fixed(measured, 3) + " m, expected " +
+                         fixed(expected_open, 3) + " +- " + fixed(m.o.verify_tolerance_m, 3) +
                          " m (stuck, or the grasp slipped)"};
         }
         r.opened = true;
@@ -532,9 +525,9 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
         const double robot_angle = m.door_angle(m.last.T_B_T);
         const double measured = r.closed_seen_rad > -1.0 ? r.closed_seen_rad : robot_angle;
         m.event("verify closed", "measured",
-                note + "; robot: " + fmt(robot_angle * deg, 1) + " deg");
+                note + "; robot: " + fixed(robot_angle * deg, 1) + " deg");
         if (std::abs(measured) > m.o.verify_tolerance_rad) {
-          return Failure{"the door is still open by " + fmt(measured * deg, 1) + " deg"};
+          return Failure{"the door is still open by " + fixed(measured * deg, 1) + " deg"};
         }
         r.closed = true;
         return m.poll();
@@ -546,9 +539,9 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
         const double along =
             -(plan.T_B_A.inverse() * m.last.T_B_T.translation()).x() - m.grasp_axis_position;
         const double measured = r.closed_seen_m >= 0 ? r.closed_seen_m : along;
-        m.event("verify closed", "measured", note + "; robot: " + fmt(along) + " m");
+        m.event("verify closed", "measured", note + "; robot: " + fixed(along, 3) + " m");
         if (std::abs(measured) > m.o.verify_tolerance_m) {
-          return Failure{"the drawer is still open by " + fmt(measured) + " m"};
+          return Failure{"the drawer is still open by " + fixed(measured, 3) + " m"};
         }
         r.closed = true;
         return m.poll();
@@ -569,10 +562,10 @@ TrialResult TrialRunner::run(const planning::TrialPlan& plan, const vision::Dete
       }))
     return finish();
   r.completed = true;
-  r.comment =
-      (plan.door ? "opened the door " + fmt(r.opening_achieved_rad * deg, 1) + " deg and closed it"
-                 : "opened " + fmt(r.opening_achieved_m) + " m and closed") +
-      "; peak lateral force " + fmt(r.peak_lateral_n, 1) + " N";
+  r.comment = (plan.door ? "opened the door " + fixed(r.opening_achieved_rad * deg, 1) +
+                               " deg and closed it"
+                         : "opened " + fixed(r.opening_achieved_m, 3) + " m and closed") +
+              "; peak lateral force " + fixed(r.peak_lateral_n, 1) + " N";
   return finish();
 }
 

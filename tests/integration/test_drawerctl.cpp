@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/geometry/ur_pose.hpp"
@@ -1074,6 +1076,27 @@ TEST(Drawerctl, CampaignPrintsTheThesisTablesAndTotals) {
       EXPECT_EQ(s["success"].get<bool>(), j["trials"][i]["detection"].get<bool>()) << s.dump(1);
     }
   }
+  // Two trials at a time (the default on two cores) and one at a time run the same cells in the
+  // same order, and list them in trial order.
+  EXPECT_EQ(t["jobs"].get<int>(),
+            std::min(2, static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1U, 4U))));
+  const auto serial = run_json(
+      "campaign --trials 2 --seed 3 --preset thesis --json --jobs 1 "
+      "--workspace " +
+      ws.string());
+  EXPECT_EQ(serial["totals"]["jobs"], 1);
+  ASSERT_EQ(serial["trials"].size(), 2U);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const auto& a = j["trials"][i];
+    const auto& b = serial["trials"][i];
+    EXPECT_EQ(a["trial"], static_cast<int>(i) + 1);
+    for (const char* k : {"trial", "sample", "view", "part", "detection", "success"}) {
+      EXPECT_EQ(a[k], b[k]) << k << " of trial " << i + 1;
+    }
+  }
+  const auto badjobs = run("campaign --jobs 17");
+  EXPECT_EQ(badjobs.status, 2);
+  EXPECT_NE(badjobs.out.find("--jobs"), std::string::npos) << badjobs.out;
   const auto text = run("campaign --trials 1 --seed 3 --preset thesis --workspace " + ws.string());
   EXPECT_EQ(text.status, 0) << text.out;
   EXPECT_NE(text.out.find("Table 6.1"), std::string::npos);
@@ -1141,6 +1164,44 @@ TEST(Drawerctl, CampaignLooksAgainFromInFrontWhenTheDetectorIsUnsure) {
   EXPECT_FALSE(t1["detection"].get<bool>()) << t1.dump(1);
   EXPECT_NE(t1["comment"].get<std::string>().find("not confident enough"), std::string::npos)
       << t1.dump(1);
+  std::filesystem::remove_all(ws);
+}
+
+// Sample 919 of seed 2026: a door seen from below, its outline cut by the image border
+// (confidence 0.19). From the second look it is still unsure (0.27, 37 deg off its normal); the
+// third look, at the front the second saw, is confident and the door opens and closes. With one
+// look after the first the trial stops at detection.
+TEST(Drawerctl, CampaignLooksAThirdTimeWhileTheSecondLookIsStillUnsure) {
+  const auto ws = temp_dir() / "third_look_ws";
+  std::filesystem::remove_all(ws);
+  const std::string args =
+      "campaign --trials 1 --seed 2026 --first-sample 919 --json --workspace " + ws.string();
+  const auto j = run_json(args);
+  ASSERT_EQ(j["trials"].size(), 1U);
+  const auto& t = j["trials"][0];
+  EXPECT_EQ(t["sample"], 919);
+  const auto& look = t["second_look"];
+  EXPECT_EQ(look["looks"], 2) << look.dump(1);
+  EXPECT_TRUE(look["acted_on"].get<bool>()) << look.dump(1);
+  EXPECT_NE(look["outcome"].get<std::string>().find("looked a third time"), std::string::npos)
+      << look.dump(1);
+  EXPECT_TRUE(t["success"].get<bool>()) << t.dump(1);
+  EXPECT_EQ(j["totals"]["third_looks"], 1);
+  const std::filesystem::path folder = t["trial_folder"].get<std::string>();
+  for (const char* f : {"second-look/meta.json", "third-look/meta.json", "model-first-look.json",
+                        "model-second-look.json", "model-third-look.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(folder / f)) << f;
+  }
+  // model.json is the third look's, the one acted on.
+  EXPECT_EQ(read_text(folder / "model.json"), read_text(folder / "model-third-look.json"));
+
+  const auto once = run_json(args + " --max-looks 1");
+  const auto& t1 = once["trials"][0];
+  EXPECT_EQ(t1["second_look"]["looks"], 1);
+  EXPECT_FALSE(t1["detection"].get<bool>()) << t1.dump(1);
+  const auto bad = run("campaign --max-looks 3");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("--max-looks"), std::string::npos) << bad.out;
   std::filesystem::remove_all(ws);
 }
 

@@ -101,6 +101,22 @@ TEST(SecondLook, UnknownLooksAtItsLikeliestFrontOrAtNothing) {
   EXPECT_DOUBLE_EQ(t->travel_m, 0.0);
   EXPECT_NE(t->why.find("moved in a jump"), std::string::npos) << t->why;
   EXPECT_NE(t->why.find("hypothesis 2 (door, 0.45 x 0.60 m)"), std::string::npos) << t->why;
+  // Every plausible front, the likeliest first: the next is looked at when the first was.
+  vision::Hypothesis other = door;
+  other.score = 1.0;
+  other.width_m = 0.3;
+  m.hypotheses = {tiny, other, rigid, door};
+  const auto all = second_look_targets(m, l515(), std::nullopt);
+  ASSERT_EQ(all.size(), 2U);
+  EXPECT_EQ(all[0].hypothesis, 3);
+  EXPECT_EQ(all[1].hypothesis, 1);
+  EXPECT_NEAR(all[1].width_m, 0.3, 1e-12);
+  EXPECT_NE(all[1].why.find("hypothesis 1 (door, 0.30 x 0.60 m)"), std::string::npos) << all[1].why;
+  EXPECT_EQ(second_look_target(m, l515(), std::nullopt)->hypothesis, 3);
+  // A drawer or door model has one front to look at: its own.
+  EXPECT_EQ(second_look_targets(drawer(0.8, 50.0), l515(), std::nullopt).size(), 1U);
+  EXPECT_TRUE(second_look_targets(drawer(0.8, 0.0), l515(), std::nullopt).empty());
+  m.hypotheses = {tiny, rigid, door};
   // With up known, a plane facing up (a shelf, the floor) is no front. Its normal x_A is
   // (sin 40, 0, cos 40) in the camera: up along it is refused, the image's up is fine.
   const Eigen::Vector3d up_along_normal(std::sin(40.0 * M_PI / 180.0), 0,
