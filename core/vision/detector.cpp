@@ -2426,12 +2426,14 @@ DetectionResult Detector::run_lit() {
     if (!c.h.verdict.empty() && c.closed_found) first_try = c;
     if (c.h.cls == ArticulationClass::kDoor && !c.states.empty()) {
       // The track's largest plane need not be the door at its widest: the key frame may show it
-      // nearly closed, merged with the face, or the arm. Evaluated again from the frame the door
-      // was followed to its largest angle, with the panel's cells there.
+      // nearly closed, merged with the face, or the arm (or only a strip of the panel at its
+      // free edge, with the hand on it: a plane that does not reach the hinge). Evaluated again
+      // from the frame the door was followed to its largest angle, with the panel's cells there.
       const auto most = std::max_element(c.states.begin(), c.states.end());
       const int k_open = static_cast<int>(most - c.states.begin());
       const double key_state = c.states[static_cast<std::size_t>(c.key_frame)];
-      if (k_open != c.key_frame && *most >= 0.2 && key_state < 0.7 * *most &&
+      const bool short_of_hinge = c.hinge_gap_m > 1.5 * c.hinge_gap_max_m;
+      if (k_open != c.key_frame && *most >= 0.2 && (key_state < 0.7 * *most || short_of_hinge) &&
           static_cast<int>(c.door_cells[static_cast<std::size_t>(k_open)].size()) >=
               o_.min_moving_points) {
         Candidate again = fresh;
@@ -2446,8 +2448,14 @@ DetectionResult Detector::run_lit() {
                        again.h.score, c.h.verdict.c_str(), c.h.score);
         }
         const bool was_ok = c.h.verdict.empty();
+        // (Keyed again only because the key plane fell short of the hinge: only in place of a
+        // refused candidate.)
+        const bool rekey_for_open = key_state < 0.7 * *most;
+        // Its first key plane was not the panel: of two candidates for one door, the other is
+        // the surer.
+        if (!rekey_for_open) again.h.score *= 0.5;
         if (again.h.cls == ArticulationClass::kDoor && again.h.verdict.empty() &&
-            (!was_ok || again.h.score > c.h.score)) {
+            (!was_ok || (rekey_for_open && again.h.score > c.h.score))) {
           c = std::move(again);
         }
       }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "core/common/input_error.hpp"
 #include "core/geometry/ur_pose.hpp"
@@ -324,13 +325,15 @@ namespace {
 // A sample of the `mixed` dataset preset, recorded with 20 frames like `drawerctl sim dataset`;
 // with `closed_again`, pushed closed again before the person leaves, as a campaign records it.
 Recorded record_sample(const std::string& name, std::uint64_t seed, int index,
-                       bool closed_again = false) {
+                       bool closed_again = false,
+                       const std::optional<kinematics::Joints>& q = std::nullopt) {
   const sim::DatasetSample sample = sim::generate_sample("mixed", seed, index);
   Recorded rec;
   rec.dir = temp_dir(name);
   sim::DemoOptions o = sample.demo;
   o.frames = 20;
   if (closed_again) o.close_again = true;
+  if (q) o.q = q;
   rec.truth = truth_of(sim::write_demonstration(sample.scenario, o, rec.dir));
   rec.seq = vision::load_depth_sequence(rec.dir);
   return rec;
@@ -798,6 +801,25 @@ TEST(Detector, TakesADoorWhoseOpenPanelGoesUnseenNearItsHinge) {
     EXPECT_GT(m.confidence, 0.5) << sample << ": " << m.reason;
     fs::remove_all(rec.dir);
   }
+}
+
+TEST(Detector, KeysADoorAgainAtItsWidestWhenTheKeyPlaneFallsShortOfTheHinge) {
+  // Seed 2026, sample 117, from where a campaign's third look put the camera: straight in front
+  // of a 45 x 18 cm door at 0.74 m. The track's key plane (frame 11, the door 45 deg open) is
+  // only a strip of the panel at its free edge, where the hand is: it starts 41 cm from the
+  // hinge, the camera saw through the gap, and the door was refused (the detection "unknown").
+  // The panel followed about the hinge is there; keyed again at the frame it is widest open
+  // (57 deg), the door is found.
+  const Recorded rec = record_sample(
+      "door_strip_key", 2026, 117, true,
+      kinematics::Joints{0.02355581091357717, -3.0175176695587123, 1.3504201130689781,
+                         1.6676895014368078, 0.7112198475472815, -0.7857916241562005});
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  EXPECT_GE(m.confidence, 0.5) << m.reason;
+  fs::remove_all(rec.dir);
 }
 
 TEST(Detector, SaysUnknownWithAReasonWhenNothingMovedOrTheCameraMoved) {
