@@ -231,6 +231,9 @@ std::vector<int> main_regions(const std::vector<char>& mask, const Grid& g) {
 // A person pulls a drawer at up to about 1 m/s; followed faster than this, the "front" is
 // something else (pieces of a turning door, the arm) or it was lost and found again elsewhere.
 constexpr double kMaxDrawerSpeed = 2.0;
+// The narrowest side a drawer's or door's front may have (the smallest fronts the simulator's
+// presets draw are 8 cm across).
+constexpr double kMinFrontSide = 0.03;
 
 bool camera_moved(const DepthSequence& s, std::string& why) {
   const auto& p0 = s.tcp_poses.front();
@@ -2140,6 +2143,12 @@ void Detector::evaluate(Candidate& c) const {
     c.h.verdict = "moved " + std::to_string(c.max_jump) + " m between two frames (" +
                   std::to_string(c.max_speed) +
                   " m/s), faster than a hand opens a drawer: not a front followed continuously";
+  } else if (std::min(c.h.width_m, c.h.height_m) < kMinFrontSide) {
+    // A plane a few millimetres across that slid out and back is an edge (the top of a drawer's
+    // box, a shelf's lip), not a front (sample 1310 of seed 2026: 34 cm x 9 mm).
+    c.h.verdict = "its front would be " + std::to_string(std::lround(c.h.width_m * 1000.0)) +
+                  " x " + std::to_string(std::lround(c.h.height_m * 1000.0)) +
+                  " mm: an edge, not a front";
   } else if (closed_fraction < 0.2) {
     c.h.verdict = "its pixels in the first frame are not one plane (not a closed front)";
   } else if (const double tilt = hinge_tilt_deg(c);

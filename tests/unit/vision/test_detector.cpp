@@ -822,6 +822,24 @@ TEST(Detector, KeysADoorAgainAtItsWidestWhenTheKeyPlaneFallsShortOfTheHinge) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, RefusesAnEdgeMillimetresHighAsAFront) {
+  // Seed 2026, sample 1310: a drawer seen from above. The strongest track is a plane 34 cm wide
+  // and 9 mm high that slid out and back with the drawer (the top edge of its front); taken for
+  // the front, it was a drawer with confidence 0.6 and its axis 69 deg off. It is no front.
+  const Recorded rec = record_sample("edge_not_front", 2026, 1310, true);
+  const vision::DetectionResult m = detect_with_up(rec);
+  bool edge = false;
+  for (const auto& h : m.hypotheses) {
+    edge = edge || h.verdict.find("an edge, not a front") != std::string::npos;
+  }
+  EXPECT_TRUE(edge) << m.reason;
+  if (m.cls != vision::ArticulationClass::kUnknown) {
+    EXPECT_GE(std::min(m.width_m, m.height_m), 0.03) << m.reason;
+    EXPECT_TRUE(errors_of(rec, m).success || m.confidence < 0.5) << m.reason;
+  }
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, SaysUnknownWithAReasonWhenNothingMovedOrTheCameraMoved) {
   const Recorded rec = record("static", "thesis_two_drawers", "cabinet/lower", 0.2, false);
   // Nothing moved: every frame is the first one.
