@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -491,10 +492,24 @@ int run_campaign(const CampaignOptions& o) {
       results[static_cast<std::size_t>(i)] = std::move(t);
     }
   };
+  // What a trial's own try does not catch (the index not written: the disk full) ends the
+  // campaign, as it did one trial at a time: the other threads take no new trial, and the error
+  // is thrown once they have finished theirs.
+  std::exception_ptr failure;
+  const auto guarded = [&] {
+    try {
+      worker();
+    } catch (...) {
+      std::lock_guard lock(mutex);
+      if (!failure) failure = std::current_exception();
+      next_trial = o.trials;
+    }
+  };
   std::vector<std::thread> pool;
-  for (int k = 1; k < jobs; ++k) pool.emplace_back(worker);
-  worker();
+  for (int k = 1; k < jobs; ++k) pool.emplace_back(guarded);
+  guarded();
   for (auto& th : pool) th.join();
+  if (failure) std::rethrow_exception(failure);
   nlohmann::json trials = nlohmann::json::array();
   for (auto& t : results) {
     det += t["detection"].get<bool>() ? 1 : 0;

@@ -288,6 +288,10 @@ bool SimulatedTrial::look_again() {
     Eigen::Vector3d centre_B, normal_B;
   };
   std::vector<Seen> seen;
+  // "again" for the second look, "a third time" for the third.
+  const auto again_words = [](int k) {
+    return k == 0 ? std::string("again") : "a " + std::string(kLookOrdinals[k]) + " time";
+  };
   Impl::Look latest{*m.model, m.capture, m.up_C};
   const int looks = std::clamp(m.c.max_looks, 0, static_cast<int>(std::size(kLookFolders)));
   for (int k = 0; k < looks; ++k) {
@@ -337,24 +341,22 @@ bool SimulatedTrial::look_again() {
       if (!refusals.empty()) {
         if (k == 0) m.second_look_reason = targets.front().why;
         m.second_look_outcome +=
-            std::string(k == 0 ? "" : "; ") + "not looked " +
-            (k == 0 ? "again" : "a " + std::string(kLookOrdinals[k]) + " time") + ": " + refusals;
+            std::string(k == 0 ? "" : "; ") + "not looked " + again_words(k) + ": " + refusals;
       }
       break;
     }
     m.second_look_reason += (k == 0 ? "" : "; then ") + target->why;
     m.runner->log_event("look again", "planned",
                         target->why + "; camera " + fixed(view.distance_m, 2) +
-                            " m in front, pan " + fixed(view.pan_deg, 0) + " deg, tilt " +
-                            fixed(view.tilt_deg, 0) + " deg");
+                            " m in front, pan " + std::to_string(std::lround(view.pan_deg)) +
+                            " deg, tilt " + std::to_string(std::lround(view.tilt_deg)) + " deg");
     m.looked = true;
     ++m.looks;
     seen.push_back(at);
     const std::string failed = m.runner->move_joints(workflow::TrialStep::kLookAgain, view.q);
     if (!failed.empty()) {
       m.second_look_outcome += std::string(k == 0 ? "" : "; ") + "the move to look " +
-                               (k == 0 ? "again" : "a " + std::string(kLookOrdinals[k]) + " time") +
-                               " failed: " + failed;
+                               again_words(k) + " failed: " + failed;
       break;
     }
     // The move back from here to where it started is the move checked on the way here.
@@ -376,8 +378,7 @@ bool SimulatedTrial::look_again() {
     const bool take = workflow::prefer_second_look(*m.model, found.model);
     const std::string said =
         vision::to_string(found.model.cls) + ", confidence " + fixed(found.model.confidence, 2);
-    const std::string looked =
-        k == 0 ? "looked again: " : "looked a " + std::string(kLookOrdinals[k]) + " time: ";
+    const std::string looked = "looked " + again_words(k) + ": ";
     if (take) {
       write_file_atomically(m.folder / "model.json",
                             vision::model_to_json(found.model).dump(2) + "\n");
