@@ -52,6 +52,14 @@ using namespace std::chrono_literals;
 
 // ---------------------------------------------------------------- the demo
 
+// --max-looks, for demo and campaign: the looks after the first, at most (SimulatedTrialConfig).
+void check_max_looks(int max_looks) {
+  if (max_looks < 0 || max_looks > 2) {
+    throw InputError("--max-looks", "", "value " + std::to_string(max_looks),
+                     "use 0..2 looks after the first");
+  }
+}
+
 struct DemoOptions {
   std::int64_t seed = 1;
   std::string scenario = "thesis_two_drawers";
@@ -108,10 +116,7 @@ int run_demo_main(const DemoOptions& o) {
     throw InputError("--speedup", "", "value " + std::to_string(o.speedup), "use 1..20");
   }
   session::check_simulated_fault(o.fault, "--fault");
-  if (o.max_looks < 0 || o.max_looks > 2) {
-    throw InputError("--max-looks", "", "value " + std::to_string(o.max_looks),
-                     "use 0..2 looks after the first");
-  }
+  check_max_looks(o.max_looks);
 
   const auto seed = static_cast<std::uint64_t>(o.seed);
   const auto t0 = std::chrono::steady_clock::now();
@@ -342,10 +347,7 @@ int run_campaign(const CampaignOptions& o) {
   if (o.trials < 1 || o.trials > 10000) {
     throw InputError("--trials", "", "value " + std::to_string(o.trials), "use 1..10000 trials");
   }
-  if (o.max_looks < 0 || o.max_looks > 2) {
-    throw InputError("--max-looks", "", "value " + std::to_string(o.max_looks),
-                     "use 0..2 looks after the first");
-  }
+  check_max_looks(o.max_looks);
   if (o.jobs < 0 || o.jobs > 16) {
     throw InputError("--jobs", "", "value " + std::to_string(o.jobs),
                      "use 0 (one trial per core) .. 16 trials at a time");

@@ -1202,6 +1202,9 @@ TEST(Drawerctl, CampaignLooksAThirdTimeWhileTheSecondLookIsStillUnsure) {
   const auto bad = run("campaign --max-looks 3");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.out.find("--max-looks"), std::string::npos) << bad.out;
+  const auto bad_demo = run("demo --max-looks -1");
+  EXPECT_EQ(bad_demo.status, 2);
+  EXPECT_NE(bad_demo.out.find("--max-looks"), std::string::npos) << bad_demo.out;
   std::filesystem::remove_all(ws);
 }
 
