@@ -334,6 +334,14 @@ std::string true_model_refusal(const sim::DatasetSample& sample, calibration::Ca
   req.calibration = &cal;
   req.capture_T_B_T = kinematics::forward_kinematics(sample.scenario.robot, *sample.demo.q);
   req.q_now = sample.demo.q;
+  // Room for the detector's error: a cell is one the robot can work in when the true model
+  // stays in reach by the largest compliance margin (1.5 cm for drawers, 3 cm for doors) at
+  // every waypoint, the closed part's included, where the trial's own plan needs less there (a
+  // cell at the very edge of the reach would fail on a few millimetres of detection error).
+  req.options.closed_compliance_margin_m =
+      door ? req.options.door_compliance_margin_m : req.options.compliance_margin_m;
+  req.options.compliance_margin_per_m = 0.0;
+  req.options.door_compliance_margin_per_rad = 0.0;
   try {
     const planning::TrialPlan plan =
         workflow::plan_from_model(sample.scenario.robot, req, "true model", "campaign calibration");

@@ -169,14 +169,15 @@ void check_sequence(const kinematics::RobotModel& model, const std::vector<Plann
         // Force mode yields across the path (sideways for a drawer, radially and along the
         // hinge for a door: the TCP's x and y at the handle): the arm must still reach a pose
         // that far off, or the controller stops it where the compliant pose leaves its reach.
-        if (i + 1 < seq.size() && o.compliance_margin_m > 0.0) {
-          const double m = o.compliance_margin_m;
+        const double m = std::min(o.compliance_margin_m, o.closed_compliance_margin_m +
+                                                             o.compliance_margin_per_m * state(p));
+        if (i + 1 < seq.size() && m > 0.0) {
           for (const Eigen::Vector3d& d : {Eigen::Vector3d(m, 0, 0), Eigen::Vector3d(-m, 0, 0),
                                            Eigen::Vector3d(0, m, 0), Eigen::Vector3d(0, -m, 0)}) {
             const Eigen::Isometry3d off = p.T_B_T * Eigen::Translation3d(d);
             if (kinematics::inverse_kinematics(model, off).empty()) {
               return stop(i,
-                          "out of the robot's reach " + fixed(o.compliance_margin_m * 100.0, 1) +
+                          "out of the robot's reach " + fixed(m * 100.0, 1) +
                               " cm across the path (force mode yields that far)",
                           p.name);
             }
@@ -537,6 +538,7 @@ TrialPlan plan_door_trial(const kinematics::RobotModel& model, const TrialPlanIn
         "joint path to the pre-grasp, the straight approach and every arc segment"};
     TrialPlanOptions od = o;  // a door's arc yields more than a drawer's rails
     od.compliance_margin_m = o.door_compliance_margin_m;
+    od.compliance_margin_per_m = o.door_compliance_margin_per_rad;  // the state is the angle
     check_sequence(
         model, seq, n, [](const PlannedPose& pose) { return pose.angle_rad; },
         [&](double angle) {

@@ -66,9 +66,16 @@ struct TrialPlanOptions {
   bool door_open_as_far_as_feasible = true;
   std::vector<kinematics::ObstacleBox> extra_obstacles;  // base frame (table, walls)
   // The opening and closing waypoints must stay in reach this far across the path (the TCP's
-  // x and y: force mode yields there, following the real part): a drawer's rails hold it within
-  // the axis error times the opening (3 deg over 0.3 m: 1.6 cm); a door's arc follows its real
-  // hinge, a few centimetres off the detected one.
+  // x and y: force mode yields there, following the real part). The TCP holds the handle where
+  // it grasped it, so the part leads it off the planned path by how far the real path strays
+  // from the planned one at that state: a drawer's rails by the axis error times the opening
+  // (3 deg: 5.2 cm per metre), a door's arc by the hinge's error times the angle (3 cm off: 3 cm
+  // per radian). The margin at a waypoint is closed_compliance_margin_m (what force mode lags,
+  // and the grasp's own error) plus that, at most compliance_margin_m (drawers) or
+  // door_compliance_margin_m (doors).
+  double closed_compliance_margin_m = 0.005;
+  double compliance_margin_per_m = 0.0524;  // drawers: tan(3 deg), per metre of opening
+  double door_compliance_margin_per_rad = 0.03;
   double compliance_margin_m = 0.015;
   double door_compliance_margin_m = 0.03;
   double floor_z_m = -0.05;

@@ -489,9 +489,176 @@ SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
   return best;
 }
 
+namespace {
+
+Point2 project_point(const recording::CameraIntrinsics& in, const Eigen::Vector3d& X) {
+  return Point2(in.fx * X.x() / X.z() + in.cx, in.fy * X.y() / X.z() + in.cy);
+}
+
+}  // namespace
+
+DarkFrameCells dark_frame_cells(const DepthSequence& s, int k, const Grid& g,
+                                const DarkFrontBox& box, const std::vector<float>* reference,
+                                const std::vector<std::uint8_t>* grey, int grey_max) {
+  const auto& in = s.intrinsics;
+  DarkFrameCells out;
+  out.step = 2 * g.step;
+  out.cols = s.width() / out.step;
+  out.rows = s.height() / out.step;
+  const Eigen::Vector3d back0 = box.centre0 + box.x_A * box.thickness;  // closed, on the face
+  const double face_d = box.x_A.dot(back0);
+  std::vector<Point2> closed;
+  for (const double off : {0.0, box.thickness}) {
+    for (double sy : {-0.5, 0.5}) {
+      for (double sz : {-0.5, 0.5}) {
+        const Eigen::Vector3d X =
+            box.centre0 + box.x_A * off + box.y_A * (sy * box.width) + box.z_A * (sz * box.height);
+        if (X.z() < 0.05) return out;
+        closed.push_back(project_point(in, X));
+      }
+    }
+  }
+  const std::vector<Point2> C0 = hull(closed);
+  const bool any_neighbour = std::find(box.dark_neighbours.begin(), box.dark_neighbours.end(),
+                                       true) != box.dark_neighbours.end();
+  out.depth.assign(static_cast<std::size_t>(out.cols * out.rows), Eigen::Vector3d::Zero());
+  out.has_depth.assign(static_cast<std::size_t>(out.cols * out.rows), 0);
+  const auto& depth = s.depth_m[static_cast<std::size_t>(k)];
+  for (int r = 0; r < out.rows; ++r) {
+    for (int c = 0; c < out.cols; ++c) {
+      const int u = c * out.step, v = r * out.step;
+      const std::size_t px = static_cast<std::size_t>(v) * s.width() + u;
+      const float z = depth[px];
+      const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+      if (std::isfinite(z)) {
+        out.depth[static_cast<std::size_t>(r * out.cols + c)] = ray * z;
+        out.has_depth[static_cast<std::size_t>(r * out.cols + c)] = 1;
+        continue;
+      }
+      // Without depth and bright in colour: not the dark front (the demonstrator's arm too
+      // near the sensor).
+      if (grey != nullptr && (*grey)[px] > grey_max) continue;
+      // Beyond a side with a dark neighbour, dark may be the neighbour.
+      const double nr = box.x_A.dot(ray);
+      if (any_neighbour && nr > 1e-3) {
+        const Eigen::Vector3d q = ray * (face_d / nr) - back0;
+        const double a = q.dot(box.y_A), b = q.dot(box.z_A);
+        if ((box.dark_neighbours[0] && a < -0.5 * box.width) ||
+            (box.dark_neighbours[1] && a > 0.5 * box.width) ||
+            (box.dark_neighbours[2] && b < -0.5 * box.height) ||
+            (box.dark_neighbours[3] && b > 0.5 * box.height)) {
+          continue;
+        }
+      }
+      // Dark where the scene had depth, or where the closed front stood (the cabinet's face
+      // shows there once the front moves away).
+      const Point2 q(u, v);
+      const bool had_depth = reference != nullptr && std::isfinite((*reference)[px]);
+      if (had_depth || outside_by(C0, q) < -kEdgeDropoutPx) out.dark_wrong.push_back(q);
+    }
+  }
+  out.valid = true;
+  return out;
+}
+
+SilhouetteFit fit_dark_motion(const DepthSequence& s, const DarkFrameCells& cells,
+                              const DarkFrontBox& box, const DarkMotion& motion, double lo,
+                              double hi) {
+  if (!cells.valid) return SilhouetteFit{};
+  const auto& in = s.intrinsics;
+  const auto pose = [&](double state) -> Eigen::Isometry3d {
+    if (!motion.door) return Eigen::Isometry3d(Eigen::Translation3d(-box.x_A * state));
+    return Eigen::Isometry3d(Eigen::Translation3d(motion.hinge_point) *
+                             Eigen::AngleAxisd(state, motion.hinge_axis) *
+                             Eigen::Translation3d(-motion.hinge_point));
+  };
+  // The front's eight corners at `state`; false where one lies behind the camera.
+  const auto front = [&](double state, std::vector<Point2>& into) {
+    const Eigen::Isometry3d T = pose(state);
+    for (const double off : {0.0, box.thickness}) {
+      for (double sy : {-0.5, 0.5}) {
+        for (double sz : {-0.5, 0.5}) {
+          const Eigen::Vector3d X = T * (box.centre0 + box.x_A * off + box.y_A * (sy * box.width) +
+                                         box.z_A * (sz * box.height));
+          if (X.z() < 0.05) return false;
+          into.push_back(project_point(in, X));
+        }
+      }
+    }
+    return true;
+  };
+  const auto misfit = [&](double state) -> long {
+    std::vector<Point2> corners;
+    if (!front(state, corners)) return -1;
+    const std::vector<Point2> F = hull(corners);
+    // Where dark may be: the front, and for a drawer the box it pulled out (its sides).
+    std::vector<Point2> H = F;
+    if (!motion.door) {
+      std::vector<Point2> swept = corners;
+      front(0.0, swept);
+      H = hull(swept);
+    }
+    const Eigen::Isometry3d T = pose(state);
+    const Eigen::Vector3d n = T.linear() * box.x_A;
+    const double d = n.dot(T * box.centre0);  // the moved outer face: n.X = d
+    long err = 0;
+    // Depth inside the silhouette not clearly in front of the front: the front returns none,
+    // so it is what lies behind it (the cabinet's face just behind a closed front too).
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    for (const auto& q : F) {
+      u0 = std::min(u0, q.x()), v0 = std::min(v0, q.y());
+      u1 = std::max(u1, q.x()), v1 = std::max(v1, q.y());
+    }
+    const int c0 = std::max(0, static_cast<int>(std::floor(u0 / cells.step)));
+    const int r0 = std::max(0, static_cast<int>(std::floor(v0 / cells.step)));
+    const int c1 = std::min(cells.cols - 1, static_cast<int>(std::ceil(u1 / cells.step)));
+    const int r1 = std::min(cells.rows - 1, static_cast<int>(std::ceil(v1 / cells.step)));
+    for (int r = r0; r <= r1; ++r) {
+      for (int c = c0; c <= c1; ++c) {
+        const std::size_t i = static_cast<std::size_t>(r * cells.cols + c);
+        if (!cells.has_depth[i] || n.dot(cells.depth[i]) - d <= -0.01) continue;
+        err += inside(F, Point2(c * cells.step, r * cells.step));
+      }
+    }
+    for (const Point2& q : cells.dark_wrong) err += outside_by(H, q) > kEdgeDropoutPx;
+    return err;
+  };
+  const double coarse_step = motion.door ? 0.09 : 0.02, fine_step = motion.door ? 0.015 : 0.004;
+  SilhouetteFit best;
+  std::vector<std::pair<double, long>> tried;
+  double last = lo;
+  for (double a = lo; a <= hi + 1e-9; a += coarse_step) {
+    const long e = misfit(a);
+    if (e < 0) break;  // the front would pass the camera: no further
+    last = a;
+    tried.emplace_back(a, e);
+    if (best.error_cells < 0 || e < best.error_cells) best.error_cells = e, best.state = a;
+  }
+  if (best.error_cells < 0) return SilhouetteFit{};
+  const double centre = best.state;
+  const int fine = static_cast<int>(std::lround(0.5 * coarse_step / fine_step));
+  for (int i = -fine; i <= fine; ++i) {
+    const double a = centre + i * fine_step;
+    if (a < lo - 1e-9 || a > last + 1e-9 || i == 0) continue;
+    const long e = misfit(a);
+    if (e < 0) continue;
+    tried.emplace_back(a, e);
+    if (e < best.error_cells) best.error_cells = e, best.state = a;
+  }
+  if (std::getenv("DRAWERBENCH_DEBUG_DOOR_FIT") != nullptr) {
+    std::fprintf(stderr, "%s fit (%zu dark):", motion.door ? "door" : "drawer",
+                 cells.dark_wrong.size());
+    for (const auto& [a, e] : tried) std::fprintf(stderr, " %.2f:%ld", a, e);
+    std::fprintf(stderr, "\n");
+  }
+  // The misfit of the closed front (what the motion explains) in runner_up_error_cells.
+  best.runner_up_error_cells = misfit(0.0);
+  return best;
+}
+
 DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& reference,
                           const Grid& g, const Eigen::Vector3d& up, const DetectorOptions& o,
-                          std::mt19937& rng) {
+                          std::mt19937& rng, const std::optional<Eigen::Vector3d>& lit_centre) {
   DarkFront out;
   const auto& in = s.intrinsics;
   const int frames = static_cast<int>(s.depth_m.size());
@@ -686,19 +853,20 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       if (key(islands[i]) > key(islands[best])) best = i;
     }
     Island& handle = islands[best];
+    // Why the handle's track is not a drawer's, where a door turning about a hinge may explain
+    // it (the panel's silhouette decides below).
+    std::string not_a_drawer;
+    int not_a_drawer_level = 3;
     if (handle.found_frames * 2 < frames) {
-      say(3,
+      not_a_drawer =
           "the handle in a dark region was lost in most frames: it moved, but not straight "
-          "along the cabinet face's normal (a dark door is not measured without depth on its "
-          "panel)");
-      continue;
-    }
-    if (handle.travel < o.min_travel_m) {
+          "along the cabinet face's normal, and no door's silhouette explains it";
+    } else if (handle.travel < o.min_travel_m) {
       say(3, "the handles in a dark region moved at most " + metres(handle.travel) +
                  " m along the cabinet face's normal: nothing opened there");
       continue;
     }
-    if (handle.max_speed > kMaxDrawerSpeed) {
+    if (not_a_drawer.empty() && handle.max_speed > kMaxDrawerSpeed) {
       say(3, "the handle in a dark region jumped " + metres(handle.max_speed) +
                  " m/s between frames: not a drawer being opened");
       continue;
@@ -706,7 +874,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // A drawer's handle moves straight along the normal; a door's swings sideways as well (and
     // for the first part of its arc mostly along the normal): where it is open, no sideways
     // shift may fit it clearly better.
-    {
+    if (not_a_drawer.empty()) {
       int sideways = 0, open_frames = 0;
       for (int k = 0; k < frames; ++k) {
         const double st = handle.states[static_cast<std::size_t>(k)];
@@ -732,10 +900,10 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         }
       }
       if (sideways > 0) {
-        say(4,
-            "the handle in a dark region moved sideways as well as out of the cabinet's face: "
-            "it turned about a hinge (a dark door is not measured without depth on its panel)");
-        continue;
+        not_a_drawer =
+            "the handle in a dark region moved sideways as well as out of the cabinet's face, "
+            "as about a hinge, but no door's silhouette explains it";
+        not_a_drawer_level = 4;
       }
     }
     // States: the handle's displacement; frames where it was not found, between neighbours.
@@ -833,6 +1001,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // the colour image, bound the front whose handle moved. A side on a seam is its edge, seen
     // (neither cut by the image nor hidden).
     bool seam_side[4] = {false, false, false, false};  // alo, ahi, blo, bhi
+    std::vector<float> front_grey;                     // the dark front's grey in its closed frames
     {
       // Up to six frames in which the front is closed, spread over the recording.
       std::vector<int> use;
@@ -840,7 +1009,8 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         use.push_back(closed[i * closed.size() / std::min<std::size_t>(6, closed.size())]);
       }
       const auto tg = std::chrono::steady_clock::now();
-      const std::vector<float> grey = dark_grey(s, use, P.n, P.d - t);
+      front_grey = dark_grey(s, use, P.n, P.d - t);
+      const std::vector<float>& grey = front_grey;
       if (debug()) {
         std::fprintf(stderr, "  grey of %zu closed frames: %.3f s\n", use.size(),
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count());
@@ -960,10 +1130,10 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     out.height_m = height;
     // Where the hand covers the handle, the handle's offset is the hand's, a little too far
     // out. The front's silhouette says where it is.
-    {
-      DarkFrontBox box{out.centre0, x_A, y_A, z_A, width, height, t};
-      for (int sd = 0; sd < 4; ++sd)
-        box.dark_neighbours[static_cast<std::size_t>(sd)] = seam_side[sd];
+    DarkFrontBox box{out.centre0, x_A, y_A, z_A, width, height, t};
+    for (int sd = 0; sd < 4; ++sd)
+      box.dark_neighbours[static_cast<std::size_t>(sd)] = seam_side[sd];
+    if (not_a_drawer.empty()) {
       for (int k = 1; k < frames; ++k) {
         const double st = states[static_cast<std::size_t>(k)];
         if (st < 0.01) continue;
@@ -974,6 +1144,157 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
                        st, fit.state, fit.error_cells);
         }
         if (fit.error_cells >= 0) states[static_cast<std::size_t>(k)] = fit.state;
+      }
+    }
+    // The lit path's front outside the outline wins over it anyway.
+    bool weigh_door = true;
+    if (lit_centre && lit_centre->z() > 0.05) {
+      const int u =
+          static_cast<int>(std::lround(in.fx * lit_centre->x() / lit_centre->z() + in.cx));
+      const int v =
+          static_cast<int>(std::lround(in.fy * lit_centre->y() / lit_centre->z() + in.cy));
+      const int gu = u / g.step, gv = v / g.step;
+      weigh_door = u >= 0 && v >= 0 && gu < g.cols && gv < g.rows &&
+                   region[static_cast<std::size_t>(g.index(gu, gv))];
+    }
+    if (!weigh_door && !not_a_drawer.empty()) {
+      say(not_a_drawer_level, not_a_drawer);
+      continue;
+    }
+    // A door: the panel turned about a hinge at either side of the outline (on the cabinet's
+    // face, at the panel's back), opening towards the camera. It is taken when one side's
+    // silhouettes explain the recording clearly better than the other side's and than a
+    // drawer's pulled out, each fitted freely in every frame.
+    if (weigh_door) {
+      struct Try {
+        DarkMotion motion;
+        double hi = 0.0;
+        std::vector<double> states;
+        long misfit = 0, closed_misfit = 0;
+        int open = 0;
+        bool ok = true;
+      };
+      std::array<Try, 3> tries;  // hinge at the low side, at the high side; a drawer
+      for (int side = 0; side < 2; ++side) {
+        Try& d = tries[static_cast<std::size_t>(side)];
+        d.motion.door = true;
+        d.motion.hinge_point = y_A * (side == 0 ? alo : ahi) + z_A * bmid + x_A * P.d;
+        d.motion.hinge_axis = side == 0 ? z_A : Eigen::Vector3d(-z_A);
+        d.hi = 1.75;
+      }
+      tries[2].hi = 0.45;
+      // Without a drawer's track of the handle, the drawer is out already; with it, the drawer
+      // is fitted about its handle's state (a front pulled out of the image explains anything).
+      tries[2].ok = not_a_drawer.empty();
+      for (Try& d : tries) d.states.assign(static_cast<std::size_t>(frames), 0.0);
+      // The front's own grey: brighter cells without depth are something else (the arm).
+      int grey_max = 255;
+      if (!front_grey.empty()) {
+        std::vector<double> gs;
+        for (std::size_t i = 0; i < cells; ++i) {
+          if (!region[i]) continue;
+          const auto [u, v] = pixel(static_cast<int>(i));
+          const float gv = front_grey[static_cast<std::size_t>(v) * s.width() + u];
+          if (std::isfinite(gv)) gs.push_back(gv);
+        }
+        if (gs.size() >= 30)
+          grey_max = std::max(30, static_cast<int>(2.0 * percentile(gs, 0.5)) + 12);
+      }
+      // The closed front's outline in the motion fit's cells (every second grid cell each way).
+      double t_grey = 0.0;
+      const auto t_fits = std::chrono::steady_clock::now();
+      const long closed_cells = std::count(region.begin(), region.end(), static_cast<char>(1)) / 4;
+      // First the drawer (when its handle's track says one) in every frame, the frames kept;
+      // then the doors, unless the drawer explains half of what the closed front does not (a
+      // door must explain twice what the drawer does to win).
+      std::vector<DarkFrameCells> open_cells(static_cast<std::size_t>(frames));
+      const auto fit_try = [&](Try& d, int k) {
+        const bool drawer = !d.motion.door;
+        const double st = states[static_cast<std::size_t>(k)];
+        const SilhouetteFit fit =
+            fit_dark_motion(s, open_cells[static_cast<std::size_t>(k)], box, d.motion,
+                            drawer ? std::max(0.0, st - 0.1) : 0.0, drawer ? st + 0.03 : d.hi);
+        if (fit.error_cells < 0) {
+          d.ok = false;
+          return;
+        }
+        d.states[static_cast<std::size_t>(k)] = fit.state;
+        d.misfit += fit.error_cells;
+        d.closed_misfit += fit.runner_up_error_cells;
+        d.open += fit.state >= (d.motion.door ? 0.17 : 0.03);
+      };
+      long closed_frames_misfit = 0;
+      for (int k = 1; k < frames; ++k) {
+        // A frame the closed front explains (within a tenth of its outline's cells) is closed
+        // for every hypothesis. The colour (to leave the arm out) only where it is not.
+        DarkFrameCells frame_cells = dark_frame_cells(s, k, g, box, &reference, nullptr, 255);
+        long closed_k = fit_dark_motion(s, frame_cells, box, tries[0].motion, 0.0, 0.0).error_cells;
+        if (s.read_grey && !(closed_k >= 0 && closed_k * 10 <= closed_cells)) {
+          const auto tk = std::chrono::steady_clock::now();
+          const std::vector<std::uint8_t> grey_k = s.read_grey(k);
+          t_grey += std::chrono::duration<double>(std::chrono::steady_clock::now() - tk).count();
+          if (grey_k.size() == static_cast<std::size_t>(s.width()) * s.height()) {
+            frame_cells = dark_frame_cells(s, k, g, box, &reference, &grey_k, grey_max);
+            closed_k = fit_dark_motion(s, frame_cells, box, tries[0].motion, 0.0, 0.0).error_cells;
+          }
+        }
+        if (closed_k >= 0 && closed_k * 10 <= closed_cells) {
+          closed_frames_misfit += closed_k;
+          continue;
+        }
+        open_cells[static_cast<std::size_t>(k)] = std::move(frame_cells);
+        if (tries[2].ok) fit_try(tries[2], k);
+      }
+      const bool drawer_explains =
+          tries[2].ok && (tries[2].closed_misfit - tries[2].misfit) * 2 >= tries[2].closed_misfit;
+      for (int side = 0; side < 2; ++side) {
+        Try& d = tries[static_cast<std::size_t>(side)];
+        if (drawer_explains) {
+          d.ok = false;
+          continue;
+        }
+        for (int k = 1; k < frames && d.ok; ++k) {
+          if (open_cells[static_cast<std::size_t>(k)].valid) fit_try(d, k);
+        }
+      }
+      for (Try& d : tries) {
+        if (d.ok) d.misfit += closed_frames_misfit, d.closed_misfit += closed_frames_misfit;
+      }
+      if (debug()) {
+        std::fprintf(
+            stderr, "  door or drawer: %.3f s (grey %.3f s)\n",
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fits).count(),
+            t_grey);
+        for (std::size_t i = 0; i < tries.size(); ++i) {
+          std::fprintf(stderr, "  %s: ok %d, misfit %ld (closed %ld), %d open frames:",
+                       i == 2 ? "drawer" : (i == 0 ? "door hinged low" : "door hinged high"),
+                       tries[i].ok ? 1 : 0, tries[i].misfit, tries[i].closed_misfit, tries[i].open);
+          for (double a : tries[i].states) std::fprintf(stderr, " %.2f", a);
+          std::fprintf(stderr, "\n");
+        }
+      }
+      const int pick = !tries[1].ok || (tries[0].ok && tries[0].misfit <= tries[1].misfit) ? 0 : 1;
+      const Try& d = tries[static_cast<std::size_t>(pick)];
+      const Try& other = tries[static_cast<std::size_t>(1 - pick)];
+      const Try& drawer = tries[2];
+      const bool door_wins = d.ok && d.open >= 2 && d.misfit * 2 < d.closed_misfit &&
+                             (!other.ok || d.misfit * 3 < other.misfit * 2) &&
+                             (!drawer.ok || (d.misfit * 3 < drawer.misfit * 2 &&
+                                             d.closed_misfit - d.misfit >=
+                                                 2 * (drawer.closed_misfit - drawer.misfit)));
+      if (door_wins) {
+        out.door = true;
+        out.hinge_point = d.motion.hinge_point;
+        out.hinge_axis = d.motion.hinge_axis;
+        states = d.states;
+        out.door_note = "its silhouette turned about a hinge at the " +
+                        std::string(pick == 0 ? "right" : "left") + " of its outline explains " +
+                        std::to_string(d.closed_misfit - d.misfit) + " of " +
+                        std::to_string(d.closed_misfit) + " misfit cells, a drawer's " +
+                        std::to_string(drawer.closed_misfit - drawer.misfit);
+      } else if (!not_a_drawer.empty()) {
+        say(not_a_drawer_level, not_a_drawer);
+        continue;
       }
     }
     out.states = states;
@@ -996,7 +1317,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     out.hidden = hidden;
     for (int sd = 0; sd < 4; ++sd) out.seams[static_cast<std::size_t>(sd)] = seam_side[sd];
     out.handle_cells = static_cast<int>(handle.cells.size());
-    out.travel_m = handle.travel - s0;
+    out.travel_m = out.door ? *std::max_element(states.begin(), states.end()) : handle.travel - s0;
     out.found = true;
     if (debug()) {
       std::fprintf(stderr,

@@ -3,6 +3,7 @@
 // Helpers shared by the detector, the state estimator and the PLY export (not a public API).
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <random>
 #include <string>
@@ -83,6 +84,11 @@ struct DarkFront {
   bool hidden = false;       // a side is hidden behind something nearer the camera
   DarkNeighbours seams{};    // sides bounded by a gap to another dark front
   int handle_cells = 0;
+  // A dark door (its panel's silhouette turned about a hinge at one side of the outline explains
+  // the recording clearly better than a drawer's): states are angles (rad) then.
+  bool door = false;
+  Eigen::Vector3d hinge_point = Eigen::Vector3d::Zero(), hinge_axis = Eigen::Vector3d::UnitZ();
+  std::string door_note;  // how the door won over the drawer, for the reason
 };
 // A dark front as a box: its outer face's centre (closed), axes, size and thickness.
 struct DarkFrontBox {
@@ -105,8 +111,42 @@ struct SilhouetteFit {
 SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
                                   const DarkFrontBox& box, double lo, double hi,
                                   const std::vector<float>* reference);
+// How a dark front moves: a drawer pulled out along -x_A (state in metres), or a door turned
+// about its hinge (a point on the line and the unit axis about which a positive turn opens it;
+// state in radians).
+struct DarkMotion {
+  bool door = false;
+  Eigen::Vector3d hinge_point = Eigen::Vector3d::Zero(), hinge_axis = Eigen::Vector3d::UnitZ();
+};
+// One frame's evidence for a dark front's silhouette, on every second grid cell each way: the
+// points with depth, and the cells without depth where the front would have to be (dark where
+// the scene had depth in the reference, if given, or where the closed front stood: the cabinet's
+// face shows there once the front moves away), not beyond a side with a dark neighbour. Cells
+// without depth brighter than grey_max in `grey` (frame k's grey, if given) are left out:
+// something too near the sensor (the demonstrator's arm), not the front.
+struct DarkFrameCells {
+  bool valid = false;
+  int step = 4, cols = 0, rows = 0;
+  std::vector<Eigen::Vector3d> depth;  // per cell (row-major); has_depth says where
+  std::vector<char> has_depth;
+  std::vector<Eigen::Vector2d> dark_wrong;  // pixel positions
+};
+DarkFrameCells dark_frame_cells(const DepthSequence& s, int k, const Grid& g,
+                                const DarkFrontBox& box, const std::vector<float>* reference,
+                                const std::vector<std::uint8_t>* grey, int grey_max);
+// The state (lo..hi: doors in 0.09 rad then 0.015 rad steps, drawers 2 cm then 4 mm; the range
+// ends where the front would pass the camera) whose silhouette of the moved box explains the
+// frame best: no depth inside it that is not clearly in front of it (the front returns none),
+// no dark cell outside it (a drawer's: the box it pulled out). Here runner_up_error_cells is the
+// closed front's misfit (what the motion explains).
+SilhouetteFit fit_dark_motion(const DepthSequence& s, const DarkFrameCells& cells,
+                              const DarkFrontBox& box, const DarkMotion& motion, double lo,
+                              double hi);
+// `lit_centre`: the front the lit path chose, if any. A dark front whose outline does not hold
+// it would not be taken over it, so it is not weighed as a door (which costs a silhouette fit
+// per frame and hypothesis).
 DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& reference,
                           const Grid& g, const Eigen::Vector3d& up, const DetectorOptions& o,
-                          std::mt19937& rng);
+                          std::mt19937& rng, const std::optional<Eigen::Vector3d>& lit_centre);
 
 }  // namespace drawerbench::vision::detail

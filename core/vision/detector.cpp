@@ -28,6 +28,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "core/common/text.hpp"
 #include "core/vision/detail.hpp"
 #include "core/vision/detector.hpp"
 
@@ -2184,14 +2185,18 @@ DetectionResult Detector::run() {
 
 void Detector::consider_dark_front(DetectionResult& r) {
   const auto t0 = Clock::now();
-  detail::DarkFront dark = detail::find_dark_front(s_, reference_, g_, up_, o_, rng_);
+  std::optional<Eigen::Vector3d> lit_centre;
+  if (r.cls != ArticulationClass::kUnknown) lit_centre = r.T_C_A.block<3, 1>(0, 3);
+  detail::DarkFront dark = detail::find_dark_front(s_, reference_, g_, up_, o_, rng_, lit_centre);
   if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
     std::fprintf(stderr, "dark front search: %.3f s\n",
                  std::chrono::duration<double>(Clock::now() - t0).count());
   }
   if (!dark.looked) return;  // no dark region with anything standing out of it
   Hypothesis h;
-  h.cls = dark.found ? ArticulationClass::kDrawer : ArticulationClass::kUnknown;
+  h.cls = !dark.found ? ArticulationClass::kUnknown
+          : dark.door ? ArticulationClass::kDoor
+                      : ArticulationClass::kDrawer;
   h.moving_points = dark.handle_cells;
   h.travel_m = dark.travel_m;
   h.width_m = dark.width_m;
@@ -2205,6 +2210,11 @@ void Detector::consider_dark_front(DetectionResult& r) {
     h.front_without_depth = true;
     h.front_thickness_m = o_.dark_front_thickness_m;
     h.dark_neighbours = dark.seams;
+    if (dark.door) {
+      h.hinge_point_C = dark.hinge_point;
+      h.hinge_axis_C = dark.hinge_axis;
+      h.angle_rad = dark.travel_m;
+    }
   }
   bool take = false;
   if (dark.found) {
@@ -2237,23 +2247,35 @@ void Detector::consider_dark_front(DetectionResult& r) {
     if (r.cls == ArticulationClass::kUnknown && !dark.why.empty()) r.reason += "; " + dark.why;
     return;
   }
-  r.cls = ArticulationClass::kDrawer;
+  r.cls = dark.door ? ArticulationClass::kDoor : ArticulationClass::kDrawer;
   r.width_m = dark.width_m;
   r.height_m = dark.height_m;
   r.T_C_A = frame_matrix(dark.x_A, dark.y_A, dark.z_A, dark.centre0);
   r.opening_direction_C = -dark.x_A;
-  r.states_m = dark.states;
+  r.states_m.clear();
   r.states_rad.clear();
   r.hinge_point_C.reset();
   r.hinge_axis_C.reset();
+  if (dark.door) {
+    r.states_rad = dark.states;
+    r.hinge_point_C = dark.hinge_point;
+    r.hinge_axis_C = dark.hinge_axis;
+  } else {
+    r.states_m = dark.states;
+  }
   r.handle_C = dark.handle_C;
   r.front_without_depth = true;
   r.front_thickness_m = o_.dark_front_thickness_m;
   r.dark_neighbours = dark.seams;
-  r.reason = "a front without depth (dark to the sensor) whose handle moved " +
-             std::to_string(dark.travel_m) +
-             " m along the normal of the cabinet's face around it: prismatic (outline from the "
-             "hole it leaves in the depth image)";
+  r.reason = dark.door
+                 ? "a front without depth (dark to the sensor) that turned " +
+                       fixed(dark.travel_m * 180.0 / M_PI, 1) +
+                       " deg about a hinge at one side of its outline: revolute (" +
+                       dark.door_note + "; outline from the hole it leaves in the depth image)"
+                 : "a front without depth (dark to the sensor) whose handle moved " +
+                       std::to_string(dark.travel_m) +
+                       " m along the normal of the cabinet's face around it: prismatic "
+                       "(outline from the hole it leaves in the depth image)";
   r.confidence = 0.85;
   doubt_oblique_view(r, dark.x_A, dark.centre0);
   if (!r.handle_C) {

@@ -112,6 +112,14 @@ StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& 
     return out;
   }
   // Door: the angle of the points near the door about the hinge.
+  if (model.front_without_depth) {
+    // The points near a dark door are the cabinet's face behind it and whatever lies beside it:
+    // voting with them would measure those.
+    out.reason =
+        "a dark door (no depth on its panel) is not measured from one frame: its silhouette "
+        "needs the whole recording";
+    return out;
+  }
   if (!model.hinge_point_C || !model.hinge_axis_C) {
     out.reason = "the door model has no hinge";
     return out;

@@ -121,6 +121,7 @@ TEST(TrialPlan, WaypointsMustStayInReachAsFarAsForceModeYieldsAcrossThePath) {
   // first waypoint where it cannot, saying so.
   TrialPlanOptions wide = options();
   wide.compliance_margin_m = 0.4;
+  wide.closed_compliance_margin_m = 0.4;
   const TrialPlan p = plan_trial(ur5, in, wide, kHome);
   EXPECT_FALSE(p.feasible);
   EXPECT_EQ(p.failed_pose.rfind("open ", 0), 0U) << p.failed_pose;
@@ -130,6 +131,37 @@ TEST(TrialPlan, WaypointsMustStayInReachAsFarAsForceModeYieldsAcrossThePath) {
   TrialPlanOptions none = options();
   none.compliance_margin_m = 0.0;
   EXPECT_TRUE(plan_trial(ur5, in, none, kHome).feasible);
+
+  // The part leads the TCP off the planned path by how far its real path strays from the
+  // planned one, which grows with the opening: at the closed drawer (the last closing pose, the
+  // grasp) only the lag and the grasp's own error, 5 mm. A drawer whose closed front is at the
+  // edge of the reach, where the full 1.5 cm at every waypoint would refuse it there, can be
+  // opened and closed.
+  TrialPlanOptions flat = options();
+  flat.closed_compliance_margin_m = flat.compliance_margin_m;
+  bool edge_found = false;
+  for (double y = -0.70; y > -1.2 && !edge_found; y -= 0.005) {
+    const TrialPlanInput far = drawer_at(Eigen::Vector3d(0.35, y, 0.3));
+    const TrialPlan f = plan_trial(ur5, far, flat, kHome);
+    if (f.feasible) continue;
+    edge_found = true;
+    EXPECT_EQ(f.failed_pose, "close 5") << "y = " << y << ": " << f.failure;
+    EXPECT_NE(f.failure.find("1.5 cm across the path"), std::string::npos) << f.failure;
+    const TrialPlan scaled = plan_trial(ur5, far, options(), kHome);
+    EXPECT_TRUE(scaled.feasible) << "y = " << y << ": " << scaled.failed_pose << ": "
+                                 << scaled.failure;
+    // A little further the closed drawer is out of reach by even 5 mm: refused, and said.
+    bool refused = false;
+    for (double y2 = y; y2 > y - 0.1 && !refused; y2 -= 0.002) {
+      const TrialPlan s =
+          plan_trial(ur5, drawer_at(Eigen::Vector3d(0.35, y2, 0.3)), options(), kHome);
+      if (s.feasible) continue;
+      refused = true;
+      EXPECT_NE(s.failure.find("out of the robot's reach"), std::string::npos) << s.failure;
+    }
+    EXPECT_TRUE(refused);
+  }
+  EXPECT_TRUE(edge_found);
 }
 
 TEST(TrialPlan, AVerticalHandleTurnsTheGraspAboutTheApproachAxis) {

@@ -525,9 +525,14 @@ TEST(Detector, TakesNoDoorWhoseHingeIsNeitherVerticalNorHorizontal) {
   const vision::DetectionResult m = detect_with_up(rec);
   EXPECT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   const Eigen::Vector3d up = up_in_camera(rec.seq, rec.truth);
+  // The arm's door hypotheses are refused: for the hinge's tilt, or (rendered on some machines)
+  // before that because the open panel starts far from the line the states share.
   int refused = 0;
   for (const auto& h : m.hypotheses) {
-    if (h.verdict.find("from both vertical and horizontal") != std::string::npos) ++refused;
+    if (h.verdict.find("from both vertical and horizontal") != std::string::npos ||
+        h.verdict.find("from the line its states share: not a door") != std::string::npos) {
+      ++refused;
+    }
     const bool standing = h.verdict == "chosen" || h.verdict.rfind("lower score", 0) == 0;
     if (h.cls != vision::ArticulationClass::kDoor || !standing) continue;
     ASSERT_TRUE(h.hinge_axis_C.has_value());
@@ -671,26 +676,62 @@ TEST(Detector, TakesTheDarkFrontsHandleOverTheArmInFrontOfIt) {
   const vision::DetectionResult m = detect_with_up(rec);
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
-  bool lit_lost = false;
+  // The dark front is the one chosen. Where the lit path chose a front (the arm's faces; on
+  // some machines the renderer's output gives it none), that front lost to the dark outline
+  // holding it.
+  int chosen = 0;
   for (const auto& h : m.hypotheses) {
-    lit_lost =
-        lit_lost || h.verdict.find("inside the outline of a dark front") != std::string::npos;
+    if (h.verdict != "chosen") continue;
+    ++chosen;
+    EXPECT_TRUE(h.front_without_depth);
   }
-  EXPECT_TRUE(lit_lost);
+  EXPECT_EQ(chosen, 1);
   fs::remove_all(rec.dir);
 }
 
-TEST(Detector, SaysUnknownForADarkDoorAndForDarkFrontsItCannotSeparate) {
+TEST(Detector, TurnsADarkDoorsSilhouetteAboutTheHingeAtOneSideOfItsOutline) {
   // Seed 2026, sample 10: a dark door seen from below. Its handle first slides out along the
   // face's normal, then swings away sideways and is lost: not a drawer (an earlier version took
-  // it for one with confidence 0.85).
-  {
-    const Recorded rec = record_sample("dark_door", 2026, 10);
-    const vision::DetectionResult m = detect_with_up(rec);
-    EXPECT_NE(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
-    EXPECT_NE(m.reason.find("a dark door"), std::string::npos) << m.reason;
-    fs::remove_all(rec.dir);
-  }
+  // it for one with confidence 0.85; the next said "unknown"). The panel returns no depth, but
+  // its silhouette does: turned about a hinge at the left or the right side of the hole it
+  // leaves (on the cabinet's face), it must hide no depth behind it and leave no dark pixel
+  // where the scene or the cabinet's face behind the closed door shows. One side explains the
+  // frames, the other and a drawer pulled out do not.
+  const Recorded rec = record_sample("dark_door", 2026, 10);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  EXPECT_TRUE(m.front_without_depth);
+  EXPECT_NE(m.reason.find("turned about a hinge"), std::string::npos) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  ASSERT_TRUE(m.hinge_point_C && m.hinge_axis_C);
+  const auto vec = [&](const char* key) {
+    return Eigen::Vector3d(rec.truth.json[key][0], rec.truth.json[key][1], rec.truth.json[key][2]);
+  };
+  // The hinge line: along the true one (the truth's axis is the door's up, whichever way it
+  // opens) and through the true hinge within 1.5 cm; a positive turn about the axis opens the
+  // door towards the camera.
+  const Eigen::Vector3d axis = vec("hinge_axis_C"), point = vec("hinge_point_C");
+  const double tilt = angle_deg(*m.hinge_axis_C, axis);
+  EXPECT_LT(std::min(tilt, 180.0 - tilt), 5.0);
+  const Eigen::Vector3d off = *m.hinge_point_C - point;
+  EXPECT_LT((off - axis * axis.dot(off)).norm(), 0.015);
+  const Eigen::Vector3d x = m.T_C_A.block<3, 1>(0, 0), c = m.T_C_A.block<3, 1>(0, 3);
+  const Eigen::Vector3d to_free_edge = c - *m.hinge_point_C;
+  EXPECT_LT(m.hinge_axis_C->cross(to_free_edge).dot(x), 0.0) << "a positive turn opens it";
+  // The angle in every frame (the panel stays in the image here: 60 degrees).
+  const auto& truth = rec.truth.json["states_rad"];
+  ASSERT_EQ(m.states_rad.size(), truth.size());
+  ASSERT_TRUE(e.state_error.has_value());
+  EXPECT_LT(*e.state_error, 0.02);  // median, rad
+  const double seen = *std::max_element(m.states_rad.begin(), m.states_rad.end());
+  double true_max = 0.0;
+  for (const auto& v : truth) true_max = std::max(true_max, v.get<double>());
+  EXPECT_NEAR(seen, true_max, 0.05);
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, SaysUnknownForDarkFrontsItCannotSeparate) {
   // Seed 2026, sample 93: two stacked dark fronts whose gap the sensor does not resolve: one
   // hole holding both handles. Without the colour image, which part of it is the open drawer is
   // not guessed.
