@@ -196,5 +196,29 @@ TEST(DoorPlan, InfeasibleDoorsSayWhyAndWhere) {
   EXPECT_THROW(plan_door_trial(ur5, no_hinge, options(), kHome), std::invalid_argument);
 }
 
+TEST(DoorPlan, TheComplianceMarginGrowsWithTheDoorsAngle) {
+  // Force mode lets the TCP follow the real hinge, a few centimetres off the detected one: it
+  // strays from the planned arc by about the hinge's error times the angle (3 cm per radian),
+  // from 5 mm at the closed door (the last closing pose, the grasp), at most 3 cm. A door whose
+  // closed grasp lies at the edge of the reach, where a flat 3 cm at every waypoint refuses it,
+  // can be opened and closed.
+  const auto& ur5 = kinematics::builtin_robot_model("ur5");
+  TrialPlanOptions flat = options();
+  flat.closed_compliance_margin_m = flat.door_compliance_margin_m;
+  flat.door_compliance_margin_per_rad = 0.0;
+  bool edge_found = false;
+  for (double y = -0.60; y > -1.2 && !edge_found; y -= 0.005) {
+    const TrialPlanInput in = door_at(Eigen::Vector3d(kCentre.x(), y, kCentre.z()));
+    const TrialPlan f = plan_door_trial(ur5, in, flat, kHome);
+    if (f.feasible) continue;
+    edge_found = true;
+    EXPECT_NE(f.failure.find("3.0 cm across the path"), std::string::npos)
+        << "y = " << y << ": " << f.failed_pose << ": " << f.failure;
+    const TrialPlan scaled = plan_door_trial(ur5, in, options(), kHome);
+    EXPECT_TRUE(scaled.feasible) << "y = " << y << ": " << scaled.failed_pose << ": "
+                                 << scaled.failure;
+  }
+  EXPECT_TRUE(edge_found);
+}
 }  // namespace
 }  // namespace drawerbench::planning

@@ -728,6 +728,11 @@ TEST(Detector, TurnsADarkDoorsSilhouetteAboutTheHingeAtOneSideOfItsOutline) {
   double true_max = 0.0;
   for (const auto& v : truth) true_max = std::max(true_max, v.get<double>());
   EXPECT_NEAR(seen, true_max, 0.05);
+  // One frame does not measure it (the points near it are the cabinet's face behind it and its
+  // surroundings): no estimate, saying why, so that a trial uses the robot's angle instead.
+  const vision::StateEstimate one = vision::estimate_state(m, rec.seq, 12);
+  EXPECT_FALSE(one.valid);
+  EXPECT_NE(one.reason.find("dark door"), std::string::npos) << one.reason;
   fs::remove_all(rec.dir);
 }
 
