@@ -651,8 +651,7 @@ SilhouetteFit fit_dark_motion(const DepthSequence& s, const DarkFrameCells& cell
     for (const auto& [a, e] : tried) std::fprintf(stderr, " %.2f:%ld", a, e);
     std::fprintf(stderr, "\n");
   }
-  // The misfit of the closed front (what the motion explains) in runner_up_error_cells.
-  best.runner_up_error_cells = misfit(0.0);
+  best.closed_error_cells = misfit(0.0);
   return best;
 }
 
@@ -1220,7 +1219,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         }
         d.states[static_cast<std::size_t>(k)] = fit.state;
         d.misfit += fit.error_cells;
-        d.closed_misfit += fit.runner_up_error_cells;
+        d.closed_misfit += fit.closed_error_cells;
         d.open += fit.state >= (d.motion.door ? 0.17 : 0.03);
       };
       long closed_frames_misfit = 0;

@@ -107,6 +107,7 @@ struct SilhouetteFit {
   // Of those, inside the image and on a side without a dark neighbour: where an opening shows.
   int clear_perimeter_cells = 0;
   long runner_up_error_cells = -1;  // the best misfit 2 cm or more from `state` (-1: none)
+  long closed_error_cells = -1;     // fit_dark_motion: the closed front's misfit
 };
 SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
                                   const DarkFrontBox& box, double lo, double hi,
@@ -137,8 +138,8 @@ DarkFrameCells dark_frame_cells(const DepthSequence& s, int k, const Grid& g,
 // The state (lo..hi: doors in 0.09 rad then 0.015 rad steps, drawers 2 cm then 4 mm; the range
 // ends where the front would pass the camera) whose silhouette of the moved box explains the
 // frame best: no depth inside it that is not clearly in front of it (the front returns none),
-// no dark cell outside it (a drawer's: the box it pulled out). Here runner_up_error_cells is the
-// closed front's misfit (what the motion explains).
+// no dark cell outside it (a drawer's: the box it pulled out). closed_error_cells is the closed
+// front's misfit (what the motion explains).
 SilhouetteFit fit_dark_motion(const DepthSequence& s, const DarkFrameCells& cells,
                               const DarkFrontBox& box, const DarkMotion& motion, double lo,
                               double hi);
