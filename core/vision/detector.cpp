@@ -1747,10 +1747,10 @@ void Detector::evaluate(Candidate& c) const {
               std::vector<char>(static_cast<std::size_t>(nz), 0),
               std::vector<char>(static_cast<std::size_t>(ny), 0),
               std::vector<char>(static_cast<std::size_t>(ny), 0)};
-          // Whatever stands in front of the front came there after the reference: it moved.
-          const std::vector<char>& moved = moved_mask(static_cast<int>(k));
+          // Anything nearer the camera than the front there hides the space beyond its edge,
+          // whether it moved there or stood there from the start (the demonstrator's arm in
+          // the same place as in the reference, a static object in front of the cabinet).
           for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
-            if (!moved[static_cast<std::size_t>(cell)]) continue;
             const auto p = at(static_cast<int>(k), cell);
             if (!p) continue;
             const double np = c.x_A.dot(*p);
@@ -1760,7 +1760,9 @@ void Detector::evaluate(Candidate& c) const {
             const bool in_z = qz > b0 && qz<b1, in_y = qy> a0 && qy < a1;
             const auto iz = static_cast<std::size_t>(std::clamp((qz - b0) / bin, 0.0, nz - 1.0));
             const auto iy = static_cast<std::size_t>(std::clamp((qy - a0) / bin, 0.0, ny - 1.0));
-            if (in_z && qy < a0 + 0.01 && qy > a0 - 0.04) covered[0][iz] = 1;
+            if (in_z && qy < a0 + 0.01 && qy > a0 - 0.04) {
+              covered[0][iz] = 1;
+            }
             if (in_z && qy > a1 - 0.01 && qy < a1 + 0.04) covered[1][iz] = 1;
             if (in_y && qz < b0 + 0.01 && qz > b0 - 0.04) covered[2][iy] = 1;
             if (in_y && qz > b1 - 0.01 && qz < b1 + 0.04) covered[3][iy] = 1;
@@ -1838,11 +1840,14 @@ void Detector::evaluate(Candidate& c) const {
             e = i % 2 == 0 ? std::min(e, f) : std::max(e, f);
           }
         } else if (!faint.empty()) {
-          // No depth beyond it in every frame (nothing behind the edge, or the front going on
-          // without depth): the outermost extent seen.
+          // No depth beyond it in every frame it was not hidden in (nothing behind the edge,
+          // or the front going on without depth): the outermost extent seen, the frames that
+          // hid it included (each is a lower bound).
+          std::vector<double> bound = faint;
+          bound.insert(bound.end(), maybe.begin(), maybe.end());
           *out[static_cast<std::size_t>(i)] = i % 2 == 0
-                                                  ? *std::min_element(faint.begin(), faint.end())
-                                                  : *std::max_element(faint.begin(), faint.end());
+                                                  ? *std::min_element(bound.begin(), bound.end())
+                                                  : *std::max_element(bound.begin(), bound.end());
         } else if (!maybe.empty()) {
           // Occluded in every frame: the outermost extent seen is the best (a lower) bound.
           *out[static_cast<std::size_t>(i)] = i % 2 == 0

@@ -689,6 +689,24 @@ TEST(Detector, TakesTheDarkFrontsHandleOverTheArmInFrontOfIt) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, TakesAnEdgeTheArmHidesForALowerBoundOfTheFrontsExtent) {
+  // Seed 2026, sample 167: a drawer seen 45 deg from the left. Once it is open the arm stands
+  // over its far side, where the arm had already been in the first frames, so it did not count
+  // as "moved" and the side was taken as seen: 14 cm too narrow, with confidence 0.62.
+  // Sample 197: seen 58 deg from the left; the arm crosses the far side while the drawer comes
+  // out, and beyond it later there is no depth. Both kinds of frame bound the side from inside.
+  for (const int sample : {167, 197}) {
+    const Recorded rec = record_sample("hidden_edge", 2026, sample);
+    const vision::DetectionResult m = detect_with_up(rec);
+    ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << sample << ": " << m.reason;
+    EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02) << sample;
+    EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02) << sample;
+    const vision::SampleErrors e = errors_of(rec, m);
+    EXPECT_TRUE(e.success) << sample << ": " << describe(e);
+    fs::remove_all(rec.dir);
+  }
+}
+
 TEST(Detector, TurnsADarkDoorsSilhouetteAboutTheHingeAtOneSideOfItsOutline) {
   // Seed 2026, sample 10: a dark door seen from below. Its handle first slides out along the
   // face's normal, then swings away sideways and is lost: not a drawer (an earlier version took
