@@ -1497,6 +1497,16 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
     found.push_back({centre, ext_y, ext_z, comp.size(), k});
   }
   if (found.empty()) return std::nullopt;
+  // A patch less than 1.5 cm long is no whole handle (a knob is 3 cm across, a bar longer):
+  // a sliver of one beside the arm that hides the rest. The first handle-sized patch found in
+  // a frame with the part closed stands in for it.
+  if (std::max(found.front().ext_y, found.front().ext_z) < 0.015) {
+    const auto whole = std::find_if(found.begin() + 1, found.end(), [&](const Found& f) {
+      return std::max(f.ext_y, f.ext_z) >= 0.015 &&
+             (f.frame <= 0 || c.states[static_cast<std::size_t>(f.frame)] <= closed_state);
+    });
+    if (whole != found.end()) std::rotate(found.begin(), whole, whole + 1);
+  }
   // The demonstrator's hand on the handle stands in front of it: where the first patch was the
   // hand (the handle under it in every frame before), frames that show the bare handle see a
   // patch at the same height, nearer the front. Two or more of them, agreeing, are the handle.

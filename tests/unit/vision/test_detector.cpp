@@ -707,6 +707,23 @@ TEST(Detector, TakesAnEdgeTheArmHidesForALowerBoundOfTheFrontsExtent) {
   }
 }
 
+TEST(Detector, TakesNoSliverOfAHandleBesideTheArmForTheWholeHandle) {
+  // Seed 2026, sample 134: a drawer seen from 0.8 m, 41 deg from the left, the arm across most
+  // of the front from the first frame. Frame 0 shows only 6 cells of the handle's end beside it
+  // (2 mm long); taken for the handle, its centre was 2.8 cm off along the opening axis with
+  // confidence 0.76. A closed frame at the end shows the bar.
+  const Recorded rec = record_sample("handle_sliver", 2026, 134);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  ASSERT_TRUE(m.handle_C.has_value());
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.handle_detected);
+  EXPECT_LT(e.handle_depth_error_m, 0.01) << describe(e);
+  EXPECT_LT(e.handle_height_error_m, 0.01) << describe(e);
+  EXPECT_TRUE(e.success) << describe(e);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, TurnsADarkDoorsSilhouetteAboutTheHingeAtOneSideOfItsOutline) {
   // Seed 2026, sample 10: a dark door seen from below. Its handle first slides out along the
   // face's normal, then swings away sideways and is lost: not a drawer (an earlier version took
