@@ -348,6 +348,95 @@ std::vector<Seam> find_seams(const DepthSequence& s, const std::vector<float>& g
   return out;
 }
 
+// Gaps between dark fronts that show the lit cabinet behind them: lines on the front plane
+// whose pixels (in frame k) have depth behind the front's face (n_face.X > d_face + 3 mm) or
+// are much brighter than the front (grey above `bright`), between bands 9-15 mm either side
+// that are dark front (no depth, `grey` at most `dark`). The sensor drops many of a narrow
+// gap's pixels and the colour shows most of them: either counts. A gap over at least 60 % of
+// the samples whose sides are front, a local peak, is a seam.
+std::vector<Seam> find_lit_gaps(const DepthSequence& s, int k, const std::vector<float>& grey,
+                                const Eigen::Vector3d& n_face, double d_face, float dark,
+                                float bright, const Eigen::Vector3d& origin,
+                                const Eigen::Vector3d& along, const Eigen::Vector3d& across,
+                                double line_lo, double line_hi, double lo, double hi) {
+  std::vector<Seam> out;
+  if (grey.empty() || hi - lo < 0.01 || line_hi - line_lo < 0.05) return out;
+  const auto& in = s.intrinsics;
+  const auto& depth = s.depth_m[static_cast<std::size_t>(k)];
+  constexpr double kStep = 0.001;
+  constexpr double kCentre[] = {-0.002, -0.001, 0.0, 0.001, 0.002};
+  constexpr double kSides[] = {-0.015, -0.012, -0.009, 0.009, 0.012, 0.015};
+  // 1: front (no depth, dark), 2: gap (depth behind the face, or bright), 0: neither or
+  // outside the image.
+  const auto look = [&](const Eigen::Vector3d& X) {
+    if (X.z() < 0.05) return 0;
+    const long u = std::lround(in.fx * X.x() / X.z() + in.cx);
+    const long v = std::lround(in.fy * X.y() / X.z() + in.cy);
+    if (u < 0 || v < 0 || u >= s.width() || v >= s.height()) return 0;
+    const std::size_t px = static_cast<std::size_t>(v) * static_cast<std::size_t>(s.width()) +
+                           static_cast<std::size_t>(u);
+    const float z = depth[px];
+    if (std::isfinite(z)) {
+      const Eigen::Vector3d P((u - in.cx) / in.fx * z, (v - in.cy) / in.fy * z, z);
+      return n_face.dot(P) > d_face + 0.003 ? 2 : 0;
+    }
+    if (!std::isfinite(grey[px])) return 0;
+    return grey[px] > bright ? 2 : grey[px] <= dark ? 1 : 0;
+  };
+  std::vector<double> score;
+  for (double c = lo; c <= hi + 1e-9; c += kStep) {
+    const Eigen::Vector3d X0 = origin + along * line_lo + across * c;
+    const Eigen::Vector3d X1 = origin + along * line_hi + across * c;
+    if (X0.z() < 0.05 || X1.z() < 0.05) {
+      score.push_back(0.0);
+      continue;
+    }
+    const Eigen::Vector2d q0(in.fx * X0.x() / X0.z(), in.fy * X0.y() / X0.z());
+    const Eigen::Vector2d q1(in.fx * X1.x() / X1.z(), in.fy * X1.y() / X1.z());
+    const int samples = std::clamp(static_cast<int>((q1 - q0).norm()), 2, 4000);
+    int sided = 0, gap = 0;
+    for (int i = 0; i < samples; ++i) {
+      const Eigen::Vector3d X = X0 + (X1 - X0) * (static_cast<double>(i) / (samples - 1));
+      bool sides = true;
+      for (const double off : kSides) sides = sides && look(X + across * off) == 1;
+      if (!sides) continue;
+      ++sided;
+      bool hit = false;
+      for (const double off : kCentre) hit = hit || look(X + across * off) == 2;
+      gap += hit;
+    }
+    score.push_back(sided >= 30 && sided * 2 >= samples
+                        ? static_cast<double>(gap) / static_cast<double>(sided)
+                        : 0.0);
+  }
+  const int m = static_cast<int>(score.size());
+  if (debug() && m > 0) {
+    const auto top = std::max_element(score.begin(), score.end());
+    std::fprintf(stderr,
+                 "    lit gap search %.3f..%.3f (dark %.0f, bright %.0f): best %.2f at %.3f\n", lo,
+                 hi, dark, bright, *top, lo + static_cast<double>(top - score.begin()) * kStep);
+  }
+  const int nms = static_cast<int>(0.01 / kStep);
+  for (int i = 0; i < m; ++i) {
+    const double si = score[static_cast<std::size_t>(i)];
+    if (si < 0.6) continue;
+    bool peak = true;
+    for (int j = std::max(0, i - nms); j <= std::min(m - 1, i + nms) && peak; ++j) {
+      const double sj = score[static_cast<std::size_t>(j)];
+      peak = j == i || sj < si || (sj == si && j > i);
+    }
+    if (!peak) continue;
+    // The gap's width: where the share stays above half its peak (the 4 mm band about the
+    // line widens it by about that much).
+    int a = i, b = i;
+    while (a > 0 && score[static_cast<std::size_t>(a - 1)] > 0.5 * si) --a;
+    while (b + 1 < m && score[static_cast<std::size_t>(b + 1)] > 0.5 * si) ++b;
+    const double width = std::max(0.0, (b - a + 1) * kStep - 0.004);
+    out.push_back({lo + i * kStep, std::min(0.004, 0.5 * width), 100.0 * si});
+  }
+  return out;
+}
+
 }  // namespace
 
 SilhouetteFit fit_dark_silhouette(const DepthSequence& s, int k, const Grid& g,
@@ -784,6 +873,15 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       continue;
     }
     const Eigen::Vector3d x_A = P.n;
+    if (debug()) {
+      double mu = 0, mv = 0;
+      for (int c : hole_cells) mu += (c % g.cols) * g.step, mv += (c / g.cols) * g.step;
+      std::fprintf(stderr,
+                   "dark region %zu (%zu cells about pixel %.0f %.0f): face n %.3f %.3f %.3f d "
+                   "%.3f, %d of %zu rim points on it\n",
+                   hi, hole_cells.size(), mu / hole_cells.size(), mv / hole_cells.size(), P.n.x(),
+                   P.n.y(), P.n.z(), P.d, rim_in, rim_pts.size());
+    }
     Eigen::Vector3d z = up - x_A * x_A.dot(up);
     if (z.norm() < 0.3) {
       say(1, "a dark region on a horizontal face (a lid or a shelf?): not a front");
@@ -844,10 +942,13 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         std::fprintf(stderr, "\n");
       }
     }
+    // Followed in most frames first, then moving as a hand can move a part (a speck that
+    // jumped onto the arm in a few frames travelled farther, but is no handle), then by travel.
     std::size_t best = 0;
     for (std::size_t i = 1; i < islands.size(); ++i) {
       const auto key = [&](const Island& x) {
-        return x.found_frames * 2 >= frames ? x.travel : -1.0 + x.found_frames * 1e-3;
+        if (x.found_frames * 2 < frames) return -1.0 + x.found_frames * 1e-3;
+        return x.max_speed > kMaxDrawerSpeed ? -0.5 + x.travel * 1e-3 : x.travel;
       };
       if (key(islands[i]) > key(islands[best])) best = i;
     }
@@ -1016,14 +1117,37 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       }
       const Eigen::Vector3d origin = x_A * (P.d - t);
       const double hb = handle.centroid.dot(z_A), ha = handle.centroid.dot(y_A);
+      // The front's own grey inside the hole, for gaps that show the lit cabinet.
+      float dark_max = 0.0f, bright_min = 255.0f;
+      if (!grey.empty()) {
+        std::vector<double> gs;
+        for (std::size_t i = 0; i < cells; ++i) {
+          if (!region[i]) continue;
+          const auto [u, v] = pixel(static_cast<int>(i));
+          const float gv = grey[static_cast<std::size_t>(v) * s.width() + u];
+          if (std::isfinite(gv)) gs.push_back(gv);
+        }
+        if (gs.size() >= 30) {
+          const double med = percentile(gs, 0.5);
+          dark_max = static_cast<float>(2.0 * med + 12.0);
+          bright_min = static_cast<float>(4.0 * med + 40.0);
+        }
+      }
       int split = 0;
       // The seams across `across` (lines along `along`, sampled over line_lo..line_hi) between
       // low and high: the nearest on each side of the handle's coordinate h becomes that side.
       const auto bound = [&](const char* name, const Eigen::Vector3d& along,
                              const Eigen::Vector3d& across, double line_lo, double line_hi,
                              double h, double& low, double& high, bool& low_seam, bool& high_seam) {
-        for (const Seam& sm : find_seams(s, grey, origin, along, across, line_lo, line_hi,
-                                         low + 0.03, high - 0.03)) {
+        std::vector<Seam> seams =
+            find_seams(s, grey, origin, along, across, line_lo, line_hi, low + 0.03, high - 0.03);
+        if (!use.empty() && dark_max > 0.0f) {
+          const std::vector<Seam> lit =
+              find_lit_gaps(s, use.front(), grey, P.n, P.d - t, dark_max, bright_min, origin, along,
+                            across, line_lo, line_hi, low + 0.03, high - 0.03);
+          seams.insert(seams.end(), lit.begin(), lit.end());
+        }
+        for (const Seam& sm : seams) {
           if (debug()) {
             std::fprintf(stderr, "  %s seam at %.3f (handle %.3f): %.1f grey, gap %.1f mm\n", name,
                          sm.at, h, sm.contrast, 2000 * sm.half_gap);

@@ -771,6 +771,22 @@ TEST(Detector, TurnsADarkDoorsSilhouetteAboutTheHingeAtOneSideOfItsOutline) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, SplitsStackedDarkFrontsAtTheLitGapBetweenThem) {
+  // Seed 11, sample 23: two stacked dark fronts seen from in front leave one hole in the depth
+  // image, holding both handles. The gap between them is no darker line (the seams of lit
+  // fronts): it shows the lit cabinet behind them, bright in the colour image and, where the
+  // sensor returns it, with depth behind the fronts' face. It bounds the open drawer (an
+  // earlier version said "unknown": its outline could not be told from the other's).
+  const Recorded rec = record_sample("dark_lit_gap", 11, 23);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_TRUE(m.front_without_depth);
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.02);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, SaysUnknownForDarkFrontsItCannotSeparate) {
   // Seed 2026, sample 93: two stacked dark fronts whose gap the sensor does not resolve: one
   // hole holding both handles. Without the colour image, which part of it is the open drawer is
