@@ -1600,6 +1600,40 @@ void Detector::evaluate(Candidate& c) const {
       }
       rest.swap(keep);
     }
+    // A drawer's closed front is parallel to its open one: the nearest slab of points parallel
+    // to the open plane behind it, with a sixteenth of the points, is a plane too. Seen from
+    // below or above, the open front covers mostly what lay beyond the closed one, and a plane
+    // fitted freely to those few points tilts towards the farther scene.
+    std::vector<std::pair<double, std::size_t>> along;
+    for (std::size_t i = 0; i < p0.size(); ++i) along.emplace_back(c.open.distance(p0[i]), i);
+    std::sort(along.begin(), along.end());
+    const std::size_t need = std::max<std::size_t>(30, p0.size() / 16);
+    for (std::size_t a = 0, b = 0; a < along.size(); ++a) {
+      if (along[a].first < 0.02) continue;
+      if (along[a].first > nearest - 0.05) break;  // no nearer than the plane found
+      b = std::max(b, a);
+      while (b < along.size() && along[b].first < along[a].first + 2.0 * o_.plane_inlier_m) ++b;
+      if (b - a < need) continue;
+      // A plane, not a slice of one tilted to the open plane (a door's): fewer points 2-4 cm
+      // beside the slab either way than in it.
+      const double t0 = along[a].first, t1 = along[b - 1].first;
+      std::size_t beside = 0;
+      for (const auto& [t, i] : along) {
+        beside += (t >= t0 - 0.04 && t < t0 - 0.02) || (t > t1 + 0.02 && t <= t1 + 0.04);
+      }
+      std::vector<Eigen::Vector3d> slab;
+      for (std::size_t j = a; j < b; ++j) slab.push_back(p0[along[j].second]);
+      const Plane pl = detail::fit_plane(slab);
+      if (beside * 2 < slab.size() && std::abs(pl.n.dot(c.open.n)) > 0.9986) {  // within 3 deg
+        if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+          std::fprintf(stderr,
+                       "closed plane parallel to the open one, %.3f behind it: %zu points\n",
+                       along[a].first, slab.size());
+        }
+        closed = pl;
+      }
+      break;
+    }
   }
   if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
     std::vector<int> hist(40, 0);

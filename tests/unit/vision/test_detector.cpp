@@ -724,6 +724,22 @@ TEST(Detector, TakesNoSliverOfAHandleBesideTheArmForTheWholeHandle) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, ClosesADrawerSeenFromBelowOntoThePlaneParallelToItsOpenFront) {
+  // Seed 11, sample 161: a drawer seen from below, 1.2 m away. Opened by 27 cm, its front
+  // covers mostly the wall beyond the closed front in the first frame; a plane fitted freely to
+  // the few points of the closed front tilted 25 deg towards the wall, and the wall, 80 cm
+  // behind, was taken for the closed state: the front "jumped" 0.9 m ("unknown"). The closed
+  // front is the nearest slab of points parallel to the open one.
+  const Recorded rec = record_sample("closed_parallel", 11, 161);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  ASSERT_TRUE(e.state_error.has_value());
+  EXPECT_LT(*e.state_error, 0.01);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, TurnsADarkDoorsSilhouetteAboutTheHingeAtOneSideOfItsOutline) {
   // Seed 2026, sample 10: a dark door seen from below. Its handle first slides out along the
   // face's normal, then swings away sideways and is lost: not a drawer (an earlier version took
