@@ -361,6 +361,8 @@ std::vector<Seam> find_lit_gaps(const DepthSequence& s, int k, const std::vector
                                 double line_lo, double line_hi, double lo, double hi) {
   std::vector<Seam> out;
   if (grey.empty() || hi - lo < 0.01 || line_hi - line_lo < 0.05) return out;
+  // No front is larger (find_dark_front refuses such an outline): not worth the search.
+  if (hi - lo > 2.5 || line_hi - line_lo > 2.5) return out;
   const auto& in = s.intrinsics;
   const auto& depth = s.depth_m[static_cast<std::size_t>(k)];
   constexpr double kStep = 0.001;
