@@ -1104,6 +1104,19 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // (neither cut by the image nor hidden).
     bool seam_side[4] = {false, false, false, false};  // alo, ahi, blo, bhi
     std::vector<float> front_grey;                     // the dark front's grey in its closed frames
+    // The median grey of the outline's cells that have one (30 or more), in a grey image.
+    const auto median_grey = [&](const std::vector<float>& gr) -> std::optional<double> {
+      if (gr.empty()) return std::nullopt;
+      std::vector<double> gs;
+      for (std::size_t i = 0; i < cells; ++i) {
+        if (!region[i]) continue;
+        const auto [u, v] = pixel(static_cast<int>(i));
+        const float gv = gr[static_cast<std::size_t>(v) * s.width() + u];
+        if (std::isfinite(gv)) gs.push_back(gv);
+      }
+      if (gs.size() < 30) return std::nullopt;
+      return percentile(gs, 0.5);
+    };
     {
       // Up to six frames in which the front is closed, spread over the recording.
       std::vector<int> use;
@@ -1121,19 +1134,9 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       const double hb = handle.centroid.dot(z_A), ha = handle.centroid.dot(y_A);
       // The front's own grey inside the hole, for gaps that show the lit cabinet.
       float dark_max = 0.0f, bright_min = 255.0f;
-      if (!grey.empty()) {
-        std::vector<double> gs;
-        for (std::size_t i = 0; i < cells; ++i) {
-          if (!region[i]) continue;
-          const auto [u, v] = pixel(static_cast<int>(i));
-          const float gv = grey[static_cast<std::size_t>(v) * s.width() + u];
-          if (std::isfinite(gv)) gs.push_back(gv);
-        }
-        if (gs.size() >= 30) {
-          const double med = percentile(gs, 0.5);
-          dark_max = static_cast<float>(2.0 * med + 12.0);
-          bright_min = static_cast<float>(4.0 * med + 40.0);
-        }
+      if (const auto med = median_grey(grey)) {
+        dark_max = static_cast<float>(2.0 * *med + 12.0);
+        bright_min = static_cast<float>(4.0 * *med + 40.0);
       }
       int split = 0;
       // The seams across `across` (lines along `along`, sampled over line_lo..line_hi) between
@@ -1314,16 +1317,8 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       for (Try& d : tries) d.states.assign(static_cast<std::size_t>(frames), 0.0);
       // The front's own grey: brighter cells without depth are something else (the arm).
       int grey_max = 255;
-      if (!front_grey.empty()) {
-        std::vector<double> gs;
-        for (std::size_t i = 0; i < cells; ++i) {
-          if (!region[i]) continue;
-          const auto [u, v] = pixel(static_cast<int>(i));
-          const float gv = front_grey[static_cast<std::size_t>(v) * s.width() + u];
-          if (std::isfinite(gv)) gs.push_back(gv);
-        }
-        if (gs.size() >= 30)
-          grey_max = std::max(30, static_cast<int>(2.0 * percentile(gs, 0.5)) + 12);
+      if (const auto med = median_grey(front_grey)) {
+        grey_max = std::max(30, static_cast<int>(2.0 * *med) + 12);
       }
       // The closed front's outline in the motion fit's cells (every second grid cell each way).
       double t_grey = 0.0;
