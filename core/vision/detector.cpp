@@ -1804,9 +1804,7 @@ void Detector::evaluate(Candidate& c) const {
             const bool in_z = qz > b0 && qz<b1, in_y = qy> a0 && qy < a1;
             const auto iz = static_cast<std::size_t>(std::clamp((qz - b0) / bin, 0.0, nz - 1.0));
             const auto iy = static_cast<std::size_t>(std::clamp((qy - a0) / bin, 0.0, ny - 1.0));
-            if (in_z && qy < a0 + 0.01 && qy > a0 - 0.04) {
-              covered[0][iz] = 1;
-            }
+            if (in_z && qy < a0 + 0.01 && qy > a0 - 0.04) covered[0][iz] = 1;
             if (in_z && qy > a1 - 0.01 && qy < a1 + 0.04) covered[1][iz] = 1;
             if (in_y && qz < b0 + 0.01 && qz > b0 - 0.04) covered[2][iy] = 1;
             if (in_y && qz > b1 - 0.01 && qz < b1 + 0.04) covered[3][iy] = 1;
