@@ -2684,6 +2684,25 @@ DetectionResult Detector::run_lit() {
         "so its reach from the hinge is a lower bound";
   }
   if (cut) doubt_cut(r);
+  // A drawer pulled by hand speeds up and slows down over several frames; a track that covers
+  // most of its travel in one step between two frames, standing still in the steps either
+  // side of it, is more likely something passing in front or the track switching surfaces.
+  if (c.h.cls == ArticulationClass::kDrawer && c.states.size() >= 8 && c.h.travel_m > 0.0) {
+    std::size_t at = 1;
+    const auto step = [&](std::size_t k) {
+      return k >= 1 && k < c.states.size() ? std::abs(c.states[k] - c.states[k - 1]) : 0.0;
+    };
+    for (std::size_t k = 2; k < c.states.size(); ++k) {
+      if (step(k) > step(at)) at = k;
+    }
+    const double big = step(at);
+    if (big > 0.4 * c.h.travel_m && step(at - 1) < 0.25 * big && step(at + 1) < 0.25 * big) {
+      r.confidence *= 0.5;
+      r.reason += "; it covered " + std::to_string(static_cast<int>(100.0 * big / c.h.travel_m)) +
+                  " % of its travel in one step between two frames, still before and after (a "
+                  "part pulled by hand speeds up and slows down): record again";
+    }
+  }
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }

@@ -293,6 +293,53 @@ TEST(Detector, FollowsADrawerOpenedAndClosedAgain) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, DoubtsADrawerThatCoversItsTravelInTwoSteps) {
+  // A drawer pulled by hand speeds up and slows down over several frames. The same recording
+  // with its frames replaced by the closed one, then the half-open one, then the open one
+  // shows a front that moves out in two steps between frames, standing still around each (as
+  // a box passing in front of a dark drawer did in a campaign's second look: taken for a
+  // drawer with confidence 0.72). A step of more than 60 % of the travel was already "passing
+  // by"; one of more than 40 %, still on either side, now halves the confidence, saying why.
+  Recorded rec = record("two_steps", "thesis_two_drawers", "cabinet/upper", 0.15, false);
+  const vision::DetectionResult smooth = detect_with_up(rec);
+  ASSERT_EQ(smooth.cls, vision::ArticulationClass::kDrawer) << smooth.reason;
+  EXPECT_EQ(smooth.reason.find("in one step"), std::string::npos) << smooth.reason;
+  const auto& truth = rec.truth.json["states_m"];
+  const int n = static_cast<int>(truth.size());
+  const double top = truth[static_cast<std::size_t>(n - 1)].get<double>();
+  int half = 0;
+  for (int k = 0; k < n; ++k) {
+    const double st = truth[static_cast<std::size_t>(k)].get<double>();
+    const double best = truth[static_cast<std::size_t>(half)].get<double>();
+    if (std::abs(st - 0.5 * top) < std::abs(best - 0.5 * top)) half = k;
+  }
+  ASSERT_GT(half, 0);
+  const auto name = [](int k) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%06d.png", k);
+    return std::string(buf);
+  };
+  for (const char* kind : {"depth", "color"}) {
+    const fs::path keep = rec.dir / "keep";
+    fs::create_directories(keep);
+    fs::copy_file(rec.dir / kind / name(half), keep / name(half));
+    for (int k = 1; k < n; ++k) {
+      const int from = k < n / 3 ? 0 : k < 2 * n / 3 ? half : n - 1;
+      if (from == k) continue;
+      const fs::path src = from == half ? keep / name(half) : rec.dir / kind / name(from);
+      fs::copy_file(src, rec.dir / kind / name(k), fs::copy_options::overwrite_existing);
+    }
+    fs::remove_all(keep);
+  }
+  rec.seq = vision::load_depth_sequence(rec.dir);
+  const vision::DetectionResult stepped = detect_with_up(rec);
+  ASSERT_EQ(stepped.cls, vision::ArticulationClass::kDrawer) << stepped.reason;
+  EXPECT_NE(stepped.reason.find("in one step between two frames"), std::string::npos)
+      << stepped.reason;
+  EXPECT_LE(stepped.confidence, 0.5 * smooth.confidence + 1e-9);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, RecognisesADoorAndItsHinge) {
   // A door of the `mixed` dataset preset (seed 7, sample 30: seen from the front, 0.76 m away).
   const sim::DatasetSample sample = sim::generate_sample("mixed", 7, 30);
