@@ -616,7 +616,15 @@ void Detector::track_drawer(Candidate& c) const {
       for (int back = k - 1; back >= 1 && !v; --back) {
         if (!offset[static_cast<std::size_t>(back)]) continue;
         const double prev = *offset[static_cast<std::size_t>(back)];
-        v = detail::vote(inside, prev - 0.08, prev + 0.08, 0.004, need);
+        // Pulled by hand, a front keeps its speed from one frame to the next: the window
+        // reaches on in the direction it was moving (a box passing near its last offset must
+        // not take over while the front has moved on beyond a fixed window).
+        double ahead = 0.0;
+        if (back == k - 1 && back >= 2 && offset[static_cast<std::size_t>(back - 1)]) {
+          ahead = prev - *offset[static_cast<std::size_t>(back - 1)];
+        }
+        v = detail::vote(inside, prev - 0.08 + std::min(0.0, ahead),
+                         prev + 0.08 + std::max(0.0, ahead), 0.004, need);
         // Lost for a while (occluded): it may have moved on, but not jumped.
         if (!v && strict) {
           // A front that was closed again opens from closed, whatever passes by meanwhile.
@@ -2545,9 +2553,9 @@ DetectionResult Detector::run_lit() {
       as_drawer.force_prismatic = true;
       evaluate(as_drawer);
       const bool door_ok = c.h.cls == ArticulationClass::kDoor && c.h.verdict.empty();
-      const bool slides = as_drawer.h.cls == ArticulationClass::kDrawer &&
-                          as_drawer.h.verdict.empty() && as_drawer.open_coverage >= 0.6 &&
-                          as_drawer.open_normal_dev < 0.035;
+      const bool slides =
+          as_drawer.h.cls == ArticulationClass::kDrawer && as_drawer.h.verdict.empty() &&
+          as_drawer.open_coverage >= (door_ok ? 0.6 : 0.5) && as_drawer.open_normal_dev < 0.035;
       if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
         std::fprintf(stderr,
                      "as a drawer: %s coverage %.2f normal %.1f deg score %.1f (door %d score "

@@ -771,6 +771,39 @@ TEST(Detector, TakesNoSliverOfAHandleBesideTheArmForTheWholeHandle) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, FollowsAFrontPastABoxNearItsLastOffset) {
+  // Seed 11, sample 14: a drawer seen from above, closed again 9 cm between two frames while a
+  // box is carried across it. A window of a fixed 8 cm about the front's last offset held the
+  // box instead, and the front "jumped" back ("unknown"); the window now reaches on in the
+  // direction the front was moving.
+  const Recorded rec = record_sample("box_at_last_offset", 11, 14);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  const auto& truth = rec.truth.json["states_m"];
+  ASSERT_EQ(m.states_m.size(), truth.size());
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    EXPECT_NEAR(m.states_m[k], truth[k].get<double>(), 0.02) << "frame " << k;
+  }
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, TakesAFrontThatSlidesOutOfViewForADrawerWhenNoDoorExplainsIt) {
+  // Seed 2026, sample 143: a drawer seen from 0.6 m, far to the right; as it opens, it leaves the
+  // image and its far side loses depth, so while open it covers 59 % of its key region. Its
+  // track picked up turning planes; no hinge explained them, and followed as a drawer it slid
+  // 29 cm, steadily, its face at one offset. Half the key region is enough when the door was
+  // refused (a piece of the drawer's box with confidence 0.4 was taken instead).
+  const Recorded rec = record_sample("slides_out_of_view", 2026, 143);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, ClosesADrawerSeenFromBelowOntoThePlaneParallelToItsOpenFront) {
   // Seed 11, sample 161: a drawer seen from below, 1.2 m away. Opened by 27 cm, its front
   // covers mostly the wall beyond the closed front in the first frame; a plane fitted freely to
