@@ -1418,15 +1418,20 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       }
     }
     out.states = states;
-    // The handle: its visible surface's centre, moved to about a grip's half thickness behind
-    // its outermost points (as find_handle does for lit fronts).
+    // The handle: its visible surface's centre, moved to where it is gripped (as find_handle
+    // does for lit fronts).
     {
-      std::vector<double> outs;
-      for (const auto& p : handle.points) outs.push_back(-(p - out.centre0).dot(x_A));
+      std::vector<double> outs, ys, zs;
+      for (const auto& p : handle.points) {
+        outs.push_back(-(p - out.centre0).dot(x_A));
+        ys.push_back((p - out.centre0).dot(y_A));
+        zs.push_back((p - out.centre0).dot(z_A));
+      }
+      const double longest = std::max(percentile(ys, 0.98) - percentile(ys, 0.02),
+                                      percentile(zs, 0.98) - percentile(zs, 0.02));
       Eigen::Vector3d c = handle.centroid;
-      const double front = percentile(outs, 0.9);
       const double along = -(c - out.centre0).dot(x_A);
-      c += x_A * (along - std::max(0.0, front - 0.008));
+      c += x_A * (along - detail::handle_grip_out(outs, longest));
       const Eigen::Vector3d q = c - out.centre0;
       if (std::abs(q.dot(y_A)) < 0.5 * width && std::abs(q.dot(z_A)) < 0.5 * height) {
         out.handle_C = c;

@@ -61,6 +61,12 @@ std::vector<std::vector<int>> components(const std::vector<char>& mask, const Gr
 // The q-quantile (0..1) of v (nearest rank); 0 for an empty v.
 double percentile(std::vector<double> v, double q);
 
+// How far out of the front a handle is gripped, from how far its visible points stand out of it
+// (`outs`) and its longest extent across the front: a bar about its axis, half its thickness
+// (~6 mm) behind its outermost points; a knob (at most 4.5 cm across) at its end face, where
+// its standoff is measured.
+double handle_grip_out(const std::vector<double>& outs, double longest);
+
 // The extent (low, high) of a front along one axis from its points' coordinates `along` it and
 // `across` it: per 2 cm stretch across, the outermost points, then the 75th percentile of those
 // outwards (something hiding part of a side shortens only the stretches it hides).

@@ -165,6 +165,12 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
+double handle_grip_out(const std::vector<double>& outs, double longest) {
+  const double front = percentile(outs, 0.9);
+  if (longest < 0.045) return front;
+  return std::max(0.0, front - 0.008);
+}
+
 // The extent of a front along one axis from its points' coordinates `along` it and `across` it:
 // per 2 cm stretch across, the outermost points; then the 75th percentile of those outwards.
 // Something in front of part of a side (the demonstrator's arm) shortens only the stretches it
@@ -1396,7 +1402,7 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
   const double sense =
       door ? (c.hinge_axis.cross(c.closed_dir).dot(c.open_side) < 0 ? -1.0 : 1.0) : 1.0;
   struct Found {
-    Eigen::Vector3d centre;
+    Eigen::Vector3d centre, grip;  // as a bar's centre (compared), where it is gripped
     double ext_y, ext_z;
     std::size_t cells;
     int frame;
@@ -1497,12 +1503,15 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
     const double ext_z = percentile(zs, 0.98) - percentile(zs, 0.02);
     if (std::min(ext_y, ext_z) > 0.06 || std::max(ext_y, ext_z) > 0.4) continue;
     Eigen::Vector3d centre = sum / static_cast<double>(comp.size());
-    // The visible surface is the handle's front: its centre lies about half a grip's thickness
-    // (~1 cm) behind the outermost points.
-    const double front = percentile(outs, 0.9);
+    // The visible surface is the handle's front: a bar is gripped about half its thickness
+    // behind it, where the patches are compared below; a knob at it (`grip`).
     const double along = -(centre - c.centre0).dot(c.x_A);
+    const double front = percentile(outs, 0.9);
     centre += c.x_A * (along - std::max(0.0, front - 0.008));
-    found.push_back({centre, ext_y, ext_z, comp.size(), k});
+    const Eigen::Vector3d grip =
+        centre + c.x_A * (std::max(0.0, front - 0.008) -
+                          detail::handle_grip_out(outs, std::max(ext_y, ext_z)));
+    found.push_back({centre, grip, ext_y, ext_z, comp.size(), k});
   }
   if (found.empty()) return std::nullopt;
   // A patch less than 1.5 cm long is no whole handle (a knob is 3 cm across, a bar longer):
@@ -1558,12 +1567,12 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
       best = std::move(group);
     }
   }
-  if (best.empty() || 5 * best_cells < first.cells) return first.centre;
+  if (best.empty() || 5 * best_cells < first.cells) return first.grip;
   std::vector<double> xs, ys, zs;
   for (const Found* f : best) {
-    xs.push_back(f->centre.x());
-    ys.push_back(f->centre.y());
-    zs.push_back(f->centre.z());
+    xs.push_back(f->grip.x());
+    ys.push_back(f->grip.y());
+    zs.push_back(f->grip.z());
   }
   return Eigen::Vector3d(percentile(xs, 0.5), percentile(ys, 0.5), percentile(zs, 0.5));
 }

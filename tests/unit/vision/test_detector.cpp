@@ -804,6 +804,32 @@ TEST(Detector, TakesAFrontThatSlidesOutOfViewForADrawerWhenNoDoorExplainsIt) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, GripsAKnobAtItsEndFaceAndABarAboutItsAxis) {
+  // A knob's standoff is measured to its end face, a bar's to its axis. Taken half a bar's
+  // thickness behind its visible face, a knob came out 6-8 mm too deep on average; seed 11,
+  // sample 11 (a knob seen from below, 1.2 m away) was 1.01 cm off with confidence 0.99.
+  {
+    const Recorded rec = record_sample("knob_depth", 11, 11);
+    const vision::DetectionResult m = detect_with_up(rec);
+    ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+    const vision::SampleErrors e = errors_of(rec, m);
+    ASSERT_TRUE(e.handle_detected);
+    EXPECT_LT(e.handle_depth_error_m, 0.004) << describe(e);
+    EXPECT_TRUE(e.success) << describe(e);
+    fs::remove_all(rec.dir);
+  }
+  {
+    // A bar (seed 2026, sample 134: 1.2 cm thick) stays gripped about its axis.
+    const Recorded rec = record_sample("bar_depth", 2026, 134);
+    const vision::DetectionResult m = detect_with_up(rec);
+    ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+    const vision::SampleErrors e = errors_of(rec, m);
+    ASSERT_TRUE(e.handle_detected);
+    EXPECT_LT(e.handle_depth_error_m, 0.004) << describe(e);
+    fs::remove_all(rec.dir);
+  }
+}
+
 TEST(Detector, ClosesADrawerSeenFromBelowOntoThePlaneParallelToItsOpenFront) {
   // Seed 11, sample 161: a drawer seen from below, 1.2 m away. Opened by 27 cm, its front
   // covers mostly the wall beyond the closed front in the first frame; a plane fitted freely to
