@@ -287,6 +287,7 @@ struct Candidate {
   double track_turn_rad = 0.0;  // largest angle between the key plane and another of the track
   Plane other_state;            // that other plane
   double max_jump = 0.0;
+  double jump_ratio = 0.0;  // the largest step between two frames over the largest state
   int tracked_frames = 0;
   double first_closed_fraction = 0.0;         // drawers: see track_drawer
   std::vector<double> door_lows, door_highs;  // doors: the panel's extent along the hinge
@@ -558,6 +559,7 @@ void Detector::track_drawer(Candidate& c) const {
   // that something passing by in front (parallel to the front, at its own offset) does not.
   Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
   double lo1 = 0, hi1 = 0, lo2 = 0, hi2 = 0;
+  constexpr double kGrow = 0.10;
   {
     std::vector<double> s1, s2;
     for (int cell : c.region) {
@@ -690,8 +692,18 @@ void Detector::track_drawer(Candidate& c) const {
                 in[static_cast<std::size_t>(nc)] = 1;
                 const auto p = at(k, nc);
                 if (!p || std::abs(n.dot(*p) - *v) >= o_.plane_inlier_m) continue;
+                // Up to 10 cm beyond the voting footprint where the reference saw something
+                // nearer there (the key frame's region ends where the front never came nearer
+                // than the reference's arm, and the front goes on), not a static surface that
+                // happens to lie in the front's plane.
                 const double t1 = e1.dot(*p), t2 = e2.dot(*p);
-                if (t1 < lo1 || t1 > hi1 || t2 < lo2 || t2 > hi2) continue;
+                if (t1 < lo1 - kGrow || t1 > hi1 + kGrow || t2 < lo2 - kGrow || t2 > hi2 + kGrow) {
+                  continue;
+                }
+                if (t1 < lo1 || t1 > hi1 || t2 < lo2 || t2 > hi2) {
+                  const auto r = ref_at(nc);
+                  if (!r || r->z() > p->z() - o_.motion_threshold_m) continue;
+                }
                 queue.push_back(nc);
               }
             }
@@ -2189,6 +2201,7 @@ void Detector::evaluate(Candidate& c) const {
   const double peak = *std::max_element(c.states.begin(), c.states.end());
   // A jump is judged against the largest state the track reached.
   const double jump_ratio = std::max(full, peak) > 0 ? c.max_jump / std::max(full, peak) : 1.0;
+  c.jump_ratio = jump_ratio;
   const double reach = full > 0 ? std::clamp(peak / full, 0.0, 1.0) : 0.0;
   const double tracked =
       static_cast<double>(c.tracked_frames) / static_cast<double>(c.states.size());
@@ -2484,6 +2497,7 @@ DetectionResult Detector::run_lit() {
   struct Rescue {
     Candidate fresh, first_try;
     std::size_t index;
+    bool doubted_drawer = false;  // a valid drawer, just short of a jump
   };
   std::vector<Rescue> rescues;
   for (std::size_t t = 0; t < tracks.size() && t < 4; ++t) {
@@ -2575,19 +2589,28 @@ DetectionResult Detector::run_lit() {
       }
       if (slides && (!door_ok || as_drawer.h.score >= 2.0 * c.h.score)) c = std::move(as_drawer);
     }
-    if (!c.h.verdict.empty() && first_try) {
-      rescues.push_back({std::move(fresh), std::move(*first_try), candidates.size()});
+    // A drawer that covered over half its travel in one step between two frames (just short of
+    // "a jump") may be a door's turning panel followed as a drawer: its hinge is searched for
+    // too, and a door found there that scores higher takes its place.
+    const bool near_jump = c.h.verdict.empty() && c.h.cls == ArticulationClass::kDrawer &&
+                           c.jump_ratio > 0.5 && c.closed_found;
+    if (near_jump) first_try = c;
+    if ((!c.h.verdict.empty() || near_jump) && first_try) {
+      rescues.push_back({std::move(fresh), std::move(*first_try), candidates.size(), near_jump});
     }
     candidates.push_back(std::move(c));
   }
   const auto valid = [](const Candidate& x) {
     return x.h.verdict.empty() && x.h.cls != ArticulationClass::kUnknown;
   };
-  if (std::none_of(candidates.begin(), candidates.end(), valid)) {
+  const bool none_valid = std::none_of(candidates.begin(), candidates.end(), valid);
+  if (none_valid || std::any_of(rescues.begin(), rescues.end(),
+                                [](const Rescue& x) { return x.doubted_drawer; })) {
     // No valid part as tracked (a jump, a hinge that explains nothing, too little turn):
     // perhaps a door whose planes the tracks cut apart. Its hinge searched for directly, each
     // candidate is evaluated again from the frame the door turned most, and kept when it passes
-    // every check.
+    // every check (in place of a doubted drawer: when it also scores higher). A doubted drawer
+    // has the others searched too: the door may be the track another candidate failed on.
     for (const Rescue& rescue : rescues) {
       const auto hinge = hinge_search(rescue.first_try);
       if (!hinge || hinge->explained < 0.3 || hinge->angle < o_.min_angle_rad ||
@@ -2605,7 +2628,8 @@ DetectionResult Detector::run_lit() {
         std::fprintf(stderr, "door from the hinge search: %s %s score %.1f\n",
                      to_string(again.h.cls).c_str(), again.h.verdict.c_str(), again.h.score);
       }
-      if (valid(again) && again.h.cls == ArticulationClass::kDoor) {
+      if (valid(again) && again.h.cls == ArticulationClass::kDoor &&
+          (!rescue.doubted_drawer || again.h.score > candidates[rescue.index].h.score)) {
         candidates[rescue.index] = std::move(again);
       }
     }

@@ -830,6 +830,20 @@ TEST(Detector, GripsAKnobAtItsEndFaceAndABarAboutItsAxis) {
   }
 }
 
+TEST(Detector, MeasuresTheFrontWhereTheReferenceSawTheArmInFrontOfIt) {
+  // Seed 11, sample 46: a drawer seen 49 deg from the left, the demonstrator's arm over its far
+  // part in the first frame. There the open front never comes nearer than the reference (the
+  // arm was nearer), so it is never "moved": the key region stops short and the footprint it
+  // gives stopped the front's plane from growing on. The width was 2.5-5.8 cm short.
+  const Recorded rec = record_sample("front_behind_reference_arm", 11, 46);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.01);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, ClosesADrawerSeenFromBelowOntoThePlaneParallelToItsOpenFront) {
   // Seed 11, sample 161: a drawer seen from below, 1.2 m away. Opened by 27 cm, its front
   // covers mostly the wall beyond the closed front in the first frame; a plane fitted freely to
@@ -1003,6 +1017,19 @@ TEST(Detector, TakesADoorsSizeFromItsClosedPanelWhenTheOpenPanelRunsOutOfTheImag
   EXPECT_TRUE(e.success) << describe(e);
   EXPECT_EQ(m.reason.find("runs out of the image"), std::string::npos) << m.reason;
   EXPECT_GT(m.confidence, 0.5) << m.reason;
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, TakesADoorWhoseTrackFollowedAsADrawerStepsAlmostAJump) {
+  // Seed 2026, sample 592, recorded as a campaign does: a door seen from the right, 0.63 m away.
+  // Followed as a drawer, its panel "slid" 0.13 m in one step of 0.22 m travel (59 %, just short
+  // of a jump) and then stood still while the door closed: a drawer with confidence 0.57, and the
+  // campaign trial drove to the wrong place. The door its hinge search finds scores higher.
+  const Recorded rec = record_sample("door_near_jump", 2026, 592, true);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
   fs::remove_all(rec.dir);
 }
 
