@@ -2500,10 +2500,16 @@ DetectionResult Detector::run_lit() {
     bool doubted_drawer = false;  // a valid drawer, just short of a jump
   };
   std::vector<Rescue> rescues;
-  for (std::size_t t = 0; t < tracks.size() && t < 4; ++t) {
+  const auto valid = [](const Candidate& x) {
+    return x.h.verdict.empty() && x.h.cls != ArticulationClass::kUnknown;
+  };
+  // A candidate set up from some of a track's members: keyed where its plane is largest.
+  const auto setup = [&](const std::vector<int>& members) {
+    std::set<int> frames_of;
+    for (int m : members) frames_of.insert(seen[static_cast<std::size_t>(m)].frame);
     // The track's key frame: where its plane is largest.
-    int key_member = tracks[t].members.front();
-    for (int m : tracks[t].members) {
+    int key_member = members.front();
+    for (int m : members) {
       if (seen[static_cast<std::size_t>(m)].region.size() >
           seen[static_cast<std::size_t>(key_member)].region.size()) {
         key_member = m;
@@ -2512,12 +2518,12 @@ DetectionResult Detector::run_lit() {
     Candidate c;
     c.key_frame = seen[static_cast<std::size_t>(key_member)].frame;
     c.region = seen[static_cast<std::size_t>(key_member)].region;
-    c.track_frames = static_cast<int>(tracks[t].frames.size());
+    c.track_frames = static_cast<int>(frames_of.size());
     // How far the plane turned over the track, and the member that turned most from the key
     // plane (for a door: another state sharing the hinge).
     const Plane& key_plane = seen[static_cast<std::size_t>(key_member)].plane;
     const std::size_t key_size = seen[static_cast<std::size_t>(key_member)].region.size();
-    for (int m : tracks[t].members) {
+    for (int m : members) {
       // Small members (a face of the arm linked into the track) say nothing about a turn.
       if (seen[static_cast<std::size_t>(m)].region.size() * 10 < key_size * 3) continue;
       const Plane& pm = seen[static_cast<std::size_t>(m)].plane;
@@ -2527,6 +2533,11 @@ DetectionResult Detector::run_lit() {
         c.other_state = pm;
       }
     }
+    return c;
+  };
+  std::vector<Candidate> apart;  // tracks' members away from a refused key plane (below)
+  for (std::size_t t = 0; t < tracks.size() && t < 4; ++t) {
+    Candidate c = setup(tracks[t].members);
     Candidate as_drawer = c;
     Candidate fresh = c;
     evaluate(c);
@@ -2598,11 +2609,42 @@ DetectionResult Detector::run_lit() {
     if ((!c.h.verdict.empty() || near_jump) && first_try) {
       rescues.push_back({std::move(fresh), std::move(*first_try), candidates.size(), near_jump});
     }
+    if (!c.h.verdict.empty()) {
+      // Linked by orientation alone, a track may hold two surfaces: the demonstrator's forearm
+      // held parallel to the front at the start and the end (its plane the track's largest) and
+      // the front sliding between. Where at most a third of the track's members lie within
+      // 20 cm of the refused key plane's offset, the others (three or more) are keyed on their
+      // own, drawing from a copy of the generator so that the candidates after them see the
+      // draws they would have seen.
+      double key_d = 0.0;
+      std::size_t key_size = 0;
+      for (int m : tracks[t].members) {
+        const SeenPlane& sp = seen[static_cast<std::size_t>(m)];
+        if (sp.frame == c.key_frame && sp.region.size() > key_size) {
+          key_size = sp.region.size();
+          key_d = sp.plane.d;
+        }
+      }
+      std::vector<int> others;
+      for (int m : tracks[t].members) {
+        if (std::abs(seen[static_cast<std::size_t>(m)].plane.d - key_d) > 0.2) others.push_back(m);
+      }
+      const std::size_t near_key = tracks[t].members.size() - others.size();
+      if (others.size() >= 3 && 3 * near_key <= tracks[t].members.size()) {
+        const std::mt19937 saved = rng_;
+        Candidate alt = setup(others);
+        evaluate(alt);
+        rng_ = saved;
+        if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+          std::fprintf(stderr, "the track's members away from its key plane: %s %s score %.1f\n",
+                       to_string(alt.h.cls).c_str(), alt.h.verdict.c_str(), alt.h.score);
+        }
+        if (valid(alt)) apart.push_back(std::move(alt));
+      }
+    }
     candidates.push_back(std::move(c));
   }
-  const auto valid = [](const Candidate& x) {
-    return x.h.verdict.empty() && x.h.cls != ArticulationClass::kUnknown;
-  };
+  for (Candidate& alt : apart) candidates.push_back(std::move(alt));
   const bool none_valid = std::none_of(candidates.begin(), candidates.end(), valid);
   if (none_valid || std::any_of(rescues.begin(), rescues.end(),
                                 [](const Rescue& x) { return x.doubted_drawer; })) {

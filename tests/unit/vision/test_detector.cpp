@@ -844,6 +844,20 @@ TEST(Detector, MeasuresTheFrontWhereTheReferenceSawTheArmInFrontOfIt) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, KeysADrawerApartFromTheForearmHeldParallelToItsFront) {
+  // Seed 2026, sample 181: a dark room, the drawer seen from 0.96 m, the demonstrator's forearm
+  // held parallel to the front, 35 cm from the camera, in the first and the last frames. Linked
+  // by orientation, the forearm's planes and the sliding front made one track, keyed on the
+  // forearm's (the largest): "neither translated nor turned". The track's members 25-55 cm
+  // farther than the forearm, keyed on their own, are the drawer.
+  const Recorded rec = record_sample("forearm_in_track", 2026, 181);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  const vision::SampleErrors e = errors_of(rec, m);
+  EXPECT_TRUE(e.success) << describe(e);
+  fs::remove_all(rec.dir);
+}
+
 TEST(Detector, ClosesADrawerSeenFromBelowOntoThePlaneParallelToItsOpenFront) {
   // Seed 11, sample 161: a drawer seen from below, 1.2 m away. Opened by 27 cm, its front
   // covers mostly the wall beyond the closed front in the first frame; a plane fitted freely to
