@@ -288,6 +288,7 @@ struct Candidate {
   Plane other_state;            // that other plane
   double max_jump = 0.0;
   double jump_ratio = 0.0;  // the largest step between two frames over the largest state
+  double key_offset = 0.0;  // the key plane's offset (its track member's d)
   int tracked_frames = 0;
   double first_closed_fraction = 0.0;         // drawers: see track_drawer
   std::vector<double> door_lows, door_highs;  // doors: the panel's extent along the hinge
@@ -2518,6 +2519,7 @@ DetectionResult Detector::run_lit() {
     Candidate c;
     c.key_frame = seen[static_cast<std::size_t>(key_member)].frame;
     c.region = seen[static_cast<std::size_t>(key_member)].region;
+    c.key_offset = seen[static_cast<std::size_t>(key_member)].plane.d;
     c.track_frames = static_cast<int>(frames_of.size());
     // How far the plane turned over the track, and the member that turned most from the key
     // plane (for a door: another state sharing the hinge).
@@ -2616,18 +2618,11 @@ DetectionResult Detector::run_lit() {
       // 20 cm of the refused key plane's offset, the others (three or more) are keyed on their
       // own, drawing from a copy of the generator so that the candidates after them see the
       // draws they would have seen.
-      double key_d = 0.0;
-      std::size_t key_size = 0;
-      for (int m : tracks[t].members) {
-        const SeenPlane& sp = seen[static_cast<std::size_t>(m)];
-        if (sp.frame == c.key_frame && sp.region.size() > key_size) {
-          key_size = sp.region.size();
-          key_d = sp.plane.d;
-        }
-      }
       std::vector<int> others;
       for (int m : tracks[t].members) {
-        if (std::abs(seen[static_cast<std::size_t>(m)].plane.d - key_d) > 0.2) others.push_back(m);
+        if (std::abs(seen[static_cast<std::size_t>(m)].plane.d - c.key_offset) > 0.2) {
+          others.push_back(m);
+        }
       }
       const std::size_t near_key = tracks[t].members.size() - others.size();
       if (others.size() >= 3 && 3 * near_key <= tracks[t].members.size()) {

@@ -26,6 +26,8 @@ constexpr int kFirstDone = 100;  // motion programs end with 100, 101, ... (one 
 constexpr int kOpened = 1;       // open/close program: opening waypoints done, holding
 constexpr int kClosed = 2;       // closing waypoints done, holding
 constexpr int kReleased = 3;     // force mode ended
+// The camera's estimate of the part's state counts in a verification from this confidence on.
+constexpr double kMinSeenConfidence = 0.6;
 
 struct Failure {
   std::string why;
@@ -267,6 +269,17 @@ struct TrialRunner::Impl {
     const vision::StateEstimate e = vision::estimate_state(moved, *frame, 0);
     if (!e.valid) {
       note = "state not measurable from this view: " + e.reason;
+      return -1.0;
+    }
+    // An estimate the estimator itself doubts does not overrule the robot's own measurement
+    // (campaign sample 434: 0.42 m read with confidence 0.31-0.48 from a drawer the robot had
+    // opened 0.254 m; every other reading of that campaign had confidence 1).
+    if (e.confidence < kMinSeenConfidence) {
+      note =
+          "camera unsure: " +
+          (det.cls == vision::ArticulationClass::kDoor ? fixed(e.state * 180.0 / M_PI, 1) + " deg"
+                                                       : fixed(e.state, 3) + " m") +
+          " (confidence " + fixed(e.confidence, 2) + "), not used";
       return -1.0;
     }
     note = "camera: " +

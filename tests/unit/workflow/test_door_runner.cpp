@@ -107,6 +107,30 @@ class NoCamera : public TrialCamera {
   std::optional<vision::DepthSequence> frame() override { return std::nullopt; }
 };
 
+// A camera whose frame is depth scattered at random over 0.3-2 m (a sensor seeing through
+// smoke, or something in front of the lens): an estimate from it is valid but unsure.
+class ScatterCamera : public TrialCamera {
+ public:
+  explicit ScatterCamera(const Eigen::Isometry3d& T_B_T) : pose_(geometry::to_ur_pose(T_B_T)) {}
+  std::optional<vision::DepthSequence> frame() override {
+    vision::DepthSequence s;
+    s.intrinsics = {160, 120, 150.0, 150.0, 80.0, 60.0};
+    std::uint64_t x = 12345;
+    std::vector<float> depth(160 * 120);
+    for (float& z : depth) {
+      x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+      z = static_cast<float>(0.3 + 1.7 * static_cast<double>(x >> 11) / 9007199254740992.0);
+    }
+    s.depth_m.push_back(std::move(depth));
+    s.tcp_poses.push_back(pose_.to_array());
+    s.timestamps_s.push_back(0.0);
+    return s;
+  }
+
+ private:
+  geometry::UrPose pose_;
+};
+
 struct DoorCase {
   sim::Scenario scenario;
   vision::DetectionResult model;  // the door as the detector would give it, camera frame
@@ -158,12 +182,14 @@ struct Outcome {
   std::string script, events;
 };
 
-Outcome run_door(const DoorCase& d, const TrialOptions& base) {
+Outcome run_door(const DoorCase& d, const TrialOptions& base, bool scatter_camera = false) {
   Outcome out;
   sim::SimController ctrl(d.scenario);
   InProcessRobot robot(ctrl);
   InProcessGripper gripper(ctrl);
-  NoCamera camera;
+  NoCamera no_camera;
+  ScatterCamera scatter(d.capture);
+  TrialCamera& camera = scatter_camera ? static_cast<TrialCamera&>(scatter) : no_camera;
   planning::TrialPlanInput in;
   in.T_C_A = Eigen::Isometry3d(d.model.T_C_A);
   in.width_m = d.model.width_m;
@@ -236,6 +262,20 @@ TEST(DoorRunner, OpensAndClosesADoorAlongTheArcDespiteAHingeError) {
   EXPECT_LT(out.result.opening_seen_rad, -0.5);
   EXPECT_NE(out.events.find("no camera frame; robot: "), std::string::npos) << out.events;
   EXPECT_NE(out.events.find(" deg; expected "), std::string::npos);
+}
+
+TEST(DoorRunner, AnUnsureCameraDoesNotOverruleTheRobotsMeasurement) {
+  // The camera's estimate from a frame of scattered depth is valid but unsure (a random angle
+  // with little support): the verification says so and goes by the TCP's rotation about the
+  // hinge, as without a camera, instead of failing the trial on it.
+  const DoorCase d = door_case(kHingeError);
+  const Outcome out = run_door(d, TrialOptions{}, true);
+  ASSERT_TRUE(out.plan.feasible) << out.plan.failed_pose << ": " << out.plan.failure;
+  ASSERT_TRUE(out.result.completed) << out.result.comment;
+  EXPECT_TRUE(out.result.opened && out.result.closed);
+  EXPECT_LT(out.result.opening_seen_rad, -0.5);
+  EXPECT_NE(out.events.find("camera unsure: "), std::string::npos) << out.events;
+  EXPECT_NE(out.events.find("), not used; robot: "), std::string::npos) << out.events;
 }
 
 TEST(DoorRunner, WithoutComplianceTheSameHingeErrorLoadsTheHinge) {
