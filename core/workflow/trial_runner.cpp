@@ -267,6 +267,10 @@ struct TrialRunner::Impl {
     if (det.hinge_point_C) moved.hinge_point_C = T_Cnow_Ccap * *det.hinge_point_C;
     if (det.hinge_axis_C) moved.hinge_axis_C = T_Cnow_Ccap.linear() * *det.hinge_axis_C;
     const vision::StateEstimate e = vision::estimate_state(moved, *frame, 0);
+    const auto as_text = [&](double state) {
+      return det.cls == vision::ArticulationClass::kDoor ? fixed(state * 180.0 / M_PI, 1) + " deg"
+                                                         : fixed(state, 3) + " m";
+    };
     if (!e.valid) {
       note = "state not measurable from this view: " + e.reason;
       return -1.0;
@@ -275,17 +279,11 @@ struct TrialRunner::Impl {
     // (campaign sample 434: 0.42 m read with confidence 0.31-0.48 from a drawer the robot had
     // opened 0.254 m; every other reading of that campaign had confidence 1).
     if (e.confidence < kMinSeenConfidence) {
-      note =
-          "camera unsure: " +
-          (det.cls == vision::ArticulationClass::kDoor ? fixed(e.state * 180.0 / M_PI, 1) + " deg"
-                                                       : fixed(e.state, 3) + " m") +
-          " (confidence " + fixed(e.confidence, 2) + "), not used";
+      note = "camera unsure: " + as_text(e.state) + " (confidence " + fixed(e.confidence, 2) +
+             "), not used";
       return -1.0;
     }
-    note = "camera: " +
-           (det.cls == vision::ArticulationClass::kDoor ? fixed(e.state * 180.0 / M_PI, 1) + " deg"
-                                                        : fixed(e.state, 3) + " m") +
-           " (confidence " + fixed(e.confidence, 2) + ")";
+    note = "camera: " + as_text(e.state) + " (confidence " + fixed(e.confidence, 2) + ")";
     return e.state;
   }
 };
