@@ -386,6 +386,22 @@ Recorded record_sample(const std::string& name, std::uint64_t seed, int index,
   return rec;
 }
 
+// A sample recorded (as record_sample does), detected with "up" and compared with its truth;
+// its recording is removed when it goes out of scope, also when an assertion ends the test.
+class Detected {
+ public:
+  Detected(const std::string& name, std::uint64_t seed, int index, bool closed_again = false)
+      : rec(record_sample(name, seed, index, closed_again)),
+        m(detect_with_up(rec)),
+        e(errors_of(rec, m)) {}
+  Detected(const Detected&) = delete;
+  Detected& operator=(const Detected&) = delete;
+  ~Detected() { fs::remove_all(rec.dir); }
+  const Recorded rec;
+  const vision::DetectionResult m;
+  const vision::SampleErrors e;
+};
+
 }  // namespace
 
 TEST(Detector, FindsADoorsHingeFromAllTheStatesItWasSeenIn) {
@@ -776,17 +792,14 @@ TEST(Detector, FollowsAFrontPastABoxNearItsLastOffset) {
   // box is carried across it. A window of a fixed 8 cm about the front's last offset held the
   // box instead, and the front "jumped" back ("unknown"); the window now reaches on in the
   // direction the front was moving.
-  const Recorded rec = record_sample("box_at_last_offset", 11, 14);
-  const vision::DetectionResult m = detect_with_up(rec);
-  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
-  const vision::SampleErrors e = errors_of(rec, m);
-  EXPECT_TRUE(e.success) << describe(e);
-  const auto& truth = rec.truth.json["states_m"];
-  ASSERT_EQ(m.states_m.size(), truth.size());
+  const Detected d("box_at_last_offset", 11, 14);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  const auto& truth = d.rec.truth.json["states_m"];
+  ASSERT_EQ(d.m.states_m.size(), truth.size());
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    EXPECT_NEAR(m.states_m[k], truth[k].get<double>(), 0.02) << "frame " << k;
+    EXPECT_NEAR(d.m.states_m[k], truth[k].get<double>(), 0.02) << "frame " << k;
   }
-  fs::remove_all(rec.dir);
 }
 
 TEST(Detector, TakesAFrontThatSlidesOutOfViewForADrawerWhenNoDoorExplainsIt) {
@@ -795,13 +808,10 @@ TEST(Detector, TakesAFrontThatSlidesOutOfViewForADrawerWhenNoDoorExplainsIt) {
   // track picked up turning planes; no hinge explained them, and followed as a drawer it slid
   // 29 cm, steadily, its face at one offset. Half the key region is enough when the door was
   // refused (a piece of the drawer's box with confidence 0.4 was taken instead).
-  const Recorded rec = record_sample("slides_out_of_view", 2026, 143);
-  const vision::DetectionResult m = detect_with_up(rec);
-  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
-  const vision::SampleErrors e = errors_of(rec, m);
-  EXPECT_TRUE(e.success) << describe(e);
-  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.02);
-  fs::remove_all(rec.dir);
+  const Detected d("slides_out_of_view", 2026, 143);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  EXPECT_NEAR(d.m.width_m, d.rec.truth.json["width_m"].get<double>(), 0.02);
 }
 
 TEST(Detector, GripsAKnobAtItsEndFaceAndABarAboutItsAxis) {
@@ -809,24 +819,18 @@ TEST(Detector, GripsAKnobAtItsEndFaceAndABarAboutItsAxis) {
   // thickness behind its visible face, a knob came out 6-8 mm too deep on average; seed 11,
   // sample 11 (a knob seen from below, 1.2 m away) was 1.01 cm off with confidence 0.99.
   {
-    const Recorded rec = record_sample("knob_depth", 11, 11);
-    const vision::DetectionResult m = detect_with_up(rec);
-    ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
-    const vision::SampleErrors e = errors_of(rec, m);
-    ASSERT_TRUE(e.handle_detected);
-    EXPECT_LT(e.handle_depth_error_m, 0.004) << describe(e);
-    EXPECT_TRUE(e.success) << describe(e);
-    fs::remove_all(rec.dir);
+    const Detected d("knob_depth", 11, 11);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+    ASSERT_TRUE(d.e.handle_detected);
+    EXPECT_LT(d.e.handle_depth_error_m, 0.004) << describe(d.e);
+    EXPECT_TRUE(d.e.success) << describe(d.e);
   }
   {
     // A bar (seed 2026, sample 134: 1.2 cm thick) stays gripped about its axis.
-    const Recorded rec = record_sample("bar_depth", 2026, 134);
-    const vision::DetectionResult m = detect_with_up(rec);
-    ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
-    const vision::SampleErrors e = errors_of(rec, m);
-    ASSERT_TRUE(e.handle_detected);
-    EXPECT_LT(e.handle_depth_error_m, 0.004) << describe(e);
-    fs::remove_all(rec.dir);
+    const Detected d("bar_depth", 2026, 134);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+    ASSERT_TRUE(d.e.handle_detected);
+    EXPECT_LT(d.e.handle_depth_error_m, 0.004) << describe(d.e);
   }
 }
 
@@ -835,13 +839,10 @@ TEST(Detector, MeasuresTheFrontWhereTheReferenceSawTheArmInFrontOfIt) {
   // part in the first frame. There the open front never comes nearer than the reference (the
   // arm was nearer), so it is never "moved": the key region stops short and the footprint it
   // gives stopped the front's plane from growing on. The width was 2.5-5.8 cm short.
-  const Recorded rec = record_sample("front_behind_reference_arm", 11, 46);
-  const vision::DetectionResult m = detect_with_up(rec);
-  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
-  const vision::SampleErrors e = errors_of(rec, m);
-  EXPECT_TRUE(e.success) << describe(e);
-  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.01);
-  fs::remove_all(rec.dir);
+  const Detected d("front_behind_reference_arm", 11, 46);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  EXPECT_NEAR(d.m.width_m, d.rec.truth.json["width_m"].get<double>(), 0.01);
 }
 
 TEST(Detector, KeysADrawerApartFromTheForearmHeldParallelToItsFront) {
@@ -850,12 +851,9 @@ TEST(Detector, KeysADrawerApartFromTheForearmHeldParallelToItsFront) {
   // by orientation, the forearm's planes and the sliding front made one track, keyed on the
   // forearm's (the largest): "neither translated nor turned". The track's members 25-55 cm
   // farther than the forearm, keyed on their own, are the drawer.
-  const Recorded rec = record_sample("forearm_in_track", 2026, 181);
-  const vision::DetectionResult m = detect_with_up(rec);
-  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
-  const vision::SampleErrors e = errors_of(rec, m);
-  EXPECT_TRUE(e.success) << describe(e);
-  fs::remove_all(rec.dir);
+  const Detected d("forearm_in_track", 2026, 181);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
 TEST(Detector, ClosesADrawerSeenFromBelowOntoThePlaneParallelToItsOpenFront) {
@@ -1039,12 +1037,9 @@ TEST(Detector, TakesADoorWhoseTrackFollowedAsADrawerStepsAlmostAJump) {
   // Followed as a drawer, its panel "slid" 0.13 m in one step of 0.22 m travel (59 %, just short
   // of a jump) and then stood still while the door closed: a drawer with confidence 0.57, and the
   // campaign trial drove to the wrong place. The door its hinge search finds scores higher.
-  const Recorded rec = record_sample("door_near_jump", 2026, 592, true);
-  const vision::DetectionResult m = detect_with_up(rec);
-  ASSERT_EQ(m.cls, vision::ArticulationClass::kDoor) << m.reason;
-  const vision::SampleErrors e = errors_of(rec, m);
-  EXPECT_TRUE(e.success) << describe(e);
-  fs::remove_all(rec.dir);
+  const Detected d("door_near_jump", 2026, 592, true);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
 TEST(Detector, TakesADoorWhoseOpenPanelGoesUnseenNearItsHinge) {
