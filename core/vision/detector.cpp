@@ -309,6 +309,9 @@ struct Candidate {
   double closed_angle = 0.0;     // between the key plane and the plane behind it in frame 0
   std::vector<double> normal_dev;  // drawers: per frame, its support's plane against the normal
   double open_normal_dev = 0.0;    // drawers: that angle while open (75th percentile, rad)
+  // Doors from the hinge search: the share of the moved points in front of the face its
+  // states account for (1 otherwise).
+  double hinge_explained = 1.0;
 };
 
 // The canonical front frame S_A as a 4x4 matrix: axes x_A, y_A, z_A and origin, camera frame.
@@ -917,14 +920,21 @@ void Detector::track_door(Candidate& c) const {
         const double wide = 0.6, bin = 0.01;
         const int bins = static_cast<int>((c.door_v1 - c.door_v0 + 2 * wide) / bin) + 1;
         std::vector<int> hist(static_cast<std::size_t>(bins), 0);
-        const auto count = [&](double along) {
+        // Per bin the nearest and farthest of its points from the hinge (see panel_bin).
+        std::vector<double> r_lo(static_cast<std::size_t>(bins), 1e9),
+            r_hi(static_cast<std::size_t>(bins), -1e9);
+        const auto count = [&](double along, double r) {
           const int b = static_cast<int>((along - c.door_v0 + wide) / bin);
-          if (b >= 0 && b < bins) ++hist[static_cast<std::size_t>(b)];
+          if (b < 0 || b >= bins) return;
+          ++hist[static_cast<std::size_t>(b)];
+          r_lo[static_cast<std::size_t>(b)] = std::min(r_lo[static_cast<std::size_t>(b)], r);
+          r_hi[static_cast<std::size_t>(b)] = std::max(r_hi[static_cast<std::size_t>(b)], r);
         };
         for (std::size_t i = 0; i < angles.size(); ++i) {
           const Eigen::Vector3d q = points[i] - c.hinge_point;
           const double along = q.dot(c.hinge_axis);
-          if (std::abs(angles[i] - *v) * (q - c.hinge_axis * along).norm() <= 0.01) count(along);
+          const double r = (q - c.hinge_axis * along).norm();
+          if (std::abs(angles[i] - *v) * r <= 0.01) count(along, r);
         }
         // Beside the band: within 1 cm of the panel's plane at this angle.
         const Eigen::Vector3d dir = std::cos(*v) * c.closed_dir + std::sin(*v) * c.open_side;
@@ -937,7 +947,7 @@ void Detector::track_door(Candidate& c) const {
           const double along = q.dot(c.hinge_axis);
           if ((along >= c.door_v0 && along <= c.door_v1) || std::abs(q.dot(off)) > 0.01) continue;
           const double out = q.dot(dir);
-          if (out >= 0.3 * c.door_reach && out <= 1.05 * c.door_reach) count(along);
+          if (out >= 0.3 * c.door_reach && out <= 1.05 * c.door_reach) count(along, out);
         }
         const int b0 = static_cast<int>(wide / bin), b1 = bins - 1 - b0;
         std::vector<int> core(hist.begin() + b0, hist.begin() + b1 + 1);
@@ -959,12 +969,19 @@ void Detector::track_door(Candidate& c) const {
             else
               ++gap;
           }
+          // Within the band, a sparse bin whose points lie along one line (within 5 cm of one
+          // distance from the hinge) is the hand holding the panel's far edge beside the panel,
+          // which the key frame's plane took in.
+          const auto panel_bin = [&](int b) {
+            const auto i = static_cast<std::size_t>(b);
+            return hist[i] >= dense && (r_hi[i] - r_lo[i] >= 0.05 || hist[i] >= 2 * dense);
+          };
           // Within the key band the panel's own extent (the band's ends may be empty).
           if (lo == b0) {
-            while (lo < hi && hist[static_cast<std::size_t>(lo)] < dense) ++lo;
+            while (lo < hi && !panel_bin(lo)) ++lo;
           }
           if (hi == b1) {
-            while (hi > lo && hist[static_cast<std::size_t>(hi)] < dense) --hi;
+            while (hi > lo && !panel_bin(hi)) --hi;
           }
           c.door_lows.push_back(c.door_v0 - wide + lo * bin);
           c.door_highs.push_back(c.door_v0 - wide + (hi + 1) * bin);
@@ -1080,6 +1097,9 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
   const auto score_of = [&](double eta, double sense, std::vector<std::pair<double, int>>* peaks) {
     double score = 0.0;
     std::vector<int> hist(static_cast<std::size_t>(bins));
+    std::vector<double> radii;
+    double last = 0.0;
+    int k_last = 0;
     for (int k = 1; k < frames; ++k) {
       std::fill(hist.begin(), hist.end(), 0);
       int n = 0;
@@ -1093,8 +1113,14 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
         ++hist[static_cast<std::size_t>(phi / bin)];
         ++n;
       }
+      // A door opens from closed and turns at most about 20 degrees from one frame to the
+      // next: the peak is looked for near the angle last found, at first near closed (the arm
+      // reaching in before the door moves lies at any angle).
+      const double reach_rad = 0.35 * (k_last == 0 ? 1 : k - k_last);
+      const int i_lo = std::max(1, static_cast<int>((last - reach_rad) / bin));
+      const int i_hi = std::min(bins - 2, static_cast<int>((last + reach_rad) / bin));
       int peak = 0, at_bin = 0;
-      for (int i = 1; i + 1 < bins; ++i) {
+      for (int i = i_lo; i <= i_hi; ++i) {
         const int v = hist[static_cast<std::size_t>(i - 1)] + hist[static_cast<std::size_t>(i)] +
                       hist[static_cast<std::size_t>(i + 1)];
         if (v > peak) {
@@ -1102,8 +1128,27 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
           at_bin = i;
         }
       }
+      // A panel's points at its angle run out from near the line; a compact patch (a door's
+      // edge seen edge-on, the hand) lies at one angle seen from any line far enough away.
+      if (peak >= 15) {
+        radii.clear();
+        for (const Pt& p : pts[static_cast<std::size_t>(k)]) {
+          if (p.along_z < z_lo || p.along_z > z_hi) continue;
+          const double across = sense * (p.along_y - eta);
+          const double r = std::hypot(across, p.out);
+          if (r < 0.08) continue;
+          const double phi = std::atan2(p.out, across);
+          if (phi < 0.02 || phi >= 1.9) continue;
+          if (std::abs(static_cast<int>(phi / bin) - at_bin) <= 1) radii.push_back(r);
+        }
+        if (percentile(radii, 0.1) > 0.6 * percentile(radii, 0.9)) peak = 0;
+      }
       if (peaks) peaks->emplace_back(peak >= 15 ? (at_bin + 0.5) * bin : -1.0, peak);
-      if (peak >= 15) score += peak;
+      if (peak >= 15) {
+        score += peak;
+        last = (at_bin + 0.5) * bin;
+        k_last = k;
+      }
     }
     return score;
   };
@@ -1119,6 +1164,89 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
     const double sc = score_of(eta, best.sense, nullptr);
     if (sc > best.score) best.score = sc, best.eta = eta;
   }
+  // Binned by angle, a line a few centimetres beside the hinge scores almost as well when the
+  // door turned little (the points near the hinge barely moved and are not among the moved
+  // ones). The door's states meet at the hinge: each frame's panel points (within 2.5 cm of
+  // its ray) are fitted by a line of their own, and where those lines cross the closed plane,
+  // weighted by how steeply they do, is the hinge.
+  for (int iter = 0; iter < 2; ++iter) {
+    std::vector<std::pair<double, int>> peaks;
+    score_of(best.eta, best.sense, &peaks);
+    std::vector<std::pair<double, double>> crossings;  // (along y_A, weight)
+    for (int k = 1; k < frames; ++k) {
+      const double a = peaks[static_cast<std::size_t>(k - 1)].first;
+      if (a <= 0.0) continue;
+      std::vector<Eigen::Vector2d> on;  // (along y_A, out), all the frame's moved cells
+      const auto& m = moved_mask(k);
+      for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+        if (!m[static_cast<std::size_t>(cell)]) continue;
+        const auto p = at(k, cell);
+        if (!p) continue;
+        const Eigen::Vector3d q = *p - o;
+        const double along_z = q.dot(z_A), out = -q.dot(x_A);
+        if (along_z < z_lo || along_z > z_hi) continue;
+        const double across = best.sense * (q.dot(y_A) - best.eta);
+        if (across * std::cos(a) + out * std::sin(a) < 0.05) continue;
+        if (std::abs(-across * std::sin(a) + out * std::cos(a)) < 0.025) {
+          on.emplace_back(q.dot(y_A), out);
+        }
+      }
+      if (on.size() < 30) continue;
+      // The line most of them lie on within 5 mm (mixed depth at the panel's edges and the
+      // handle lie off it), then fitted to those.
+      Eigen::Vector2d mean, dir;
+      {
+        std::mt19937 draw(static_cast<unsigned>(k));
+        std::uniform_int_distribution<std::size_t> pick(0, on.size() - 1);
+        std::size_t most = 0;
+        Eigen::Vector2d best_p = on.front(), best_n(0.0, 1.0);
+        for (int trial = 0; trial < 80; ++trial) {
+          const Eigen::Vector2d a0 = on[pick(draw)], a1 = on[pick(draw)];
+          if ((a1 - a0).norm() < 0.05) continue;
+          const Eigen::Vector2d d = (a1 - a0).normalized(), nrm(-d.y(), d.x());
+          std::size_t n = 0;
+          for (const auto& q : on) n += std::abs((q - a0).dot(nrm)) < 0.005;
+          if (n > most) most = n, best_p = a0, best_n = nrm;
+        }
+        std::vector<Eigen::Vector2d> kept;
+        for (const auto& q : on) {
+          if (std::abs((q - best_p).dot(best_n)) < 0.005) kept.push_back(q);
+        }
+        on.swap(kept);
+        mean = Eigen::Vector2d::Zero();
+        for (const auto& q : on) mean += q;
+        mean /= static_cast<double>(std::max<std::size_t>(1, on.size()));
+        Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+        for (const auto& q : on) cov += (q - mean) * (q - mean).transpose();
+        dir = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvectors().col(1);
+      }
+      if (on.size() < 30 || std::abs(dir.y()) < 0.05) continue;
+      if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+        std::fprintf(stderr, "  frame %d: %zu points, line at %.3f rad crosses at %.3f\n", k,
+                     on.size(), std::atan2(std::abs(dir.y()), std::abs(dir.x())),
+                     mean.x() - mean.y() * dir.x() / dir.y());
+      }
+      crossings.emplace_back(mean.x() - mean.y() * dir.x() / dir.y(),
+                             static_cast<double>(on.size()) * dir.y() * dir.y());
+    }
+    if (crossings.empty()) break;
+    std::sort(crossings.begin(), crossings.end());
+    double half = 0.0, acc = 0.0;
+    for (const auto& [y, w] : crossings) half += 0.5 * w;
+    double eta = crossings.front().first;
+    for (const auto& [y, w] : crossings) {
+      acc += w;
+      eta = y;
+      if (acc >= half) break;
+    }
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "hinge search: %zu frames' lines cross at %.3f (was %.3f)\n",
+                   crossings.size(), eta, best.eta);
+    }
+    if (std::abs(eta - best.eta) > 0.1) break;
+    best.eta = eta;
+  }
+  best.score = score_of(best.eta, best.sense, nullptr);
   std::vector<std::pair<double, int>> peaks;  // per frame from 1: (angle or -1, support)
   score_of(best.eta, best.sense, &peaks);
   HingeFound f;
@@ -2161,6 +2289,20 @@ void Detector::evaluate(Candidate& c) const {
     // seen at a grazing angle, or without depth beyond it). A few centimetres more there are
     // the door's; much more is a neighbour joined to it.
     // A side that runs to the band's limit is joined to something beside the door.
+    // Followed open in only two frames, the panel's extent there still settles a side of the
+    // key frame's that ran on 3 cm or more past it where the closed door in the reference ends
+    // with it (the key frame's plane ran on into something below or above the door).
+    if (c.door_lows.size() == 2) {
+      if (const auto span = closed_door_span(c)) {
+        const double lo = std::min(c.door_lows[0], c.door_lows[1]) - pad;
+        const double hi = std::max(c.door_highs[0], c.door_highs[1]) + pad;
+        if (v0 < lo - 0.03 && std::abs(lo - span->first) < 0.02) v0 = span->first;
+        if (v1 > hi + 0.03 && std::abs(hi - span->second) < 0.02) v1 = span->second;
+        c.door_v0 = v0;
+        c.door_v1 = v1;
+        (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;
+      }
+    }
     if (const auto span = closed_door_span(c)) {
       const double limit_lo = c.door_v0 - 0.05, limit_hi = c.door_v1 + 0.05;
       const double more_lo = v0 - span->first, more_hi = span->second - v1;
@@ -2650,7 +2792,7 @@ DetectionResult Detector::run_lit() {
     // has the others searched too: the door may be the track another candidate failed on.
     for (const Rescue& rescue : rescues) {
       const auto hinge = hinge_search(rescue.first_try);
-      if (!hinge || hinge->explained < 0.3 || hinge->angle < o_.min_angle_rad ||
+      if (!hinge || hinge->explained < 0.05 || hinge->angle < o_.min_angle_rad ||
           static_cast<int>(hinge->cells.size()) < o_.min_moving_points) {
         continue;
       }
@@ -2660,6 +2802,7 @@ DetectionResult Detector::run_lit() {
       again.forced_closed = rescue.first_try.closed;
       again.forced_hinge = std::make_pair(hinge->point, hinge->axis);
       again.forced_angle = hinge->angle;
+      again.hinge_explained = hinge->explained;
       evaluate(again);
       if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
         std::fprintf(stderr, "door from the hinge search: %s %s score %.1f\n",
@@ -2762,6 +2905,16 @@ DetectionResult Detector::run_lit() {
         "so its reach from the hinge is a lower bound";
   }
   if (cut) doubt_cut(r);
+  // A door whose states account for little of what moved in front of the face (its panel seen
+  // in a few frames only, edge-on after them, or the arm taken for a panel): worth a second
+  // look.
+  if (c.h.cls == ArticulationClass::kDoor && c.hinge_explained < 0.3) {
+    r.confidence *= std::max(0.2, std::pow(c.hinge_explained / 0.3, 2.0));
+    r.reason += "; its turn about the hinge accounts for only " +
+                std::to_string(static_cast<int>(std::lround(100.0 * c.hinge_explained))) +
+                " % of what moved in front of the face (the rest is the arm or another part), "
+                "so it is less certain: record again from where more of the panel is seen";
+  }
   // A drawer pulled by hand speeds up and slows down over several frames; a track that covers
   // most of its travel in one step between two frames, standing still in the steps either
   // side of it, is more likely something passing in front or the track switching surfaces.

@@ -856,6 +856,64 @@ TEST(Detector, KeysADrawerApartFromTheForearmHeldParallelToItsFront) {
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
+TEST(Detector, FindsTheHingeOfADoorThatTurnsEdgeOnAfterThreeFrames) {
+  // Seed 2026, sample 19: a door 41 x 17 cm seen from the right, 1.2 m away, opened by 43 deg.
+  // Beyond 18 deg its panel is edge-on to the camera: its planes turned 11 deg over three
+  // frames (too little for a door), and the hinge search took the arm reaching in before the
+  // door moved for a panel at 45 deg ("unknown"). The search now follows the panel from closed,
+  // 20 deg at most a frame, and the panel's extent along the hinge comes from the two open
+  // frames where the closed door in the reference ends with them (the key frame's plane ran
+  // 10 cm on into the drawer below).
+  const Detected d("edge_on_door", 2026, 19);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, PlacesADoorsHingeWhereTheLinesOfItsStatesMeet) {
+  // Seed 2026, sample 31: a door 41 x 33 cm seen from the left, opened by 35 deg, its panel
+  // followed in three frames at 4-14 deg. Binned by angle, a line 5 cm beyond the hinge scored
+  // as well as the hinge (the panel's points near the hinge barely move), and the door came
+  // out 2.4 cm too wide with confidence 0.96. Each frame's panel, fitted by a line of its own,
+  // crosses the closed plane at the hinge.
+  const Detected d("hinge_from_lines", 2026, 31);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  EXPECT_LT(d.e.width_error_m, 0.015);
+}
+
+TEST(Detector, LeavesTheHandOnADoorsEdgeOutOfItsHeight) {
+  // Seed 11, sample 6: a door 26 cm high seen from above, opened by 52 deg, the hand along its
+  // far edge running 9 cm past its end in the frames of its largest angle. Keyed on one of
+  // those frames, the panel's extent along the hinge took the hand in (35 cm). Inside the key
+  // band a sparse bin whose points lie at one distance from the hinge is not the panel.
+  const Detected d("hand_on_edge", 11, 6);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_NEAR(d.m.height_m, d.rec.truth.json["height_m"].get<double>(), 0.02);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, KeepsTheThinlySeenTopOfADoorsPanelInItsHeight) {
+  // Seed 7, sample 48: a door seen 53 deg off its normal, opened by 52 deg; in its last frames
+  // the panel's upper half shows as a few points per band along the hinge, at one distance
+  // from it. Those bins are sparse against the panel's own (dense), not the hand: the height
+  // stays 28.5 cm.
+  const Detected d("thin_top", 7, 48);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_NEAR(d.m.height_m, d.rec.truth.json["height_m"].get<double>(), 0.02);
+}
+
+TEST(Detector, DoubtsADoorWhoseTurnAccountsForLittleOfWhatMoved) {
+  // Seed 11, sample 1: a dark door (no depth) opened by 56 deg, the arm bent at the elbow in
+  // front of the wall beside it. The hinge search, taking doors that account for 5 % of the
+  // moved points (edge-on panels), took the forearm swinging about the upper arm for a door
+  // with confidence 1.0. Its turn accounts for 15 % of what moved: confidence falls with that
+  // share below 30 %, and the operator is asked for another recording.
+  const Detected d("arm_as_door", 11, 1);
+  if (!d.e.success) {
+    EXPECT_LT(d.m.confidence, 0.5) << d.m.reason;
+  }
+}
+
 TEST(Detector, ClosesADrawerSeenFromBelowOntoThePlaneParallelToItsOpenFront) {
   // Seed 11, sample 161: a drawer seen from below, 1.2 m away. Opened by 27 cm, its front
   // covers mostly the wall beyond the closed front in the first frame; a plane fitted freely to
