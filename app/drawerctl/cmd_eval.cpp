@@ -122,9 +122,9 @@ int eval_detect(const EvalDetectOptions& o) {
   const auto& t = ev.thresholds;
   std::cout << "\nsuccess: class right, handle height and depth within " << t.handle_height_m * 100
             << " cm, axis within " << t.axis_deg << " deg, width and height within "
-            << t.size_m * 100
-            << " cm; confident wrong: not a success, not unknown, confidence >= " << t.confident
-            << "\n";
+            << t.size_m * 100 << " cm, a door's hinge within " << t.hinge_m * 100
+            << " cm across the front; confident wrong: not a success, not unknown, confidence >= "
+            << t.confident << "\n";
   print_metrics_header();
   print_metrics_row("overall", ev.overall);
   std::vector<std::string> names;

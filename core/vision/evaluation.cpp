@@ -253,12 +253,20 @@ SampleErrors compare_detection(const DetectionResult& detection, const GroundTru
       diffs.push_back(std::abs(states[i] - (truth.states[i] - truth.states.front())));
     }
     e.state_error = median_of(std::move(diffs));
+    if (truth.cls == ArticulationClass::kDoor && truth.hinge_point_C) {
+      const Eigen::Vector3d y_true = truth.T_C_A.block<3, 1>(0, 1).normalized();
+      e.hinge_error_m = detection.hinge_point_C
+                            ? finite_or_inf(std::abs(
+                                  (*detection.hinge_point_C - *truth.hinge_point_C).dot(y_true)))
+                            : kInf;
+    }
   }
 
   e.success = e.class_correct && e.handle_height_error_m <= thresholds.handle_height_m &&
               e.handle_depth_error_m <= thresholds.handle_depth_m &&
               e.axis_error_deg <= thresholds.axis_deg && e.width_error_m <= thresholds.size_m &&
-              e.height_error_m <= thresholds.size_m;
+              e.height_error_m <= thresholds.size_m &&
+              (!e.hinge_error_m || *e.hinge_error_m <= thresholds.hinge_m);
   e.confident_wrong = !e.success && detection.confidence >= thresholds.confident;
   return e;
 }
@@ -479,6 +487,7 @@ json evaluation_json(const DatasetEvaluation& ev) {
                        {"handle_depth_error_m", number_json(e.handle_depth_error_m)},
                        {"handle_detected", e.handle_detected},
                        {"state_error", optional_json(e.state_error)},
+                       {"hinge_error_m", optional_json(e.hinge_error_m)},
                        {"load_s", s.load_s},
                        {"detect_s", s.detect_s}});
   }
@@ -489,6 +498,7 @@ json evaluation_json(const DatasetEvaluation& ev) {
             {"handle_depth_m", t.handle_depth_m},
             {"axis_deg", t.axis_deg},
             {"size_m", t.size_m},
+            {"hinge_m", t.hinge_m},
             {"confident", t.confident}}},
           {"overall", group_metrics_json(ev.overall)},
           {"groups", groups},

@@ -63,6 +63,9 @@ struct EvaluationThresholds {
   double handle_depth_m = 0.01;   // along x_A
   double axis_deg = 3.0;
   double size_m = 0.02;  // width and height each
+  // Doors: the hinge's place across the front (along the true y_A); a hinge on the wrong side
+  // opens the door the wrong way.
+  double hinge_m = 0.03;
   // A non-unknown answer that is not a success is "confident wrong" when its confidence is at
   // least this: the detector claimed a model that would send the robot to the wrong place.
   double confident = 0.5;
@@ -89,6 +92,10 @@ struct SampleErrors {
   // Median over frames of |state - true state|, both relative to the first frame; metres for a
   // drawer, rad for a door; only when the class is right and both have states.
   std::optional<double> state_error;
+  // Doors answered as doors: |(hinge point detected - true) . y_A(true)|, the hinge's place
+  // across the front (its depth is left out: the detector's hinge lies in the front's plane,
+  // the true one behind it by the door's thickness). A door without a hinge is infinitely off.
+  std::optional<double> hinge_error_m;
   bool success = false;
   bool confident_wrong = false;
 };

@@ -145,6 +145,42 @@ TEST(CompareDetection, SizeLimitsAreTwoCentimetres) {
   EXPECT_FALSE(e.success);
 }
 
+TEST(CompareDetection, ADoorsHingeMustBeOnItsSideOfTheFront) {
+  // A door 50 cm wide hinged at its left edge (+y_A), the true hinge 2 cm behind the face.
+  GroundTruth gt = front_truth();
+  gt.cls = ArticulationClass::kDoor;
+  gt.states = {0.0, 0.0, 0.3, 0.6};
+  const Eigen::Vector3d x = axis_of(gt.T_C_A, 0), y = axis_of(gt.T_C_A, 1),
+                        o = axis_of(gt.T_C_A, 3);
+  gt.hinge_point_C = o + 0.25 * y + 0.02 * x;
+  gt.hinge_axis_C = axis_of(gt.T_C_A, 2);
+  DetectionResult d = exact(gt);
+  d.states_m.clear();
+  for (double s : gt.states) d.states_rad.push_back(s);
+  // In the front's plane at the same edge: its depth is not counted.
+  d.hinge_point_C = o + 0.25 * y + 0.1 * axis_of(gt.T_C_A, 2);
+  SampleErrors e = compare_detection(d, gt);
+  ASSERT_TRUE(e.hinge_error_m.has_value());
+  EXPECT_NEAR(*e.hinge_error_m, 0.0, 1e-12);
+  EXPECT_TRUE(e.success);
+  d.hinge_point_C = o + 0.225 * y;  // 2.5 cm in from the edge
+  e = compare_detection(d, gt);
+  EXPECT_NEAR(*e.hinge_error_m, 0.025, 1e-12);
+  EXPECT_TRUE(e.success);
+  // The same door hinged at its other edge opens the other way: every other error is zero.
+  d.hinge_point_C = o - 0.25 * y;
+  e = compare_detection(d, gt);
+  EXPECT_NEAR(*e.hinge_error_m, 0.5, 1e-12);
+  EXPECT_FALSE(e.success);
+  EXPECT_TRUE(e.confident_wrong);
+  d.hinge_point_C.reset();
+  e = compare_detection(d, gt);
+  EXPECT_TRUE(std::isinf(*e.hinge_error_m));
+  EXPECT_FALSE(e.success);
+  // Drawers have none.
+  EXPECT_FALSE(compare_detection(exact(front_truth()), front_truth()).hinge_error_m.has_value());
+}
+
 TEST(CompareDetection, UnknownIsNeitherSuccessNorConfidentWrong) {
   const GroundTruth gt = front_truth();
   DetectionResult d;
