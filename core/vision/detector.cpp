@@ -1195,6 +1195,7 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
       // The line most of them lie on within 5 mm (mixed depth at the panel's edges and the
       // handle lie off it), then fitted to those.
       Eigen::Vector2d mean, dir;
+      double share = 0.0;
       {
         std::mt19937 draw(static_cast<unsigned>(k));
         std::uniform_int_distribution<std::size_t> pick(0, on.size() - 1);
@@ -1212,6 +1213,7 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
         for (const auto& q : on) {
           if (std::abs((q - best_p).dot(best_n)) < 0.005) kept.push_back(q);
         }
+        share = static_cast<double>(kept.size()) / static_cast<double>(on.size());
         on.swap(kept);
         mean = Eigen::Vector2d::Zero();
         for (const auto& q : on) mean += q;
@@ -1220,10 +1222,12 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
         for (const auto& q : on) cov += (q - mean) * (q - mean).transpose();
         dir = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvectors().col(1);
       }
-      if (on.size() < 30 || std::abs(dir.y()) < 0.05) continue;
+      // A panel is a line (most of the points near its ray lie within 5 mm of one); the arm's
+      // section, an arc, is not (at most about half of them).
+      if (on.size() < 30 || share < 0.65 || std::abs(dir.y()) < 0.05) continue;
       if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
-        std::fprintf(stderr, "  frame %d: %zu points, line at %.3f rad crosses at %.3f\n", k,
-                     on.size(), std::atan2(std::abs(dir.y()), std::abs(dir.x())),
+        std::fprintf(stderr, "  frame %d: %zu points (%.2f), line at %.3f rad crosses at %.3f\n", k,
+                     on.size(), share, std::atan2(std::abs(dir.y()), std::abs(dir.x())),
                      mean.x() - mean.y() * dir.x() / dir.y());
       }
       crossings.emplace_back(mean.x() - mean.y() * dir.x() / dir.y(),
@@ -1253,33 +1257,61 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
   f.axis = z_A;
   f.point = o + y_A * best.eta;
   f.explained = best.score / static_cast<double>(total);
-  // The key frame: the best-supported panel; the largest angle: among the well-supported ones
-  // (a few of the arm's points at one angle in a frame with the door closed are not the door).
+  // The panel's cells at an angle in a frame (within 1.5 cm of its plane) and their distances
+  // from the line.
+  const auto panel_cells = [&](int k, double angle, std::vector<double>& radii) {
+    std::vector<int> cells;
+    radii.clear();
+    const auto& m = moved_mask(k);
+    for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
+      if (!m[static_cast<std::size_t>(cell)]) continue;
+      const auto p = at(k, cell);
+      if (!p) continue;
+      const Eigen::Vector3d q = *p - f.point;
+      const double across = best.sense * q.dot(y_A), out = -q.dot(x_A);
+      const double r = std::hypot(across, out);
+      if (r < 0.03) continue;
+      if (std::abs(std::atan2(out, across) - angle) * r < 0.015) {
+        cells.push_back(cell);
+        radii.push_back(r);
+      }
+    }
+    return cells;
+  };
+  // The largest angle: among the well-supported frames (a few of the arm's points at one angle
+  // in a frame with the door closed are not the door). The key frame: the best-supported of
+  // them whose cells run in to near the line (the upper arm beside a door edge-on to the
+  // camera can outnumber the panel's strip, far from the hinge); else the best-supported.
   int most = 0;
   for (const auto& [a, n] : peaks) {
     if (a > 0.0) most = std::max(most, n);
   }
   f.angle = -1.0;
+  std::vector<int> well;
   for (int k = 1; k < frames; ++k) {
     const auto [a, n] = peaks[static_cast<std::size_t>(k - 1)];
     if (a <= 0.0 || 2 * n < most) continue;
-    if (n == most && f.frame == 0) f.frame = k;
+    well.push_back(k);
     f.angle = std::max(f.angle, a);
   }
-  if (f.angle <= 0.0 || f.frame == 0) return std::nullopt;
-  const double key_angle = peaks[static_cast<std::size_t>(f.frame - 1)].first;
-  // The panel's cells at that angle in that frame (within 1.5 cm of its plane).
-  const Eigen::Vector3d& u = y_A;
-  const auto& m = moved_mask(f.frame);
-  for (int cell = 0; cell < static_cast<int>(m.size()); ++cell) {
-    if (!m[static_cast<std::size_t>(cell)]) continue;
-    const auto p = at(f.frame, cell);
-    if (!p) continue;
-    const Eigen::Vector3d q = *p - f.point;
-    const double across = best.sense * q.dot(u), out = -q.dot(x_A);
-    const double r = std::hypot(across, out);
-    if (r < 0.03) continue;
-    if (std::abs(std::atan2(out, across) - key_angle) * r < 0.015) f.cells.push_back(cell);
+  if (f.angle <= 0.0 || well.empty()) return std::nullopt;
+  std::stable_sort(well.begin(), well.end(), [&](int x, int y) {
+    return peaks[static_cast<std::size_t>(x - 1)].second >
+           peaks[static_cast<std::size_t>(y - 1)].second;
+  });
+  std::vector<double> radii;
+  for (int k : well) {
+    std::vector<int> cells = panel_cells(k, peaks[static_cast<std::size_t>(k - 1)].first, radii);
+    if (f.frame == 0) {
+      f.frame = k;
+      f.cells = cells;
+    }
+    if (radii.size() >= 20 &&
+        percentile(radii, 0.05) <= std::max(0.12, 0.3 * percentile(radii, 0.95))) {
+      f.frame = k;
+      f.cells = std::move(cells);
+      break;
+    }
   }
   if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
     std::fprintf(stderr,

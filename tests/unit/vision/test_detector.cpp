@@ -86,7 +86,8 @@ std::string describe(const vision::SampleErrors& e) {
   return "axis " + std::to_string(e.axis_error_deg) + " deg, width " +
          std::to_string(e.width_error_m) + " m, height " + std::to_string(e.height_error_m) +
          " m, grasp height " + std::to_string(e.handle_height_error_m) + " m, depth " +
-         std::to_string(e.handle_depth_error_m) + " m";
+         std::to_string(e.handle_depth_error_m) + " m" +
+         (e.hinge_error_m ? ", hinge " + std::to_string(*e.hinge_error_m) + " m" : "");
 }
 
 // Detection with "up" as the robot knows it.
@@ -879,6 +880,20 @@ TEST(Detector, PlacesADoorsHingeWhereTheLinesOfItsStatesMeet) {
   ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
   EXPECT_TRUE(d.e.success) << describe(d.e);
   EXPECT_LT(d.e.width_error_m, 0.015);
+}
+
+TEST(Detector, KeysADoorFromTheHingeSearchWhereItsPanelReachesTheHinge) {
+  // Seed 11, sample 63: a door seen from the left, opened by 49 deg, edge-on to the camera
+  // from about 25 deg, the upper arm held upright beside its free edge. In the frame of most
+  // support the "panel" at 45 deg was the upper arm, starting 38 cm from the hinge (refused);
+  // the key frame is now the best-supported one whose cells run in to near the hinge. Its
+  // line, an arc at most half of whose points lie within 5 mm of one line, also no longer
+  // pulls the hinge 3.4 cm off the lines of the panel's states.
+  const Detected d("arm_beside_edge", 11, 63);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  ASSERT_TRUE(d.e.hinge_error_m.has_value());
+  EXPECT_LT(*d.e.hinge_error_m, 0.02);
 }
 
 TEST(Detector, LeavesTheHandOnADoorsEdgeOutOfItsHeight) {
