@@ -2737,6 +2737,10 @@ DetectionResult Detector::run_lit() {
         again.region = c.door_cells[static_cast<std::size_t>(k_open)];
         again.track_turn_rad = std::max(c.track_turn_rad, *most);
         again.other_state = c.closed;
+        // The door turned from the closed plane found first (its angles were measured from
+        // it); behind the open panel's cells the reference may show another surface (the wall
+        // beside the cabinet: seed 2026, sample 53, 33 deg off).
+        if (c.closed_found) again.forced_closed = c.closed;
         evaluate(again);
         if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
           std::fprintf(stderr, "door keyed again at frame %d: %s %s score %.1f (was %s %.1f)\n",

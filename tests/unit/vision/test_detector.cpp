@@ -896,6 +896,18 @@ TEST(Detector, KeysADoorFromTheHingeSearchWhereItsPanelReachesTheHinge) {
   EXPECT_LT(*d.e.hinge_error_m, 0.02);
 }
 
+TEST(Detector, KeepsTheClosedPlaneADoorTurnedFromWhenKeyedAgainAtItsOpenFrame) {
+  // Seed 2026, sample 53: a door 83 cm wide seen from the right, 1.7 m away, opened by 63 deg.
+  // Its track's key plane fell short of the hinge, so the door was evaluated again from the
+  // frame of its largest angle; behind the open panel's cells there the reference shows the
+  // wall beside the cabinet, which became the "closed plane": the front's normal 33 deg off.
+  // The door turned from the closed plane found first, and keeps it.
+  const Detected d("rekey_closed", 2026, 53);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_LT(d.e.axis_error_deg, 3.0);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
 TEST(Detector, LeavesTheHandOnADoorsEdgeOutOfItsHeight) {
   // Seed 11, sample 6: a door 26 cm high seen from above, opened by 52 deg, the hand along its
   // far edge running 9 cm past its end in the frames of its largest angle. Keyed on one of
