@@ -1100,18 +1100,21 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
     std::vector<double> radii;
     double last = 0.0;
     int k_last = 0;
+    // A point's distance from the line and angle about it, where it takes part in the vote
+    // (within the band along the line, away from it, in front of the plane).
+    const auto polar = [&](const Pt& p, double& r, double& phi) {
+      if (p.along_z < z_lo || p.along_z > z_hi) return false;
+      const double across = sense * (p.along_y - eta);
+      r = std::hypot(across, p.out);
+      if (r < 0.08) return false;
+      phi = std::atan2(p.out, across);
+      return phi >= 0.02 && phi < 1.9;
+    };
     for (int k = 1; k < frames; ++k) {
       std::fill(hist.begin(), hist.end(), 0);
-      int n = 0;
+      double r = 0.0, phi = 0.0;
       for (const Pt& p : pts[static_cast<std::size_t>(k)]) {
-        if (p.along_z < z_lo || p.along_z > z_hi) continue;
-        const double across = sense * (p.along_y - eta);
-        const double r = std::hypot(across, p.out);
-        if (r < 0.08) continue;
-        const double phi = std::atan2(p.out, across);
-        if (phi < 0.02 || phi >= 1.9) continue;
-        ++hist[static_cast<std::size_t>(phi / bin)];
-        ++n;
+        if (polar(p, r, phi)) ++hist[static_cast<std::size_t>(phi / bin)];
       }
       // A door opens from closed and turns at most about 20 degrees from one frame to the
       // next: the peak is looked for near the angle last found, at first near closed (the arm
@@ -1133,13 +1136,9 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
       if (peak >= 15) {
         radii.clear();
         for (const Pt& p : pts[static_cast<std::size_t>(k)]) {
-          if (p.along_z < z_lo || p.along_z > z_hi) continue;
-          const double across = sense * (p.along_y - eta);
-          const double r = std::hypot(across, p.out);
-          if (r < 0.08) continue;
-          const double phi = std::atan2(p.out, across);
-          if (phi < 0.02 || phi >= 1.9) continue;
-          if (std::abs(static_cast<int>(phi / bin) - at_bin) <= 1) radii.push_back(r);
+          if (polar(p, r, phi) && std::abs(static_cast<int>(phi / bin) - at_bin) <= 1) {
+            radii.push_back(r);
+          }
         }
         if (percentile(radii, 0.1) > 0.6 * percentile(radii, 0.9)) peak = 0;
       }
