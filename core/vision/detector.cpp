@@ -1224,13 +1224,12 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
       // A panel is a line (most of the points near its ray lie within 5 mm of one); the arm's
       // section, an arc, is not (at most about half of them).
       if (on.size() < 30 || share < 0.65 || std::abs(dir.y()) < 0.05) continue;
+      const double crossing = mean.x() - mean.y() * dir.x() / dir.y();
       if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
         std::fprintf(stderr, "  frame %d: %zu points (%.2f), line at %.3f rad crosses at %.3f\n", k,
-                     on.size(), share, std::atan2(std::abs(dir.y()), std::abs(dir.x())),
-                     mean.x() - mean.y() * dir.x() / dir.y());
+                     on.size(), share, std::atan2(std::abs(dir.y()), std::abs(dir.x())), crossing);
       }
-      crossings.emplace_back(mean.x() - mean.y() * dir.x() / dir.y(),
-                             static_cast<double>(on.size()) * dir.y() * dir.y());
+      crossings.emplace_back(crossing, static_cast<double>(on.size()) * dir.y() * dir.y());
     }
     if (crossings.empty()) break;
     std::sort(crossings.begin(), crossings.end());
@@ -1249,9 +1248,8 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
     if (std::abs(eta - best.eta) > 0.1) break;
     best.eta = eta;
   }
-  best.score = score_of(best.eta, best.sense, nullptr);
   std::vector<std::pair<double, int>> peaks;  // per frame from 1: (angle or -1, support)
-  score_of(best.eta, best.sense, &peaks);
+  best.score = score_of(best.eta, best.sense, &peaks);
   HingeFound f;
   f.axis = z_A;
   f.point = o + y_A * best.eta;
