@@ -746,6 +746,346 @@ SilhouetteFit fit_dark_motion(const DepthSequence& s, const DarkFrameCells& cell
   return best;
 }
 
+namespace {
+
+// A handle's visible surface's centre, moved to where it is gripped (as find_handle does for lit
+// fronts); nullopt where that lies outside the front (centre0, axes, width x height).
+std::optional<Eigen::Vector3d> grip_point(const Island& handle, const Eigen::Vector3d& centre0,
+                                          const Eigen::Vector3d& x_A, const Eigen::Vector3d& y_A,
+                                          const Eigen::Vector3d& z_A, double width, double height) {
+  std::vector<double> outs, ys, zs;
+  for (const auto& p : handle.points) {
+    outs.push_back(-(p - centre0).dot(x_A));
+    ys.push_back((p - centre0).dot(y_A));
+    zs.push_back((p - centre0).dot(z_A));
+  }
+  const double longest = std::max(percentile(ys, 0.98) - percentile(ys, 0.02),
+                                  percentile(zs, 0.98) - percentile(zs, 0.02));
+  Eigen::Vector3d c = handle.centroid;
+  const double along = -(c - centre0).dot(x_A);
+  c += x_A * (along - detail::handle_grip_out(outs, longest));
+  const Eigen::Vector3d q = c - centre0;
+  if (std::abs(q.dot(y_A)) < 0.5 * width && std::abs(q.dot(z_A)) < 0.5 * height) return c;
+  return std::nullopt;
+}
+
+// The sides of a drawer's front (alo, ahi along y_A, blo, bhi along z_A, on the front's face)
+// where the hole it shares with other fronts (whose handles lie inside it) holds no gap to show
+// them: each side towards a neighbour's handle, somewhere between the two handles, where the
+// front pulled out to its handle's state in the open frames explains them best (fit_dark_motion's
+// misfit, summed). nullopt where the frames do not pin a side down (no opening seen against
+// anything with depth).
+struct MotionSplit {
+  std::array<double, 4> side{};
+  std::array<bool, 4> moved{};  // sides set between two handles
+};
+
+std::optional<MotionSplit> split_by_motion(const DepthSequence& s, const Grid& g,
+                                           const std::vector<float>& reference, double front_d,
+                                           double thickness, const Eigen::Vector3d& x_A,
+                                           const Eigen::Vector3d& y_A, const Eigen::Vector3d& z_A,
+                                           const std::vector<double>& states, const Island& handle,
+                                           const std::vector<Island>& islands,
+                                           const std::vector<std::size_t>& neighbours,
+                                           const std::array<double, 4>& outline) {
+  const int frames = static_cast<int>(states.size());
+  const auto extent = [](const Island& isl, const Eigen::Vector3d& axis) {
+    double lo = 1e9, hi = -1e9;
+    for (const auto& p : isl.points) lo = std::min(lo, p.dot(axis)), hi = std::max(hi, p.dot(axis));
+    return std::pair<double, double>(lo, hi);
+  };
+  // Each side's range: beyond the moving handle, short of the nearest neighbour's.
+  struct Range {
+    bool free = false;
+    double lo = 0.0, hi = 0.0;
+  };
+  std::array<Range, 4> range;
+  constexpr double kClear = 0.01;  // a front's edge clears its handle by at least this
+  for (const std::size_t i : neighbours) {
+    const Island& nb = islands[i];
+    const Eigen::Vector3d d = nb.centroid - handle.centroid;
+    const bool stacked = std::abs(d.dot(z_A)) >= std::abs(d.dot(y_A));
+    const Eigen::Vector3d& axis = stacked ? z_A : y_A;
+    const bool low = d.dot(axis) < 0.0;
+    const auto side = static_cast<std::size_t>((stacked ? 2 : 0) + (low ? 0 : 1));
+    const auto [h0, h1] = extent(handle, axis);
+    const auto [n0, n1] = extent(nb, axis);
+    Range& r = range[side];
+    const double lo = low ? n1 + kClear : h1 + kClear, hi = low ? h0 - kClear : n0 - kClear;
+    if (!r.free) {
+      r = {true, lo, hi};
+    } else {
+      r.lo = std::max(r.lo, lo);  // the nearest neighbour bounds it
+      r.hi = std::min(r.hi, hi);
+    }
+  }
+  for (const Range& r : range) {
+    if (r.free && r.hi - r.lo < 0.02) return std::nullopt;  // handles too close to split
+  }
+  // Up to five open frames (the handle at half its travel or more), spread over them.
+  const double most = *std::max_element(states.begin(), states.end());
+  std::vector<int> open;
+  for (int k = 1; k < frames; ++k) {
+    if (states[static_cast<std::size_t>(k)] >= 0.5 * most) open.push_back(k);
+  }
+  if (open.empty()) return std::nullopt;
+  std::vector<int> use;
+  const std::size_t n_use = std::min<std::size_t>(5, open.size());
+  for (std::size_t i = 0; i < n_use; ++i) use.push_back(open[i * open.size() / n_use]);
+  const auto misfit = [&](const std::array<double, 4>& sd) -> long {
+    DarkFrontBox box;
+    box.centre0 = y_A * (0.5 * (sd[0] + sd[1])) + z_A * (0.5 * (sd[2] + sd[3])) + x_A * front_d;
+    box.x_A = x_A, box.y_A = y_A, box.z_A = z_A;
+    box.width = sd[1] - sd[0], box.height = sd[3] - sd[2], box.thickness = thickness;
+    long total = 0;
+    for (const int k : use) {
+      const double st = states[static_cast<std::size_t>(k)];
+      const DarkFrameCells c = dark_frame_cells(s, k, g, box, &reference, nullptr, 255);
+      const SilhouetteFit fit =
+          fit_dark_motion(s, c, box, DarkMotion{}, std::max(0.0, st - 0.1), st + 0.03);
+      if (fit.error_cells < 0) return -1;
+      total += fit.error_cells;
+    }
+    return total;
+  };
+  MotionSplit out;
+  out.side = outline;
+  for (std::size_t sd = 0; sd < 4; ++sd) {
+    if (!range[sd].free) continue;
+    out.moved[sd] = true;
+    out.side[sd] = 0.5 * (range[sd].lo + range[sd].hi);
+  }
+  // Each free side in turn, the others held; twice round. The misfit along the side last
+  // scanned says how clearly it is pinned down.
+  constexpr double kStep = 0.01;
+  std::array<long, 4> best_err{-1, -1, -1, -1}, far_err{-1, -1, -1, -1};
+  for (int round = 0; round < 2; ++round) {
+    for (std::size_t sd = 0; sd < 4; ++sd) {
+      if (!range[sd].free) continue;
+      std::vector<std::pair<double, long>> tried;
+      for (double at = range[sd].lo; at <= range[sd].hi + 1e-9; at += kStep) {
+        std::array<double, 4> trial = out.side;
+        trial[sd] = at;
+        if (trial[1] - trial[0] < 0.05 || trial[3] - trial[2] < 0.05) continue;
+        const long e = misfit(trial);
+        if (e < 0) return std::nullopt;
+        tried.emplace_back(at, e);
+      }
+      if (tried.empty()) return std::nullopt;
+      const auto b = std::min_element(tried.begin(), tried.end(), [](const auto& x, const auto& y) {
+        return x.second < y.second;
+      });
+      // At an end of its range, the fit wants the side past a handle: not a split it explains.
+      if (b == tried.begin() || b + 1 == tried.end()) return std::nullopt;
+      out.side[sd] = b->first;
+      best_err[sd] = b->second;
+      far_err[sd] = -1;
+      for (const auto& [at, e] : tried) {
+        if (std::abs(at - b->first) < 0.03 - 1e-9) continue;
+        if (far_err[sd] < 0 || e < far_err[sd]) far_err[sd] = e;
+      }
+      if (debug()) {
+        std::fprintf(stderr, "  split side %zu (%.3f..%.3f): best %.3f (%ld), 3 cm off %ld:", sd,
+                     range[sd].lo, range[sd].hi, b->first, b->second, far_err[sd]);
+        for (const auto& [at, e] : tried) std::fprintf(stderr, " %.2f:%ld", at, e);
+        std::fprintf(stderr, "\n");
+      }
+    }
+  }
+  if (debug()) {
+    std::fprintf(stderr, "  split: sides %.3f %.3f %.3f %.3f\n", out.side[0], out.side[1],
+                 out.side[2], out.side[3]);
+  }
+  for (std::size_t sd = 0; sd < 4; ++sd) {
+    if (!range[sd].free) continue;
+    // Pinned: 3 cm away the misfit is clearly worse.
+    if (far_err[sd] >= 0 && far_err[sd] < best_err[sd] + 20) {
+      return std::nullopt;
+    }
+  }
+  return out;
+}
+
+// A dark door found by what its opening revealed. Where the closed front left a hole in the
+// depth image, the cabinet's face (or what lies behind it) shows once the panel has turned away:
+// that patch, in the frame where it is largest, spans the door's height (a vertical hinge) and
+// runs in from its free edge. The hinge lies beyond its other end, where the panel turned about
+// it (its silhouette fitted freely in the open frames) explains them best. It needs no handle:
+// the door's may be under the demonstrator's hand, or lost as it swings.
+struct RevealedDoor {
+  std::array<double, 4> side{};  // alo, ahi (y_A), blo, bhi (z_A), on the front's face
+  int hinge = 0;                 // 0: at alo, 1: at ahi
+  std::vector<double> states;    // rad
+  long misfit = 0, closed_misfit = 0;
+  int revealed_cells = 0, frame = 0;
+};
+
+std::optional<RevealedDoor> find_revealed_door(const DepthSequence& s, const Grid& g,
+                                               const std::vector<float>& reference,
+                                               const std::vector<char>& outline, const Plane& P,
+                                               double thickness, const Eigen::Vector3d& x_A,
+                                               const Eigen::Vector3d& y_A,
+                                               const Eigen::Vector3d& z_A) {
+  const auto& in = s.intrinsics;
+  const int frames = static_cast<int>(s.depth_m.size());
+  const std::size_t cells = outline.size();
+  const auto revealed_at = [&](std::size_t i, int k) -> std::optional<Eigen::Vector3d> {
+    if (!outline[i]) return std::nullopt;
+    const int u = static_cast<int>(i) % g.cols * g.step, v = static_cast<int>(i) / g.cols * g.step;
+    const std::size_t px = static_cast<std::size_t>(v) * s.width() + u;
+    if (std::isfinite(reference[px])) return std::nullopt;
+    const float z = s.depth_m[static_cast<std::size_t>(k)][px];
+    if (!std::isfinite(z)) return std::nullopt;
+    const Eigen::Vector3d X((u - in.cx) / in.fx * z, (v - in.cy) / in.fy * z, z);
+    if (P.distance(X) < -0.01) return std::nullopt;  // in front of the face: the arm
+    return X;
+  };
+  std::vector<int> count(static_cast<std::size_t>(frames), 0);
+  int most = 1;
+  for (int k = 1; k < frames; ++k) {
+    for (std::size_t i = 0; i < cells; ++i)
+      count[static_cast<std::size_t>(k)] += !!revealed_at(i, k);
+    if (count[static_cast<std::size_t>(k)] > count[static_cast<std::size_t>(most)]) most = k;
+  }
+  constexpr int kMinRevealed = 300;  // grid cells
+  if (count[static_cast<std::size_t>(most)] < kMinRevealed) return std::nullopt;
+  std::vector<char> mask(cells, 0);
+  for (std::size_t i = 0; i < cells; ++i) mask[i] = !!revealed_at(i, most);
+  auto parts = components(mask, g);
+  const auto largest = std::max_element(
+      parts.begin(), parts.end(), [](const auto& a, const auto& b) { return a.size() < b.size(); });
+  if (largest == parts.end() || static_cast<int>(largest->size()) < kMinRevealed) {
+    return std::nullopt;
+  }
+  std::vector<double> as, bs;
+  for (const int c : *largest) {
+    const Eigen::Vector3d X = *revealed_at(static_cast<std::size_t>(c), most);
+    as.push_back(X.dot(y_A));
+    bs.push_back(X.dot(z_A));
+  }
+  const auto [ra0, ra1] = side_extent(as, bs);
+  const auto [rb0, rb1] = side_extent(bs, as);
+  if (rb1 - rb0 < 0.05 || ra1 - ra0 < 0.02) return std::nullopt;
+  // Up to three open frames (half the largest patch or more) for the search, spread over them.
+  std::vector<int> open;
+  for (int k = 1; k < frames; ++k) {
+    if (count[static_cast<std::size_t>(k)] * 2 >= count[static_cast<std::size_t>(most)]) {
+      open.push_back(k);
+    }
+  }
+  std::vector<int> use;
+  const std::size_t n_use = std::min<std::size_t>(3, open.size());
+  for (std::size_t i = 0; i < n_use; ++i) use.push_back(open[i * open.size() / n_use]);
+  struct Hypothesis {
+    DarkFrontBox box;
+    DarkMotion motion;
+  };
+  const auto hypothesis = [&](int hinge, double at) {
+    Hypothesis h;
+    const double lo = hinge == 0 ? at : ra0, hi = hinge == 0 ? ra1 : at;
+    h.box.centre0 = y_A * (0.5 * (lo + hi)) + z_A * (0.5 * (rb0 + rb1)) + x_A * (P.d - thickness);
+    h.box.x_A = x_A, h.box.y_A = y_A, h.box.z_A = z_A;
+    h.box.width = hi - lo, h.box.height = rb1 - rb0, h.box.thickness = thickness;
+    h.motion.door = true;
+    h.motion.hinge_point = y_A * at + z_A * (0.5 * (rb0 + rb1)) + x_A * P.d;
+    h.motion.hinge_axis = hinge == 0 ? z_A : Eigen::Vector3d(-z_A);
+    return h;
+  };
+  constexpr double kMaxAngle = 1.75, kMaxWidth = 1.2;
+  const auto misfit = [&](const Hypothesis& h, const std::vector<int>& ks, long* closed,
+                          std::vector<double>* states) -> long {
+    long total = 0;
+    if (closed != nullptr) *closed = 0;
+    for (const int k : ks) {
+      const DarkFrameCells c = dark_frame_cells(s, k, g, h.box, &reference, nullptr, 255);
+      const SilhouetteFit fit = fit_dark_motion(s, c, h.box, h.motion, 0.0, kMaxAngle);
+      if (fit.error_cells < 0) return -1;
+      total += fit.error_cells;
+      if (closed != nullptr) *closed += fit.closed_error_cells;
+      if (states != nullptr) (*states)[static_cast<std::size_t>(k)] = fit.state;
+    }
+    return total;
+  };
+  // Each side: the hinge from the patch's end out to a door kMaxWidth wide, 3 cm apart, then
+  // to 1 cm about the best.
+  struct Best {
+    double at = 0.0;
+    long err = -1, far = -1;
+    bool at_end = false;
+  };
+  std::array<Best, 2> best;
+  for (int hinge = 0; hinge < 2; ++hinge) {
+    const double near = hinge == 0 ? ra0 : ra1, dir = hinge == 0 ? -1.0 : 1.0;
+    const double reach = kMaxWidth - (ra1 - ra0);
+    std::vector<std::pair<double, long>> tried;
+    for (double off = 0.0; off <= reach + 1e-9; off += 0.03) {
+      const long e = misfit(hypothesis(hinge, near + dir * off), use, nullptr, nullptr);
+      if (e < 0) break;
+      tried.emplace_back(off, e);
+    }
+    if (tried.empty()) continue;
+    const auto coarse =
+        std::min_element(tried.begin(), tried.end(),
+                         [](const auto& x, const auto& y) { return x.second < y.second; });
+    const double c_off = coarse->first;
+    const bool last = coarse + 1 == tried.end() && tried.size() > 1;
+    for (double off = c_off - 0.02; off <= c_off + 0.02 + 1e-9; off += 0.01) {
+      if (off < -1e-9 || std::abs(off - c_off) < 1e-9) continue;
+      const long e = misfit(hypothesis(hinge, near + dir * off), use, nullptr, nullptr);
+      if (e >= 0) tried.emplace_back(off, e);
+    }
+    const auto b = std::min_element(tried.begin(), tried.end(), [](const auto& x, const auto& y) {
+      return x.second < y.second;
+    });
+    Best& out = best[static_cast<std::size_t>(hinge)];
+    out.at = near + dir * b->first;
+    out.err = b->second;
+    out.at_end = last;
+    for (const auto& [off, e] : tried) {
+      if (std::abs(off - b->first) < 0.03 - 1e-9) continue;
+      if (out.far < 0 || e < out.far) out.far = e;
+    }
+    if (debug()) {
+      std::fprintf(stderr, "  revealed door hinged %s: best %.3f (%ld), 3 cm off %ld:",
+                   hinge == 0 ? "low" : "high", out.at, out.err, out.far);
+      for (const auto& [off, e] : tried) std::fprintf(stderr, " %.2f:%ld", off, e);
+      std::fprintf(stderr, "\n");
+    }
+  }
+  if (debug()) {
+    std::fprintf(stderr,
+                 "  revealed: %d cells in frame %d (largest patch %zu), patch %.3f..%.3f x "
+                 "%.3f..%.3f\n",
+                 count[static_cast<std::size_t>(most)], most, largest->size(), ra0, ra1, rb0, rb1);
+  }
+  const int pick = best[1].err < 0 || (best[0].err >= 0 && best[0].err <= best[1].err) ? 0 : 1;
+  const Best& b = best[static_cast<std::size_t>(pick)];
+  const Best& other = best[static_cast<std::size_t>(1 - pick)];
+  if (b.err < 0 || b.at_end) return std::nullopt;
+  // Pinned down: 3 cm off the hinge fits clearly worse, and the other side's hinge too.
+  if (b.far >= 0 && b.far < b.err + 20) return std::nullopt;
+  if (other.err >= 0 && other.err < b.err + std::max<long>(20, b.err / 10)) return std::nullopt;
+  RevealedDoor out;
+  const Hypothesis h = hypothesis(pick, b.at);
+  out.hinge = pick;
+  out.side = pick == 0 ? std::array<double, 4>{b.at, ra1, rb0, rb1}
+                       : std::array<double, 4>{ra0, b.at, rb0, rb1};
+  out.states.assign(static_cast<std::size_t>(frames), 0.0);
+  std::vector<int> all;
+  for (int k = 1; k < frames; ++k) all.push_back(k);
+  out.misfit = misfit(h, all, &out.closed_misfit, &out.states);
+  if (debug()) {
+    std::fprintf(stderr, "  revealed door: misfit %ld of the closed door's %ld in all frames\n",
+                 out.misfit, out.closed_misfit);
+  }
+  if (out.misfit < 0 || out.misfit * 2 >= out.closed_misfit) return std::nullopt;
+  out.revealed_cells = count[static_cast<std::size_t>(most)];
+  out.frame = most;
+  return out;
+}
+
+}  // namespace
+
 DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& reference,
                           const Grid& g, const Eigen::Vector3d& up, const DetectorOptions& o,
                           std::mt19937& rng, const std::optional<Eigen::Vector3d>& lit_centre) {
@@ -891,6 +1231,103 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     }
     const Eigen::Vector3d z_A = z.normalized();
     const Eigen::Vector3d y_A = z_A.cross(x_A);
+    // Where no handle moved as a drawer's (none shows, none moved, or it swung away) or the
+    // hole's outline cannot be the front's, a door may still have opened: what its turn
+    // revealed of the cabinet's face bounds it.
+    const std::vector<char> outline0 = region;
+    const auto revealed_door = [&]() -> bool {
+      const double t = o.dark_front_thickness_m;
+      const auto rd = find_revealed_door(s, g, reference, outline0, P, t, x_A, y_A, z_A);
+      if (!rd) return false;
+      const auto& [alo, ahi, blo, bhi] = rd->side;
+      const double width = ahi - alo, height = bhi - blo;
+      if (width < 0.05 || height < 0.05 || width > 2.5 || height > 2.5) return false;
+      out.looked = true;
+      out.x_A = x_A, out.y_A = y_A, out.z_A = z_A;
+      out.centre0 = y_A * (0.5 * (alo + ahi)) + z_A * (0.5 * (blo + bhi)) + x_A * (P.d - t);
+      out.width_m = width, out.height_m = height;
+      out.door = true;
+      out.hinge_point = y_A * (rd->hinge == 0 ? alo : ahi) + z_A * (0.5 * (blo + bhi)) + x_A * P.d;
+      out.hinge_axis = rd->hinge == 0 ? z_A : Eigen::Vector3d(-z_A);
+      out.states = rd->states;
+      out.travel_m = *std::max_element(out.states.begin(), out.states.end());
+      out.door_note = "bounded by what its turn revealed of the cabinet's face (" +
+                      std::to_string(rd->revealed_cells) + " cells in frame " +
+                      std::to_string(rd->frame) + "); its silhouette turned about a hinge at the " +
+                      std::string(rd->hinge == 0 ? "right" : "left") + " of it explains " +
+                      std::to_string(rd->closed_misfit - rd->misfit) + " of " +
+                      std::to_string(rd->closed_misfit) + " misfit cells";
+      // The outline: the hole's cells whose rays meet the front's face inside the box.
+      out.region.assign(cells, 0);
+      for (std::size_t i = 0; i < cells; ++i) {
+        if (!outline0[i]) continue;
+        const auto [u, v] = pixel(static_cast<int>(i));
+        const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+        const double nr = P.n.dot(ray);
+        if (nr < 1e-3) continue;
+        const Eigen::Vector3d X = ray * ((P.d - t) / nr);
+        const double a = X.dot(y_A), b = X.dot(z_A);
+        out.region[i] = a >= alo && a <= ahi && b >= blo && b <= bhi;
+      }
+      // The handle: the largest patch of the reference standing 1-12 cm out of the face in
+      // front of the box (a handle at the front's edge touches the hole's rim, so it need not be
+      // an island in the hole).
+      std::vector<char> stands_out(cells, 0);
+      for (std::size_t i = 0; i < cells; ++i) {
+        const auto p = ref_at(static_cast<int>(i));
+        if (!p) continue;
+        // Still there in at least half of the first fifth of the frames (the reference keeps the
+        // farthest depth of them: where the front returns none, the hand reaching in).
+        const auto [u, v] = pixel(static_cast<int>(i));
+        int still = 0;
+        for (int k = 0; k < first && k < frames; ++k) {
+          const float zk =
+              s.depth_m[static_cast<std::size_t>(k)][static_cast<std::size_t>(v) * s.width() + u];
+          still += std::isfinite(zk) && std::abs(zk - p->z()) < 0.01;
+        }
+        if (still * 2 < std::min(first, frames)) continue;
+        const double out_by = -P.distance(*p), a = p->dot(y_A), b = p->dot(z_A);
+        stands_out[i] = out_by > 0.01 && out_by < 0.12 && a > alo + 0.005 && a < ahi - 0.005 &&
+                        b > blo + 0.005 && b < bhi - 0.005;
+      }
+      out.handle_C.reset();
+      out.handle_cells = 0;
+      for (const auto& ic : components(stands_out, g)) {
+        if (ic.size() < 3 || static_cast<int>(ic.size()) <= out.handle_cells) continue;
+        Island isl;
+        for (const int c : ic) {
+          isl.points.push_back(*ref_at(c));
+          isl.centroid += isl.points.back();
+        }
+        isl.centroid /= static_cast<double>(isl.points.size());
+        if (debug()) {
+          const Eigen::Vector3d q = isl.centroid - out.centre0;
+          int u0 = 1 << 20, u1 = -1, v0 = 1 << 20, v1 = -1;
+          for (const int c : ic) {
+            const auto [u, v] = pixel(c);
+            u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+          }
+          std::fprintf(stderr,
+                       "  revealed door: %zu cells standing out, at %.3f %.3f %.3f, pixels %d..%d "
+                       "x %d..%d\n",
+                       ic.size(), q.dot(x_A), q.dot(y_A), q.dot(z_A), u0, u1, v0, v1);
+        }
+        if (const auto c = grip_point(isl, out.centre0, x_A, y_A, z_A, width, height)) {
+          out.handle_C = c;
+          out.handle_cells = static_cast<int>(ic.size());
+        }
+      }
+      out.cut = out.hidden = false;
+      out.seams = {};
+      out.sides_from_motion = 0;
+      out.revealed = true;
+      out.found = true;
+      if (debug()) {
+        std::fprintf(stderr, "dark door from what it revealed: %.3f x %.3f m, hinge %s\n", width,
+                     height, rd->hinge == 0 ? "low" : "high");
+      }
+      return true;
+    };
     // The handles: islands standing 1-15 cm out of the face.
     std::vector<Island> islands;
     for (auto& ic : islands_cells) {
@@ -910,6 +1347,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       islands.push_back(std::move(isl));
     }
     if (islands.empty()) {
+      if (revealed_door()) return out;
       say(2, "a dark region with nothing standing out of it (no handle to follow)");
       continue;
     }
@@ -964,11 +1402,13 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
           "the handle in a dark region was lost in most frames: it moved, but not straight "
           "along the cabinet face's normal, and no door's silhouette explains it";
     } else if (handle.travel < o.min_travel_m) {
+      if (revealed_door()) return out;
       say(3, "the handles in a dark region moved at most " + metres(handle.travel) +
                  " m along the cabinet face's normal: nothing opened there");
       continue;
     }
     if (not_a_drawer.empty() && handle.max_speed > kMaxDrawerSpeed) {
+      if (revealed_door()) return out;
       say(3, "the handle in a dark region jumped " + metres(handle.max_speed) +
                  " m/s between frames: not a drawer being opened");
       continue;
@@ -1184,14 +1624,38 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       }
     }
     // The handles of other fronts inside the outline: fronts whose gaps do not show.
-    int neighbours = 0;
+    std::vector<std::size_t> inside_handles;
     for (std::size_t i = 0; i < islands.size(); ++i) {
       if (i == best || islands[i].found_frames * 2 < frames) continue;
       if ((islands[i].centroid - handle.centroid).norm() < 0.04) continue;  // the same handle
       const double a = islands[i].centroid.dot(y_A), b = islands[i].centroid.dot(z_A);
       if (a < alo || a > ahi || b < blo || b > bhi) continue;  // beyond a seam
       if (islands[i].travel < 0.01 && islands[i].cells.size() * 3 >= handle.cells.size()) {
-        ++neighbours;
+        inside_handles.push_back(i);
+      }
+    }
+    int neighbours = static_cast<int>(inside_handles.size()), motion_sides = 0;
+    // A drawer's sides towards those handles from its own motion: where the silhouette of the
+    // front pulled out to its handle's state explains the open frames best. A side too far out
+    // puts the front over what the opening revealed (the carcass's rails, the scene behind it);
+    // one too far in leaves the pulled-out front dark where the scene had depth.
+    if (neighbours > 0 && not_a_drawer.empty()) {
+      const auto split = split_by_motion(s, g, reference, P.d - t, t, x_A, y_A, z_A, states, handle,
+                                         islands, inside_handles, {alo, ahi, blo, bhi});
+      if (split) {
+        alo = split->side[0], ahi = split->side[1], blo = split->side[2], bhi = split->side[3];
+        for (int sd = 0; sd < 4; ++sd) {
+          seam_side[sd] = seam_side[sd] || split->moved[static_cast<std::size_t>(sd)];
+        }
+        for (std::size_t i = 0; i < cells; ++i) {
+          if (!region[i]) continue;
+          const auto X1 = on_plane(i, 0.0);
+          if (!X1) continue;
+          const double a = X1->dot(y_A), b = X1->dot(z_A);
+          if (a < alo || a > ahi || b < blo || b > bhi) region[i] = 0;
+        }
+        neighbours = 0;
+        motion_sides = static_cast<int>(std::count(split->moved.begin(), split->moved.end(), true));
       }
     }
     if (neighbours > 0) {
@@ -1199,10 +1663,12 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
                  std::to_string(neighbours) +
                  " other front(s): its outline cannot be told from theirs; record where the gaps "
                  "between the fronts show, or light the fronts for the depth sensor");
+      if (revealed_door()) return out;
       continue;
     }
     const double width = ahi - alo, height = bhi - blo;
     if (width < 0.05 || height < 0.05 || width > 2.5 || height > 2.5) {
+      if (revealed_door()) return out;
       say(4, "a dark region of implausible size (" + metres(width) + " x " + metres(height) +
                  " m) for a front");
       continue;
@@ -1286,6 +1752,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
                    region[static_cast<std::size_t>(g.index(gu, gv))];
     }
     if (!weigh_door && !not_a_drawer.empty()) {
+      if (revealed_door()) return out;
       say(not_a_drawer_level, not_a_drawer);
       continue;
     }
@@ -1413,34 +1880,18 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
                         std::to_string(d.closed_misfit) + " misfit cells, a drawer's " +
                         std::to_string(drawer.closed_misfit - drawer.misfit);
       } else if (!not_a_drawer.empty()) {
+        if (revealed_door()) return out;
         say(not_a_drawer_level, not_a_drawer);
         continue;
       }
     }
     out.states = states;
-    // The handle: its visible surface's centre, moved to where it is gripped (as find_handle
-    // does for lit fronts).
-    {
-      std::vector<double> outs, ys, zs;
-      for (const auto& p : handle.points) {
-        outs.push_back(-(p - out.centre0).dot(x_A));
-        ys.push_back((p - out.centre0).dot(y_A));
-        zs.push_back((p - out.centre0).dot(z_A));
-      }
-      const double longest = std::max(percentile(ys, 0.98) - percentile(ys, 0.02),
-                                      percentile(zs, 0.98) - percentile(zs, 0.02));
-      Eigen::Vector3d c = handle.centroid;
-      const double along = -(c - out.centre0).dot(x_A);
-      c += x_A * (along - detail::handle_grip_out(outs, longest));
-      const Eigen::Vector3d q = c - out.centre0;
-      if (std::abs(q.dot(y_A)) < 0.5 * width && std::abs(q.dot(z_A)) < 0.5 * height) {
-        out.handle_C = c;
-      }
-    }
+    out.handle_C = grip_point(handle, out.centre0, x_A, y_A, z_A, width, height);
     out.region = region;
     out.cut = cut;
     out.hidden = hidden;
     for (int sd = 0; sd < 4; ++sd) out.seams[static_cast<std::size_t>(sd)] = seam_side[sd];
+    out.sides_from_motion = motion_sides;
     out.handle_cells = static_cast<int>(handle.cells.size());
     out.travel_m = out.door ? *std::max_element(states.begin(), states.end()) : handle.travel - s0;
     out.found = true;

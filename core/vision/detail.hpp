@@ -89,12 +89,18 @@ struct DarkFront {
   bool cut = false;          // a side runs out of the image
   bool hidden = false;       // a side is hidden behind something nearer the camera
   DarkNeighbours seams{};    // sides bounded by a gap to another dark front
+  // Of those, the sides towards a neighbour's handle set by the front's motion alone (no gap
+  // showed): where its pulled-out silhouette fits the open frames best.
+  int sides_from_motion = 0;
   int handle_cells = 0;
   // A dark door (its panel's silhouette turned about a hinge at one side of the outline explains
   // the recording clearly better than a drawer's): states are angles (rad) then.
   bool door = false;
   Eigen::Vector3d hinge_point = Eigen::Vector3d::Zero(), hinge_axis = Eigen::Vector3d::UnitZ();
   std::string door_note;  // how the door won over the drawer, for the reason
+  // Found by what its turn revealed of the cabinet's face (no handle moved as a drawer's, or the
+  // hole could not be its outline): its hinge side placed by the silhouette fit alone.
+  bool revealed = false;
 };
 // A dark front as a box: its outer face's centre (closed), axes, size and thickness.
 struct DarkFrontBox {

@@ -2538,6 +2538,19 @@ void Detector::consider_dark_front(DetectionResult& r) {
         "lower bound";
   }
   if (dark.cut) doubt_cut(r);
+  if (dark.revealed) {
+    r.confidence *= 0.5;
+    r.reason +=
+        "; its hinge side was not seen, only placed where the turning panel's silhouette fits "
+        "best: less certain";
+  }
+  if (dark.sides_from_motion > 0) {
+    r.confidence *= 0.5;
+    r.reason += "; no gap showed between it and the dark front(s) beside it: " +
+                std::string(dark.sides_from_motion > 1 ? "those sides were" : "that side was") +
+                " placed where its pulled-out silhouette fits the open frames best, less certain "
+                "than a gap seen";
+  }
 }
 
 DetectionResult Detector::run_lit() {

@@ -1102,6 +1102,46 @@ TEST(Detector, SeparatesStackedDarkFrontsByTheGapsBetweenThemInColour) {
   }
 }
 
+TEST(Detector, PlacesADarkDrawersSideTowardsItsNeighbourWhereItsPulledOutSilhouetteFits) {
+  // Seed 2026, sample 152: three stacked dark fronts in low light, seen from below; one hole
+  // holds the open drawer's handle and the middle front's, and the gap between them does not
+  // show in colour (it was "unknown": its outline could not be told from the other's). The
+  // side between the two handles is where the front pulled out to its handle's state explains
+  // the open frames best; said, and doubted, since no gap was seen.
+  const Detected d("dark_motion_split", 2026, 152);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.m.front_without_depth);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  EXPECT_LT(std::abs(d.e.height_error_m), 0.01) << describe(d.e);
+  EXPECT_NE(d.m.reason.find("no gap showed"), std::string::npos) << d.m.reason;
+  EXPECT_LT(d.m.confidence, 0.5);
+  EXPECT_TRUE(std::find(d.m.dark_neighbours.begin(), d.m.dark_neighbours.end(), true) !=
+              d.m.dark_neighbours.end());
+}
+
+TEST(Detector, BoundsADarkDoorByWhatItsTurnRevealedOfTheCabinetsFace) {
+  // Dark doors whose handle does not move as a drawer's, or whose hole is no outline: once the
+  // panel turns away, the cabinet's face shows where it stood. That patch spans the door's
+  // height and runs in from its free edge; the hinge is where the turning silhouette fits best.
+  // Seed 2026, sample 75: the lowest of three stacked dark fronts, seen from below (its handle,
+  // at the front's edge, swings out of the hole; the handles left in it did not move); seed 11,
+  // sample 93: no handle inside the hole; seed 2026, sample 2: the hole runs into a background
+  // that returns no depth either (10 x 4 m). Each was "unknown".
+  for (const auto& [seed, sample] :
+       {std::pair<std::uint64_t, int>{2026, 75}, {11, 93}, {2026, 2}}) {
+    const Detected d("dark_revealed_door", seed, sample);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor)
+        << "sample " << sample << ": " << d.m.reason;
+    EXPECT_TRUE(d.m.front_without_depth) << "sample " << sample;
+    EXPECT_TRUE(d.e.success) << "sample " << sample << ": " << describe(d.e);
+    EXPECT_NE(d.m.reason.find("revealed of the cabinet's face"), std::string::npos) << d.m.reason;
+    // Its hinge side was placed, not seen: doubted.
+    EXPECT_LT(d.m.confidence, 0.5) << "sample " << sample;
+    ASSERT_TRUE(d.m.handle_C.has_value()) << "sample " << sample;
+    EXPECT_LT(std::abs(d.e.handle_height_error_m), 0.01) << "sample " << sample;
+  }
+}
+
 TEST(Detector, TakesADoorsSizeFromItsClosedPanelWhenTheOpenPanelRunsOutOfTheImage) {
   // Seed 2026, sample 390, recorded as a campaign does: the open panel swings out of the image,
   // but in the reference the closed door shows whole, clear of the border, and its reach and
