@@ -1382,12 +1382,34 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         std::fprintf(stderr, "\n");
       }
     }
-    // Followed in most frames first, then moving as a hand can move a part (a speck that
-    // jumped onto the arm in a few frames travelled farther, but is no handle), then by travel.
+    // A handle the hand hid for most of the recording: found where it was closed in the first
+    // frames, and out again in two frames running at one travel (the hand let go), every
+    // step between the frames it was found in one a hand can make.
+    const auto hidden_drawer_handle = [&](const Island& x) {
+      if (x.found_frames * 2 >= frames || x.max_speed > kMaxDrawerSpeed) return false;
+      if (frames < 3 || x.points.size() < 20) return false;
+      for (int k = 0; k < 3; ++k) {
+        const double st = x.states[static_cast<std::size_t>(k)];
+        if (!std::isfinite(st) || std::abs(st) > 0.005) return false;
+      }
+      for (int k = 1; k < frames; ++k) {
+        const double a = x.states[static_cast<std::size_t>(k - 1)];
+        const double b = x.states[static_cast<std::size_t>(k)];
+        if (std::isfinite(a) && std::isfinite(b) && a >= o.min_travel_m && std::abs(a - b) < 0.01) {
+          return true;
+        }
+      }
+      return false;
+    };
+    // Followed in most frames first (or hidden as above), then moving as a hand can move a part
+    // (a speck that jumped onto the arm in a few frames travelled farther, but is no handle),
+    // then by travel.
     std::size_t best = 0;
     for (std::size_t i = 1; i < islands.size(); ++i) {
       const auto key = [&](const Island& x) {
-        if (x.found_frames * 2 < frames) return -1.0 + x.found_frames * 1e-3;
+        if (x.found_frames * 2 < frames && !hidden_drawer_handle(x)) {
+          return -1.0 + x.found_frames * 1e-3;
+        }
         return x.max_speed > kMaxDrawerSpeed ? -0.5 + x.travel * 1e-3 : x.travel;
       };
       if (key(islands[i]) > key(islands[best])) best = i;
@@ -1397,7 +1419,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // it (the panel's silhouette decides below).
     std::string not_a_drawer;
     int not_a_drawer_level = 3;
-    if (handle.found_frames * 2 < frames) {
+    if (handle.found_frames * 2 < frames && !hidden_drawer_handle(handle)) {
       not_a_drawer =
           "the handle in a dark region was lost in most frames: it moved, but not straight "
           "along the cabinet face's normal, and no door's silhouette explains it";

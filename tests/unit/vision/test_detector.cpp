@@ -1119,6 +1119,20 @@ TEST(Detector, PlacesADarkDrawersSideTowardsItsNeighbourWhereItsPulledOutSilhoue
               d.m.dark_neighbours.end());
 }
 
+TEST(Detector, FollowsADarkDrawersHandleThatTheHandHidWhileItWasPulled) {
+  // Seed 11, sample 197: two stacked dark fronts in low light, seen from the left. The hand
+  // covers the lower drawer's handle from the third frame until it lets go, 0.275 m out, two
+  // frames before the end: lost in most frames, it lost to the upper front's handle, which was
+  // followed in all and had not moved ("nothing opened there"). Found closed at the start and
+  // out at one travel in two frames running, it is the drawer's.
+  const Detected d("dark_hidden_handle", 11, 197);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.m.front_without_depth);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  ASSERT_EQ(d.m.states_m.size(), 20U);
+  EXPECT_NEAR(d.m.states_m.back(), d.rec.truth.json["states_m"].back().get<double>(), 0.01);
+}
+
 TEST(Detector, BoundsADarkDoorByWhatItsTurnRevealedOfTheCabinetsFace) {
   // Dark doors whose handle does not move as a drawer's, or whose hole is no outline: once the
   // panel turns away, the cabinet's face shows where it stood. That patch spans the door's
