@@ -822,6 +822,13 @@ std::optional<MotionSplit> split_by_motion(const DepthSequence& s, const Grid& g
   for (const Range& r : range) {
     if (r.free && r.hi - r.lo < 0.02) return std::nullopt;  // handles too close to split
   }
+  // The sides not split are the hole's: they must be a front's (a hole that runs on into a
+  // background returning no depth either is wider than any front).
+  constexpr double kMaxFront = 1.2;
+  if ((!range[0].free && !range[1].free && outline[1] - outline[0] > kMaxFront) ||
+      (!range[2].free && !range[3].free && outline[3] - outline[2] > kMaxFront)) {
+    return std::nullopt;
+  }
   // Up to five open frames (the handle at half its travel or more), spread over them.
   const double most = *std::max_element(states.begin(), states.end());
   std::vector<int> open;

@@ -1119,6 +1119,16 @@ TEST(Detector, PlacesADarkDrawersSideTowardsItsNeighbourWhereItsPulledOutSilhoue
               d.m.dark_neighbours.end());
 }
 
+TEST(Detector, DoesNotSplitADarkHoleThatRunsOnIntoTheBackground) {
+  // Seed 2026, sample 195: two stacked dark fronts seen from the right, beside a background
+  // that returns no depth either: the hole runs on into it (1.27 m wide). A side placed between
+  // the handles by the drawer's motion would leave the others the hole's, and the model 83 cm
+  // too wide (it came out so with confidence 0.04): unknown, saying why.
+  const Detected d("dark_split_background", 2026, 195);
+  EXPECT_EQ(d.m.cls, vision::ArticulationClass::kUnknown) << d.m.reason;
+  EXPECT_NE(d.m.reason.find("shares its dark region"), std::string::npos) << d.m.reason;
+}
+
 TEST(Detector, FollowsADarkDrawersHandleThatTheHandHidWhileItWasPulled) {
   // Seed 11, sample 197: two stacked dark fronts in low light, seen from the left. The hand
   // covers the lower drawer's handle from the third frame until it lets go, 0.275 m out, two
