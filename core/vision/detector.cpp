@@ -260,6 +260,68 @@ bool camera_moved(const DepthSequence& s, std::string& why) {
   return false;
 }
 
+// Most of the view changed depth between the first and the last frame, but as a front that
+// fills it does when pulled straight out: in the last frame the changed cells are one plane (80 %
+// of them); in the reference, a plane parallel to it (within 2 degrees) at least 3 cm farther
+// holds 40 % of them (the closed front) and nearly all the others lie behind the pulled-out one
+// (what it now hides); the cells that kept their depth (within 1 cm, at least 2 % of the valid
+// ones) are something else (80 % off the closed front's plane). A camera that moved would have
+// moved those too.
+bool pulled_front_fills_view(const DepthSequence& s, const std::vector<float>& reference,
+                             const detail::Grid& g, double inlier_m) {
+  const auto& in = s.intrinsics;
+  const auto& last = s.depth_m.back();
+  std::vector<Eigen::Vector3d> first_pts, last_pts, kept;
+  int valid = 0;
+  for (int gv = 0; gv < g.rows; ++gv) {
+    for (int gu = 0; gu < g.cols; ++gu) {
+      const int u = gu * g.step, v = gv * g.step;
+      const std::size_t p = static_cast<std::size_t>(v) * s.width() + u;
+      const float z0 = reference[p], z1 = last[p];
+      if (!std::isfinite(z0)) continue;
+      ++valid;
+      if (!std::isfinite(z1)) continue;
+      const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+      if (std::abs(z1 - z0) > 0.03f) {
+        first_pts.push_back(ray * z0);
+        last_pts.push_back(ray * z1);
+      } else if (std::abs(z1 - z0) < 0.01f) {
+        kept.push_back(ray * z0);
+      }
+    }
+  }
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr, "view changed: %zu changed, %zu kept of %d valid\n", first_pts.size(),
+                 kept.size(), valid);
+  }
+  if (first_pts.size() < 100 || kept.size() * 50 < static_cast<std::size_t>(valid)) return false;
+  std::mt19937 rng(7);  // its own draws: the detector's generator is left as it was
+  const auto plane_of = [&](const std::vector<Eigen::Vector3d>& pts,
+                            std::size_t tenths) -> std::optional<Plane> {
+    auto pl = detail::ransac_plane(pts, inlier_m, 200, rng);
+    if (!pl) return std::nullopt;
+    std::size_t on = 0;
+    for (const auto& q : pts) on += std::abs(pl->distance(q)) < inlier_m;
+    if (on * 10 < pts.size() * tenths) return std::nullopt;
+    if (pl->n.z() < 0) pl = Plane{-pl->n, -pl->d};  // facing away from the camera
+    return pl;
+  };
+  const auto p0 = plane_of(first_pts, 4), p1 = plane_of(last_pts, 8);
+  if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+    std::fprintf(stderr, "view changed: planes %d %d", p0 ? 1 : 0, p1 ? 1 : 0);
+    if (p0 && p1) std::fprintf(stderr, " dot %.5f, %.3f -> %.3f", p0->n.dot(p1->n), p0->d, p1->d);
+    std::fprintf(stderr, "\n");
+  }
+  if (!p0 || !p1) return false;
+  if (p0->n.dot(p1->n) < std::cos(2.0 * M_PI / 180.0) || p0->d - p1->d < 0.03) return false;
+  std::size_t behind = 0;
+  for (const auto& q : first_pts) behind += p1->distance(q) > inlier_m;
+  if (behind * 100 < first_pts.size() * 95) return false;
+  std::size_t off = 0;
+  for (const auto& q : kept) off += std::abs(p0->distance(q)) > 0.01;
+  return off * 10 >= kept.size() * 8;
+}
+
 // A plane found among one frame's moved points, and its region (grid cells).
 struct SeenPlane {
   int frame;
@@ -2581,7 +2643,10 @@ DetectionResult Detector::run_lit() {
     }
     if (both < total_valid / 4) changed_any = both;  // most of the view vanished: see below
     total_valid = std::max(total_valid, 1);
-    if (changed_any > total_valid * 85 / 100) total_valid = -total_valid;  // camera moved
+    if (changed_any > total_valid * 85 / 100 &&
+        !pulled_front_fills_view(s_, reference_, g_, o_.plane_inlier_m)) {
+      total_valid = -total_valid;  // camera moved
+    }
   }
   if (total_valid < 0) {
     camera_moved_ = true;

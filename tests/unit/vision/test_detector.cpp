@@ -1269,6 +1269,28 @@ TEST(Detector, SaysUnknownWithAReasonWhenNothingMovedOrTheCameraMoved) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, TellsAFrontThatFillsTheViewPulledOutFromACameraThatMoved) {
+  // Seed 2026, sample 132: a large drawer 0.56 m below the camera, pulled out until it fills the
+  // view; 90 % of the image changed depth, which was taken for a camera that moved. The changed
+  // cells are one plane in the last frame, a parallel one 20 cm farther (the closed front) and
+  // what it hides in the first; the cabinet's edge beside it kept its depth.
+  {
+    const Detected d("fills_view", 2026, 132);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+    EXPECT_TRUE(d.e.success) << describe(d.e);
+  }
+  // The same recording with the camera moved back 10 cm from the seventh frame on (every
+  // depth farther, nothing kept): the camera moved, whatever the capture pose says.
+  Recorded rec = record_sample("fills_view_moved", 2026, 132);
+  for (std::size_t k = 7; k < rec.seq.depth_m.size(); ++k) {
+    for (float& z : rec.seq.depth_m[k]) z += 0.1f;
+  }
+  const vision::DetectionResult m = detect_with_up(rec);
+  EXPECT_EQ(m.cls, vision::ArticulationClass::kUnknown) << m.reason;
+  EXPECT_NE(m.reason.find("camera moved"), std::string::npos) << m.reason;
+  fs::remove_all(rec.dir);
+}
+
 TEST(DepthSequence, BadDemonstrationsAreClearErrors) {
   const Recorded rec = record("bad", "thesis_two_drawers", "cabinet/lower", 0.2, false);
   const auto meta_text = [&] {
