@@ -1526,12 +1526,45 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         }
         std::size_t best_overlap = 0;
         std::vector<int> best_comp;
-        for (auto& comp : components(hole2, g)) {
+        auto parts = components(hole2, g);
+        for (auto& comp : parts) {
           std::size_t overlap = 0;
           for (int c : comp) overlap += in_hole[static_cast<std::size_t>(c)];
           if (overlap > best_overlap) {
             best_overlap = overlap;
-            best_comp = std::move(comp);
+            best_comp = comp;
+          }
+        }
+        // A gap between stacked fronts that shows the cabinet (depth behind the face) along
+        // its length splits the hole into the fronts: the front is the part around the
+        // moving handle (the most cells next to it), where that part is a front's size.
+        {
+          std::vector<int> part_of(cells, -1);
+          for (std::size_t pi = 0; pi < parts.size(); ++pi) {
+            for (int c : parts[pi]) part_of[static_cast<std::size_t>(c)] = static_cast<int>(pi);
+          }
+          std::vector<int> votes(parts.size(), 0);
+          for (int c : handle.cells) {
+            const int gu = c % g.cols, gv = c / g.cols;
+            for (const auto& [du, dv] : {std::pair{-1, 0}, {1, 0}, {0, -1}, {0, 1}}) {
+              if (gu + du < 0 || gv + dv < 0 || gu + du >= g.cols || gv + dv >= g.rows) continue;
+              const int pi = part_of[static_cast<std::size_t>(g.index(gu + du, gv + dv))];
+              if (pi >= 0) ++votes[static_cast<std::size_t>(pi)];
+            }
+          }
+          const auto most = std::max_element(votes.begin(), votes.end());
+          if (most != votes.end() && *most > 0) {
+            const auto& around = parts[static_cast<std::size_t>(most - votes.begin())];
+            std::size_t overlap = 0;
+            for (int c : around) overlap += in_hole[static_cast<std::size_t>(c)];
+            if (around != best_comp && overlap >= min_hole && overlap * 4 >= hole_cells.size()) {
+              if (debug()) {
+                std::fprintf(stderr, "  outline: the part around the handle (%zu of %zu cells)\n",
+                             overlap, hole_cells.size());
+              }
+              best_comp = around;
+              best_overlap = hole_cells.size();  // taken
+            }
           }
         }
         if (best_overlap * 2 >= hole_cells.size()) {

@@ -1129,6 +1129,22 @@ TEST(Detector, DoesNotSplitADarkHoleThatRunsOnIntoTheBackground) {
   EXPECT_NE(d.m.reason.find("shares its dark region"), std::string::npos) << d.m.reason;
 }
 
+TEST(Detector, OutlinesTheDarkFrontAroundItsHandleWhereAGapWithDepthSplitsTheHole) {
+  // Seed 11, samples 101 and 134: stacked dark fronts seen from in front, the lower one opened.
+  // In the closed frames the gap between them shows the cabinet behind (depth behind the face)
+  // along its length, so the outline taken again from those frames falls in two parts; the
+  // larger (the upper front) was taken, the moving handle lay outside it, and the upper front's
+  // handle inside made it "unknown". The front is the part around the moving handle.
+  for (const int sample : {101, 134}) {
+    const Detected d("dark_gap_depth", 11, sample);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer)
+        << "sample " << sample << ": " << d.m.reason;
+    EXPECT_TRUE(d.m.front_without_depth) << "sample " << sample;
+    EXPECT_TRUE(d.e.success) << "sample " << sample << ": " << describe(d.e);
+    EXPECT_LT(std::abs(d.e.height_error_m), 0.01) << "sample " << sample << ": " << describe(d.e);
+  }
+}
+
 TEST(Detector, FollowsADarkDrawersHandleThatTheHandHidWhileItWasPulled) {
   // Seed 11, sample 197: two stacked dark fronts in low light, seen from the left. The hand
   // covers the lower drawer's handle from the third frame until it lets go, 0.275 m out, two
