@@ -947,14 +947,21 @@ std::optional<RevealedDoor> find_revealed_door(const DepthSequence& s, const Gri
     if (P.distance(X) < -0.01) return std::nullopt;  // in front of the face: the arm
     return X;
   };
+  constexpr int kMinRevealed = 300;  // grid cells
+  // The outline's cells without depth in the reference: only they can be revealed.
+  std::vector<std::size_t> hidden;
+  for (std::size_t i = 0; i < cells; ++i) {
+    if (!outline[i]) continue;
+    const int u = static_cast<int>(i) % g.cols * g.step, v = static_cast<int>(i) / g.cols * g.step;
+    if (!std::isfinite(reference[static_cast<std::size_t>(v) * s.width() + u])) hidden.push_back(i);
+  }
+  if (hidden.size() < static_cast<std::size_t>(kMinRevealed)) return std::nullopt;
   std::vector<int> count(static_cast<std::size_t>(frames), 0);
   int most = 1;
   for (int k = 1; k < frames; ++k) {
-    for (std::size_t i = 0; i < cells; ++i)
-      count[static_cast<std::size_t>(k)] += !!revealed_at(i, k);
+    for (const std::size_t i : hidden) count[static_cast<std::size_t>(k)] += !!revealed_at(i, k);
     if (count[static_cast<std::size_t>(k)] > count[static_cast<std::size_t>(most)]) most = k;
   }
-  constexpr int kMinRevealed = 300;  // grid cells
   if (count[static_cast<std::size_t>(most)] < kMinRevealed) return std::nullopt;
   std::vector<char> mask(cells, 0);
   for (std::size_t i = 0; i < cells; ++i) mask[i] = !!revealed_at(i, most);
