@@ -1608,6 +1608,16 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     const auto [blo1, bhi1] = side_extent(b1, a1);
     double alo = std::max(alo0, alo1), ahi = std::min(ahi0, ahi1);
     double blo = std::max(blo0, blo1), bhi = std::min(bhi0, bhi1);
+    // The outline cut to the sides (where a seam or a neighbour's handle set one).
+    const auto cut_outline = [&] {
+      for (std::size_t i = 0; i < cells; ++i) {
+        if (!region[i]) continue;
+        const auto X1 = on_plane(i, 0.0);
+        if (!X1) continue;
+        const double a = X1->dot(y_A), b = X1->dot(z_A);
+        if (a < alo || a > ahi || b < blo || b > bhi) region[i] = 0;
+      }
+    };
     // Stacked or side-by-side dark fronts leave one hole: the gaps between them, dark lines in
     // the colour image, bound the front whose handle moved. A side on a seam is its edge, seen
     // (neither cut by the image nor hidden).
@@ -1681,16 +1691,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         std::fprintf(stderr, "  seams: %.3f s\n",
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count());
       }
-      if (split > 0) {
-        // The outline is the front's between its seams.
-        for (std::size_t i = 0; i < cells; ++i) {
-          if (!region[i]) continue;
-          const auto X1 = on_plane(i, 0.0);
-          if (!X1) continue;
-          const double a = X1->dot(y_A), b = X1->dot(z_A);
-          if (a < alo || a > ahi || b < blo || b > bhi) region[i] = 0;
-        }
-      }
+      if (split > 0) cut_outline();  // the front's between its seams
     }
     // The handles of other fronts inside the outline: fronts whose gaps do not show.
     std::vector<std::size_t> inside_handles;
@@ -1716,13 +1717,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         for (int sd = 0; sd < 4; ++sd) {
           seam_side[sd] = seam_side[sd] || split->moved[static_cast<std::size_t>(sd)];
         }
-        for (std::size_t i = 0; i < cells; ++i) {
-          if (!region[i]) continue;
-          const auto X1 = on_plane(i, 0.0);
-          if (!X1) continue;
-          const double a = X1->dot(y_A), b = X1->dot(z_A);
-          if (a < alo || a > ahi || b < blo || b > bhi) region[i] = 0;
-        }
+        cut_outline();
         neighbours = 0;
         motion_sides = static_cast<int>(std::count(split->moved.begin(), split->moved.end(), true));
       }
