@@ -1225,6 +1225,43 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
     const double sc = score_of(eta, best.sense, nullptr);
     if (sc > best.score) best.score = sc, best.eta = eta;
   }
+  // Where the face showed the cabinet's inside (3 cm deeper, in two frames or more) behind a
+  // cell of the closed plane, that cell was the door's: the door lies on the hinge's side of
+  // it. A panel that turns away from the camera is soon seen edge-on, and then the arm and the
+  // inside score best about a line inside the door's place; the few frames that show the
+  // panel's own line cross the plane further out. That crossing is taken though it lies more
+  // than 10 cm from the line scored best when the cells seen through lie past the line scored
+  // best (at least 50 of them, a tenth of all) and hardly (a quarter as many) past the
+  // crossing.
+  std::vector<double> revealed_y;  // along y_A
+  const auto revealed_past = [&](double from, double to) {
+    if (revealed_y.empty()) {
+      for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
+        const auto p = ref_at(cell);
+        if (!p || std::abs(pl.distance(*p)) > 0.008) continue;
+        const Eigen::Vector3d q = *p - o;
+        if (q.dot(z_A) < z_lo || q.dot(z_A) > z_hi) continue;
+        int deeper = 0;
+        for (int k = 1; k < frames && deeper < 2; ++k) {
+          const float z = s_.depth_m[static_cast<std::size_t>(k)][pixel_of(cell)];
+          deeper += std::isfinite(z) && z > p->z() + 0.03;
+        }
+        if (deeper >= 2) revealed_y.push_back(q.dot(y_A));
+      }
+      if (revealed_y.empty()) revealed_y.push_back(std::nan(""));  // looked, none
+    }
+    const auto past = [&](double eta) {
+      std::size_t n = 0;
+      for (const double y : revealed_y) n += best.sense * (y - eta) < -0.03;
+      return n;
+    };
+    const std::size_t from_n = past(from), to_n = past(to);
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "hinge search: %zu cells seen through, %zu past %.3f, %zu past %.3f\n",
+                   revealed_y.size(), from_n, from, to_n, to);
+    }
+    return from_n >= std::max<std::size_t>(50, revealed_y.size() / 10) && 4 * to_n <= from_n;
+  };
   // Binned by angle, a line a few centimetres beside the hinge scores almost as well when the
   // door turned little (the points near the hinge barely moved and are not among the moved
   // ones). The door's states meet at the hinge: each frame's panel points (within 2.5 cm of
@@ -1307,7 +1344,7 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
       std::fprintf(stderr, "hinge search: %zu frames' lines cross at %.3f (was %.3f)\n",
                    crossings.size(), eta, best.eta);
     }
-    if (std::abs(eta - best.eta) > 0.1) break;
+    if (std::abs(eta - best.eta) > 0.1 && !revealed_past(best.eta, eta)) break;
     best.eta = eta;
   }
   std::vector<std::pair<double, int>> peaks;  // per frame from 1: (angle or -1, support)

@@ -882,6 +882,21 @@ TEST(Detector, PlacesADoorsHingeWhereTheLinesOfItsStatesMeet) {
   EXPECT_LT(d.e.width_error_m, 0.015);
 }
 
+TEST(Detector, PlacesTheHingeOfADoorTurningAwayBeyondWhatItsTurnShowedOfTheInside) {
+  // Seed 2026, sample 190: a door 50 x 34 cm seen from the left, 50 deg off its normal, its
+  // hinge on the right: opened by 35 deg it turns away from the camera and is edge-on from
+  // about 20 deg. Binned by angle, the arm and the cabinet's inside scored best about a line
+  // 19 cm inside the door (33 cm wide, hinge 17 cm off). Frame 7's panel line crossed the plane
+  // at the hinge but more than 10 cm from that line, and was not taken. Of the cells where the
+  // face later showed the inside (the door's place), 626 of 1404 lay past the line scored
+  // best, none past the crossing: the crossing is the hinge.
+  const Detected d("turned_away", 2026, 190);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  ASSERT_TRUE(d.e.hinge_error_m.has_value());
+  EXPECT_LT(*d.e.hinge_error_m, 0.02);
+}
+
 TEST(Detector, KeysADoorFromTheHingeSearchWhereItsPanelReachesTheHinge) {
   // Seed 11, sample 63: a door seen from the left, opened by 49 deg, edge-on to the camera
   // from about 25 deg, the upper arm held upright beside its free edge. In the frame of most
