@@ -374,6 +374,9 @@ struct Candidate {
   // Doors from the hinge search: the share of the moved points in front of the face its
   // states account for (1 otherwise).
   double hinge_explained = 1.0;
+  // The handle found was a patch joined to something standing out farther than a handle does
+  // (the arm, the hand on it), and no frame showed it bare: its place is the hand's.
+  bool handle_on_arm = false;
 };
 
 // The canonical front frame S_A as a 4x4 matrix: axes x_A, y_A, z_A and origin, camera frame.
@@ -571,7 +574,10 @@ class Detector {
                                          const std::vector<std::pair<double, double>>& far) const;
   // `under_hand`: also look for the bare handle under the demonstrator's hand (the chosen
   // hypothesis; the others keep the first patch found, for the operator to accept).
-  std::optional<Eigen::Vector3d> find_handle(const Candidate& c, bool under_hand = true) const;
+  // `on_arm`, where given: whether the handle returned is a patch joined to the arm that no
+  // frame showed bare.
+  std::optional<Eigen::Vector3d> find_handle(const Candidate& c, bool under_hand = true,
+                                             bool* on_arm = nullptr) const;
   bool consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0, Eigen::Vector3d& point,
                        Eigen::Vector3d& axis, int& planes) const;
 
@@ -1650,7 +1656,9 @@ bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
   return true;
 }
 
-std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool under_hand) const {
+std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool under_hand,
+                                                     bool* on_arm) const {
+  if (on_arm) *on_arm = false;
   // Points standing 1-8 cm out of the front, inside its outline. The first frame is tried first
   // (the arm reaches the handle later; doors: the reference before it), then the key frame,
   // then the others from the last, each moved back to the closed state (drawers by their
@@ -1675,6 +1683,7 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
     double ext_y, ext_z;
     std::size_t cells;
     int frame;
+    bool joined;  // beside cells standing out farther than 8 cm: a section of the arm or hand
   };
   std::vector<Found> found;
   // Once a patch is found, the frames with the part closed are searched for the bare handle
@@ -1757,6 +1766,20 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
     if (count < 6) continue;
     std::vector<int> comp = largest_component(mask, box);
     if (comp.size() < 6) continue;
+    // A handle stands free of the front around it; the arm crossing the searched slab, or the
+    // hand on the handle, runs on out of it towards the camera.
+    int joined = 0;
+    for (const int local : comp) {
+      const int lu = local % box.cols, lv = local / box.cols;
+      bool beside = false;
+      for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const int nu = lu + du, nv = lv + dv;
+        if (beside || nu < 0 || nv < 0 || nu >= box.cols || nv >= box.rows) continue;
+        const auto q = point(global(box.index(nu, nv)));
+        beside = q && -(*q - c.centre0).dot(c.x_A) > 0.08;
+      }
+      joined += beside;
+    }
     for (int& cell : comp) cell = global(cell);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     std::vector<double> outs, ys, zs;
@@ -1780,7 +1803,7 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
     const Eigen::Vector3d grip =
         centre + c.x_A * (std::max(0.0, front - 0.008) -
                           detail::handle_grip_out(outs, std::max(ext_y, ext_z)));
-    found.push_back({centre, grip, ext_y, ext_z, comp.size(), k});
+    found.push_back({centre, grip, ext_y, ext_z, comp.size(), k, joined >= 3});
   }
   if (found.empty()) return std::nullopt;
   // A patch less than 1.5 cm long is no whole handle (a knob is 3 cm across, a bar longer):
@@ -1802,9 +1825,23 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
   const Found& first = found.front();
   std::vector<const Found*> behind;
   // Only frames with the part closed: moved back by a state a little off, a patch moves too.
+  const auto closed_frame = [&](const Found& f) {
+    return f.frame <= 0 || c.states[static_cast<std::size_t>(f.frame)] <= closed_state;
+  };
+  // A patch joined to the arm is the hand's, or the arm's crossing the slab, unless a frame
+  // with the part closed showed one standing free as far out and at its height (the arm beside
+  // the handle; another stretch of a bar the arm moved off).
+  const bool first_on_arm =
+      first.joined && std::none_of(found.begin() + 1, found.end(), [&](const Found& f) {
+        return closed_frame(f) && !f.joined &&
+               std::abs(in_front(f.centre) - in_front(first.centre)) < 0.01 &&
+               std::abs(height(f.centre) - height(first.centre)) < 0.015;
+      });
   for (const Found& f : found) {
-    if (&f == &first) continue;
-    if (f.frame > 0 && c.states[static_cast<std::size_t>(f.frame)] > closed_state) continue;
+    if (&f == &first || !closed_frame(f)) continue;
+    // Behind a patch on the arm, only a patch standing free, 1.5 cm long or more (no sliver
+    // of one), is the handle.
+    if (first_on_arm && (f.joined || std::max(f.ext_y, f.ext_z) < 0.015)) continue;
     if (in_front(f.centre) < in_front(first.centre) - 0.01 &&
         std::abs(height(f.centre) - height(first.centre)) < 0.015 &&
         std::abs(across(f.centre) - across(first.centre)) < 0.5 * first.ext_y + 0.03) {
@@ -1814,11 +1851,16 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
   if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
     for (const auto& f : found) {
       const Eigen::Vector3d q = f.centre - c.centre0;
-      std::fprintf(stderr, "  handle frame %d: at %.3f %.3f %.3f ext %.3f x %.3f (%zu cells)\n",
-                   f.frame, q.dot(c.x_A), q.dot(c.y_A), q.dot(c.z_A), f.ext_y, f.ext_z, f.cells);
+      std::fprintf(stderr, "  handle frame %d: at %.3f %.3f %.3f ext %.3f x %.3f (%zu cells)%s\n",
+                   f.frame, q.dot(c.x_A), q.dot(c.y_A), q.dot(c.z_A), f.ext_y, f.ext_z, f.cells,
+                   f.joined ? " joined to the arm" : "");
     }
   }
   // The largest group of them that agree within 6 mm out of the front and 1 cm in height.
+  // Behind a first patch that stands free (the hand held still on the handle may) two agreeing
+  // frames, with a fifth of its cells, are needed; behind one joined to the arm that runs on
+  // towards the camera, one frame's free patch is the handle seen past it.
+  const std::size_t frames_needed = first_on_arm ? 1 : 2;
   std::vector<const Found*> best;
   std::size_t best_cells = 0;
   for (const Found* f : behind) {
@@ -1831,12 +1873,15 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
         cells += g->cells;
       }
     }
-    if (group.size() >= 2 && cells > best_cells) {
+    if (group.size() >= frames_needed && cells > best_cells) {
       best_cells = cells;
       best = std::move(group);
     }
   }
-  if (best.empty() || 5 * best_cells < first.cells) return first.grip;
+  if (best.empty() || (!first_on_arm && 5 * best_cells < first.cells)) {
+    if (on_arm) *on_arm = first_on_arm;
+    return first.grip;
+  }
   std::vector<double> xs, ys, zs;
   for (const Found* f : best) {
     xs.push_back(f->grip.x());
@@ -2994,7 +3039,7 @@ DetectionResult Detector::run_lit() {
       c.h.hinge_point_C = c.hinge_point;
       c.h.hinge_axis_C = c.hinge_axis;
     }
-    c.h.handle_C = find_handle(c, &c == &candidates.front());
+    c.h.handle_C = find_handle(c, &c == &candidates.front(), &c.handle_on_arm);
   }
   for (const auto& c : candidates) r.hypotheses.push_back(c.h);
   const Candidate* best = candidates.empty() ? nullptr : &candidates.front();
@@ -3053,6 +3098,12 @@ DetectionResult Detector::run_lit() {
         "so its reach from the hinge is a lower bound";
   }
   if (cut) doubt_cut(r);
+  if (c.handle_on_arm) {
+    r.confidence *= 0.5;
+    r.reason +=
+        "; its handle was under the demonstrator's arm or hand in every frame that showed it "
+        "closed: its place is the hand's, off by up to the hand's thickness";
+  }
   // A door whose states account for little of what moved in front of the face (its panel seen
   // in a few frames only, edge-on after them, or the arm taken for a panel): worth a second
   // look.

@@ -608,6 +608,32 @@ TEST(Detector, TakesNoDoorWhoseHingeIsNeitherVerticalNorHorizontal) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, TakesTheHandleOneClosedFrameShowedFreeOverThePatchJoinedToTheArm) {
+  // Seed 11, sample 135: a door 80 x 25 cm seen from the left, 1.1 m away, its bar handle at
+  // the right end under the arm in the reference and under the hand from frame 3. The first
+  // patch 1-8 cm out of the front was the arm crossing that slab, 6 cm out: the handle came out
+  // 2.6 cm deep and 1.4 cm low with confidence 0.66 (confident and wrong). That patch runs on
+  // into cells standing out farther (the arm); frame 1 shows 7 cm of the bar standing free,
+  // 2.8 cm nearer the front, which is the handle.
+  const Detected d("handle_past_arm", 11, 135);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  ASSERT_TRUE(d.m.handle_C.has_value());
+  EXPECT_LT(d.e.handle_depth_error_m, 0.01);
+  EXPECT_LT(d.e.handle_height_error_m, 0.01);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, SaysWhenTheHandleWasSeenOnlyJoinedToTheArm) {
+  // Seed 11, sample 155: a dark drawer seen from the left, 61 deg off its normal; the answer
+  // (a door the arm's swing made of a plane beside it) found its "handle" 7 cm out of the front
+  // in a patch that runs on into the arm, and no closed frame showed one standing free there:
+  // that is the hand's place. The answer says so and its confidence is halved.
+  const Detected d("handle_on_arm", 11, 155);
+  EXPECT_NE(d.m.reason.find("under the demonstrator's arm or hand"), std::string::npos)
+      << d.m.reason;
+  EXPECT_LT(d.m.confidence, 0.5);
+}
+
 TEST(Detector, TakesTheHandleUnderTheHandThatCoversItAtTheStart) {
   // Seed 2026, sample 16: the demonstrator's hand is on the door's knob from the first frames,
   // so the reference shows hand and knob as one patch 2 cm too far out; the frames before the
