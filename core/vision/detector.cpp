@@ -2621,6 +2621,16 @@ void Detector::consider_dark_front(DetectionResult& r) {
       const int v = static_cast<int>(std::lround(in.fy * c.y() / c.z() + in.cy)) / g_.step;
       take = c.z() > 0 && u >= 0 && v >= 0 && u < g_.cols && v < g_.rows &&
              dark.region[static_cast<std::size_t>(g_.index(u, v))];
+      // Or, where the arm hid that part of the outline in the reference, in front of the dark
+      // front (5 cm or more nearer along its ray) and seen inside the front's extent.
+      const double facing = dark.x_A.dot(c);
+      if (!take && c.z() > 0 && std::abs(facing) > 1e-9) {
+        const double s = dark.x_A.dot(dark.centre0) / facing;
+        const Eigen::Vector3d hit = c * s;
+        const Eigen::Vector3d q = hit - dark.centre0;
+        take = (s - 1.0) * c.norm() >= 0.05 && std::abs(q.dot(dark.y_A)) <= 0.5 * dark.width_m &&
+               std::abs(q.dot(dark.z_A)) <= 0.5 * dark.height_m;
+      }
       if (take) {
         for (auto& other : r.hypotheses) {
           if (other.verdict == "chosen") {

@@ -623,17 +623,6 @@ TEST(Detector, TakesTheHandleOneClosedFrameShowedFreeOverThePatchJoinedToTheArm)
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
-TEST(Detector, SaysWhenTheHandleWasSeenOnlyJoinedToTheArm) {
-  // Seed 11, sample 155: a dark drawer seen from the left, 61 deg off its normal; the answer
-  // (a door the arm's swing made of a plane beside it) found its "handle" 7 cm out of the front
-  // in a patch that runs on into the arm, and no closed frame showed one standing free there:
-  // that is the hand's place. The answer says so and its confidence is halved.
-  const Detected d("handle_on_arm", 11, 155);
-  EXPECT_NE(d.m.reason.find("under the demonstrator's arm or hand"), std::string::npos)
-      << d.m.reason;
-  EXPECT_LT(d.m.confidence, 0.5);
-}
-
 TEST(Detector, TakesTheHandleUnderTheHandThatCoversItAtTheStart) {
   // Seed 2026, sample 16: the demonstrator's hand is on the door's knob from the first frames,
   // so the reference shows hand and knob as one patch 2 cm too far out; the frames before the
@@ -777,6 +766,18 @@ TEST(Detector, TakesTheDarkFrontsHandleOverTheArmInFrontOfIt) {
   }
   EXPECT_EQ(chosen, 1);
   fs::remove_all(rec.dir);
+}
+
+TEST(Detector, TakesTheDarkFrontOverTheArmInFrontOfItWhereTheArmHidItsOutline) {
+  // Seed 11, sample 155: a dark drawer 67 x 34 cm seen from the left, 61 deg off its normal,
+  // 1.3 m away. The upper arm, 50 cm in front of it, turned like a door (confidence 0.15) and
+  // was chosen: its centre lies where the arm hid the dark front's outline in the reference,
+  // so not inside that outline. Seen along its ray it lies inside the front's extent, 5 cm or
+  // more in front of it: something in front of the dark front.
+  const Detected d("dark_behind_arm", 11, 155);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.m.front_without_depth);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
 TEST(Detector, TakesAnEdgeTheArmHidesForALowerBoundOfTheFrontsExtent) {
