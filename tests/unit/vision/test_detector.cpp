@@ -971,6 +971,27 @@ TEST(Detector, KeepsTheThinlySeenTopOfADoorsPanelInItsHeight) {
   EXPECT_NEAR(d.m.height_m, d.rec.truth.json["height_m"].get<double>(), 0.02);
 }
 
+TEST(Detector, TakesNoPartThatFollowedFrameByFrameNeverLeftClosed) {
+  // Seed 5, sample 75: a door 71 x 32 cm seen from the right, opened by 45 deg over the dark
+  // background beside the cabinet. A track of the arm's faces turned 14 deg between its
+  // members, but followed frame by frame its "door" stayed at 0 in every frame (score 0): it
+  // was still valid, chosen with confidence 0.5 (the hinge 34 cm off), and no other candidate
+  // was searched for its hinge. A part that never left its closed state is not the part that
+  // opened; the hinge search then finds the door.
+  {
+    const Detected d("never_opened_door", 5, 75);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+    EXPECT_TRUE(d.e.success) << describe(d.e);
+  }
+  // Seed 5, sample 21: a dark drawer 80 cm wide seen from the right; such a "door" of the
+  // arm's (states all 0) was chosen over it.
+  {
+    const Detected d("never_opened_vs_dark", 5, 21);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+    EXPECT_TRUE(d.e.success) << describe(d.e);
+  }
+}
+
 TEST(Detector, DoubtsADoorWhoseTurnAccountsForLittleOfWhatMoved) {
   // Seed 11, sample 1: a dark door (no depth) opened by 56 deg, the arm bent at the elbow in
   // front of the wall beside it. The hinge search, taking doors that account for 5 % of the
