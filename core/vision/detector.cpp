@@ -2637,13 +2637,25 @@ void Detector::consider_dark_front(DetectionResult& r) {
         take = (s - 1.0) * c.norm() >= 0.05 && std::abs(q.dot(dark.y_A)) <= 0.5 * dark.width_m &&
                std::abs(q.dot(dark.z_A)) <= 0.5 * dark.height_m;
       }
+      std::string why_not = take ? "lies inside the outline of a dark front whose handle "
+                                   "opened: something in front of it"
+                                 : "";
+      // Or askew of the cabinet's face around the dark front by 20 deg or more, where the dark
+      // front is a drawer whose handle slid along that face's normal by no more than a drawer
+      // runs: one part opened, a front of this cabinet lies in its face, and the lit one is
+      // the arm. (A dark door's turning silhouette is a weaker sign: the arm's swing makes
+      // one too, seed 11 sample 178.)
+      const Eigen::Vector3d lit_normal = r.T_C_A.block<3, 1>(0, 0).normalized();
+      const double askew = std::acos(std::clamp(std::abs(lit_normal.dot(dark.x_A)), 0.0, 1.0));
+      if (!take && askew >= 20.0 * M_PI / 180.0 && !dark.door && dark.travel_m <= 0.8) {
+        take = true;
+        why_not = "lies " + std::to_string(std::lround(askew * 180.0 / M_PI)) +
+                  " deg askew of the cabinet's face around a dark drawer whose handle slid out "
+                  "along that face's normal: not a front of it (the arm)";
+      }
       if (take) {
         for (auto& other : r.hypotheses) {
-          if (other.verdict == "chosen") {
-            other.verdict =
-                "lies inside the outline of a dark front whose handle opened: something in "
-                "front of it";
-          }
+          if (other.verdict == "chosen") other.verdict = why_not;
         }
       }
     }
@@ -2654,6 +2666,15 @@ void Detector::consider_dark_front(DetectionResult& r) {
   r.hypotheses.insert(r.hypotheses.begin(), h);
   if (!take) {
     if (r.cls == ArticulationClass::kUnknown && !dark.why.empty()) r.reason += "; " + dark.why;
+    if (dark.found && r.cls != ArticulationClass::kUnknown) {
+      // Two parts seem to have opened, the lit one chosen and a dark front elsewhere whose
+      // handle moved too: one of them is the demonstrator's arm, and nothing here tells
+      // which for sure.
+      r.confidence *= 0.3;
+      r.reason +=
+          "; a front without depth elsewhere opened too (its handle moved): one of the two is "
+          "the demonstrator's arm, so this answer is doubtful";
+    }
     return;
   }
   r.cls = dark.door ? ArticulationClass::kDoor : ArticulationClass::kDrawer;

@@ -780,6 +780,39 @@ TEST(Detector, TakesTheDarkFrontOverTheArmInFrontOfItWhereTheArmHidItsOutline) {
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
+TEST(Detector, TakesTheDarkDrawerOverALitFrontAskewOfTheFaceItSlidOutOf) {
+  // Seed 3, sample 33: two dark drawers seen from the right, the upper one opened by 26 cm,
+  // a box passing in front. The lit path took a plane of the arm that turned 15 deg for a
+  // door with confidence 0.85 (confident and wrong), and the dark drawer whose handle slid
+  // out along its face's normal lost to it ("a lit front elsewhere"). The lit "door" lies
+  // 49 deg askew of the cabinet's face around the dark front: not a front of this cabinet.
+  {
+    const Detected d("askew_lit_door", 3, 33);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+    EXPECT_TRUE(d.m.front_without_depth);
+    EXPECT_TRUE(d.e.success) << describe(d.e);
+  }
+  // Seed 3, sample 11: the side of the upper arm at the image's edge, 4 cm wide, slid 9 cm
+  // "like a drawer" (confidence 1.0), 46 deg askew of the face.
+  {
+    const Detected d("askew_arm_side", 3, 11);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+    EXPECT_TRUE(d.m.front_without_depth);
+    EXPECT_TRUE(d.e.success) << describe(d.e);
+  }
+}
+
+TEST(Detector, DoubtsALitAnswerWhenADarkFrontElsewhereOpenedToo) {
+  // Seed 11, sample 178: a lit drawer 72 cm wide, and a dark "door" elsewhere that the arm's
+  // swing turned (82 deg). The lit drawer stays the answer, but one of the two is the arm, so
+  // it is not a confident one.
+  const Detected d("lit_and_dark", 11, 178);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_FALSE(d.m.front_without_depth);
+  EXPECT_NE(d.m.reason.find("opened too"), std::string::npos) << d.m.reason;
+  EXPECT_LT(d.m.confidence, 0.5);
+}
+
 TEST(Detector, TakesAnEdgeTheArmHidesForALowerBoundOfTheFrontsExtent) {
   // Seed 2026, sample 167: a drawer seen 45 deg from the left. Once it is open the arm stands
   // over its far side, where the arm had already been in the first frames, so it did not count
