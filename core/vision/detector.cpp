@@ -2476,6 +2476,23 @@ void Detector::evaluate(Candidate& c) const {
         (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;
       }
     }
+    // A side of the closed door in the reference that two open frames or more show the panel
+    // reach too (within 1 cm) is the door's, however far past the key band: a neighbour joined
+    // to the closed door does not turn with the panel (seed 13, sample 70: the arm across the
+    // key frame's panel cut 5 cm off its height).
+    if (c.door_lows.size() >= 3) {
+      if (const auto span = closed_door_span(c)) {
+        const auto agree = [](const std::vector<double>& ends, double at) {
+          return std::count_if(ends.begin(), ends.end(),
+                               [&](double e) { return std::abs(e - at) < 0.01; }) >= 2;
+        };
+        if (span->first < v0 - 0.01 && agree(c.door_lows, span->first)) v0 = span->first;
+        if (span->second > v1 + 0.01 && agree(c.door_highs, span->second)) v1 = span->second;
+        c.door_v0 = v0;
+        c.door_v1 = v1;
+        (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;
+      }
+    }
     if (const auto span = closed_door_span(c)) {
       const double limit_lo = c.door_v0 - 0.05, limit_hi = c.door_v1 + 0.05;
       const double more_lo = v0 - span->first, more_hi = span->second - v1;

@@ -983,6 +983,19 @@ TEST(Detector, KeepsTheClosedPlaneADoorTurnedFromWhenKeyedAgainAtItsOpenFrame) {
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
+TEST(Detector, TakesADoorsSideWhereTheClosedDoorAndTheOpenPanelInTwoFramesAgree) {
+  // Seed 13, sample 70: a door 63 x 21 cm seen close up from the left, opened by 52 deg and
+  // shut again. The arm across the key frame's panel cut its band along the hinge to 16 cm;
+  // the closed door in the reference runs 4.7 cm past it (too far for the few centimetres a
+  // grazing view loses), so the door came out 4.6 cm short with confidence 0.97 (confident and
+  // wrong). Four open frames show the panel reach that same side within 1 cm: a neighbour
+  // joined to the closed door would not turn with the panel.
+  const Detected d("closed_and_open_agree", 13, 70);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_NEAR(d.m.height_m, d.rec.truth.json["height_m"].get<double>(), 0.01);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
 TEST(Detector, LeavesTheHandOnADoorsEdgeOutOfItsHeight) {
   // Seed 11, sample 6: a door 26 cm high seen from above, opened by 52 deg, the hand along its
   // far edge running 9 cm past its end in the frames of its largest angle. Keyed on one of
