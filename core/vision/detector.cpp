@@ -2546,12 +2546,15 @@ void Detector::evaluate(Candidate& c) const {
   c.h.score = std::sqrt(static_cast<double>(c.region.size())) * closed_fraction * reach * tracked *
               std::sqrt(static_cast<double>(std::max(1, c.track_frames))) *
               (jump_ratio > 0.6 ? 0.2 : 1.0);
-  if (peak < 0.25 * (c.h.cls == ArticulationClass::kDrawer ? o_.min_travel_m : o_.min_angle_rad)) {
+  const double least = c.h.cls == ArticulationClass::kDrawer ? o_.min_travel_m : o_.min_angle_rad;
+  if (peak < least) {
     // Its plane turned (or slid) between the track's members, but followed frame by frame the
-    // part never left closed: the turn was something else's (the arm's faces linked into the
-    // track), or the part's motion is another track's.
-    c.h.verdict = "followed frame by frame it never left its closed state (largest state " +
-                  std::to_string(peak) + "): not the part that opened";
+    // part never opened as far as a part must: the turn was something else's (the arm's faces
+    // linked into the track), or the part's motion is another track's (seed 11, sample 187: a
+    // door hinged at its free edge, followed to 5 deg while its place showed the inside).
+    c.h.verdict = "followed frame by frame it never opened as far as a part must (largest state " +
+                  std::to_string(peak) + ", at least " + std::to_string(least) +
+                  "): not the part that opened";
   } else if (jump_ratio > 0.6) {
     c.h.verdict = "moved in a jump of " + std::to_string(c.max_jump) +
                   " between two frames: something passing by, not a part being opened";

@@ -1017,7 +1017,7 @@ TEST(Detector, KeepsTheThinlySeenTopOfADoorsPanelInItsHeight) {
   EXPECT_NEAR(d.m.height_m, d.rec.truth.json["height_m"].get<double>(), 0.02);
 }
 
-TEST(Detector, TakesNoPartThatFollowedFrameByFrameNeverLeftClosed) {
+TEST(Detector, TakesNoPartThatFollowedFrameByFrameNeverOpenedAsFarAsAPartMust) {
   // Seed 5, sample 75: a door 71 x 32 cm seen from the right, opened by 45 deg over the dark
   // background beside the cabinet. A track of the arm's faces turned 14 deg between its
   // members, but followed frame by frame its "door" stayed at 0 in every frame (score 0): it
@@ -1034,6 +1034,15 @@ TEST(Detector, TakesNoPartThatFollowedFrameByFrameNeverLeftClosed) {
   {
     const Detected d("never_opened_vs_dark", 5, 21);
     ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+    EXPECT_TRUE(d.e.success) << describe(d.e);
+  }
+  // Seed 11, sample 187: a door 48 x 24 cm seen from the right, opened by 52 deg and turning
+  // away from the camera. Its track put the hinge at the free edge and followed it to 5 deg
+  // while its place showed the inside (confidence 0): less than a door must open. Refused, the
+  // hinge search finds the hinge on the other side.
+  {
+    const Detected d("short_turn", 11, 187);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
     EXPECT_TRUE(d.e.success) << describe(d.e);
   }
 }
