@@ -1240,8 +1240,10 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
   // best (at least 50 of them, a tenth of all) and hardly (a quarter as many) past the
   // crossing.
   std::vector<double> revealed_y;  // along y_A
+  bool revealed_read = false;
   const auto revealed_past = [&](double from, double to) {
-    if (revealed_y.empty()) {
+    if (!revealed_read) {
+      revealed_read = true;
       for (int cell = 0; cell < g_.cols * g_.rows; ++cell) {
         const auto p = ref_at(cell);
         if (!p || std::abs(pl.distance(*p)) > 0.008) continue;
@@ -1254,7 +1256,6 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
         }
         if (deeper >= 2) revealed_y.push_back(q.dot(y_A));
       }
-      if (revealed_y.empty()) revealed_y.push_back(std::nan(""));  // looked, none
     }
     const auto past = [&](double eta) {
       std::size_t n = 0;
