@@ -786,19 +786,13 @@ TEST(Detector, TakesTheDarkDrawerOverALitFrontAskewOfTheFaceItSlidOutOf) {
   // door with confidence 0.85 (confident and wrong), and the dark drawer whose handle slid
   // out along its face's normal lost to it ("a lit front elsewhere"). The lit "door" lies
   // 49 deg askew of the cabinet's face around the dark front: not a front of this cabinet.
-  {
-    const Detected d("askew_lit_door", 3, 33);
-    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
-    EXPECT_TRUE(d.m.front_without_depth);
-    EXPECT_TRUE(d.e.success) << describe(d.e);
-  }
   // Seed 3, sample 11: the side of the upper arm at the image's edge, 4 cm wide, slid 9 cm
   // "like a drawer" (confidence 1.0), 46 deg askew of the face.
-  {
-    const Detected d("askew_arm_side", 3, 11);
-    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
-    EXPECT_TRUE(d.m.front_without_depth);
-    EXPECT_TRUE(d.e.success) << describe(d.e);
+  for (const int sample : {33, 11}) {
+    const Detected d("askew_lit_" + std::to_string(sample), 3, sample);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << sample << ": " << d.m.reason;
+    EXPECT_TRUE(d.m.front_without_depth) << sample;
+    EXPECT_TRUE(d.e.success) << sample << ": " << describe(d.e);
   }
 }
 
