@@ -1663,8 +1663,11 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       const auto bound = [&](const char* name, const Eigen::Vector3d& along,
                              const Eigen::Vector3d& across, double line_lo, double line_hi,
                              double h, double& low, double& high, bool& low_seam, bool& high_seam) {
+        // A grey seam leaves at least 5 cm of a neighbour inside the outline (no front is
+        // narrower; the shading within a few centimetres of a front's edge is no gap: seed 17,
+        // sample 152); a lit gap, which shows the cabinet behind, may lie 3 cm from it.
         std::vector<Seam> seams =
-            find_seams(s, grey, origin, along, across, line_lo, line_hi, low + 0.03, high - 0.03);
+            find_seams(s, grey, origin, along, across, line_lo, line_hi, low + 0.05, high - 0.05);
         if (!use.empty() && dark_max > 0.0f) {
           const std::vector<Seam> lit =
               find_lit_gaps(s, use.front(), grey, P.n, P.d - t, dark_max, bright_min, origin, along,

@@ -670,6 +670,21 @@ void Detector::track_drawer(Candidate& c) const {
       }
     }
   }
+  // Whether the front, last seen at frame `back` moving towards its closed offset as fast as
+  // between its two last sightings, would be within 4 cm of closed (or past it) by frame k.
+  const auto closing_by = [&](int back, int k) {
+    const auto& last = offset[static_cast<std::size_t>(back)];
+    if (!last) return false;
+    for (int b2 = back - 1; b2 >= 1; --b2) {
+      const auto& before = offset[static_cast<std::size_t>(b2)];
+      if (!before) continue;
+      const double speed = (*last - *before) / (back - b2);
+      const double to_closed = closed_guess - *last;
+      if (speed * to_closed <= 0.0 || std::abs(to_closed) < 1e-9) return false;
+      return std::abs(speed) * (k - back) > std::abs(to_closed) - 0.04;
+    }
+    return false;
+  };
   // Two passes: first following the front from its closed offset, continuously; if that finds
   // nothing, anywhere in the range.
   for (const bool strict : {true, false}) {
@@ -707,8 +722,10 @@ void Detector::track_drawer(Candidate& c) const {
                          prev + 0.08 + std::max(0.0, ahead), 0.004, need);
         // Lost for a while (occluded): it may have moved on, but not jumped.
         if (!v && strict) {
-          // A front that was closed again opens from closed, whatever passes by meanwhile.
-          const bool was_closed = std::abs(prev - closed_guess) < 0.04;
+          // A front that was closed again opens from closed, whatever passes by meanwhile; so
+          // does one lost while it was being pushed shut at a speed that brought it there (its
+          // last centimetres no longer count as moved).
+          const bool was_closed = std::abs(prev - closed_guess) < 0.04 || closing_by(back, k);
           const double reach = was_closed ? 0.15 : std::min(0.45, 0.15 * (k - back));
           v = detail::vote(inside, prev - reach, prev + reach, 0.004, need);
         }
@@ -830,9 +847,14 @@ void Detector::track_drawer(Candidate& c) const {
       // Moved points lost (closed again: nothing moved any more, or occluded): no motion left
       // means closed; otherwise the last value holds.
       // A front within the motion threshold of closed is not seen as moved any more.
+      // So is one lost while it was being pushed shut fast enough to be there by now, whatever
+      // else moves in the view.
       const std::vector<char>& m = moved_mask(k);
+      int last_seen = k - 1;
+      while (last_seen > 0 && !offset[static_cast<std::size_t>(last_seen)]) --last_seen;
       const bool still = std::count(m.begin(), m.end(), 1) < o_.min_moving_points ||
-                         c.states[static_cast<std::size_t>(k - 1)] < 2.5 * o_.motion_threshold_m;
+                         c.states[static_cast<std::size_t>(k - 1)] < 2.5 * o_.motion_threshold_m ||
+                         (last_seen > 0 && closing_by(last_seen, k));
       c.states[static_cast<std::size_t>(k)] =
           still ? 0.0 : c.states[static_cast<std::size_t>(k - 1)];
       if (still) ++c.tracked_frames;
@@ -1841,11 +1863,12 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
   for (const Found& f : found) {
     if (&f == &first || !closed_frame(f)) continue;
     // Behind a patch on the arm, only a patch standing free, 1.5 cm long or more (no sliver
-    // of one), is the handle.
+    // of one), is the handle. The two overlap across the front (a few fingers in front of a
+    // bar cover a stretch of it, not its middle).
     if (first_on_arm && (f.joined || std::max(f.ext_y, f.ext_z) < 0.015)) continue;
     if (in_front(f.centre) < in_front(first.centre) - 0.01 &&
         std::abs(height(f.centre) - height(first.centre)) < 0.015 &&
-        std::abs(across(f.centre) - across(first.centre)) < 0.5 * first.ext_y + 0.03) {
+        std::abs(across(f.centre) - across(first.centre)) < 0.5 * (first.ext_y + f.ext_y) + 0.03) {
       behind.push_back(&f);
     }
   }
@@ -2489,6 +2512,20 @@ void Detector::evaluate(Candidate& c) const {
         };
         if (span->first < v0 - 0.01 && agree(c.door_lows, span->first)) v0 = span->first;
         if (span->second > v1 + 0.01 && agree(c.door_highs, span->second)) v1 = span->second;
+        // Short of the key band by over 1 cm where most open frames end with it too: the key
+        // frame's panel ran on into something beside the door (seed 17, sample 113: 5 cm more
+        // below a low, wide door).
+        const auto most = [](const std::vector<double>& ends, double at) {
+          return 2 * std::count_if(ends.begin(), ends.end(),
+                                   [&](double e) { return std::abs(e - at) < 0.01; }) >
+                 static_cast<std::ptrdiff_t>(ends.size());
+        };
+        if (span->first > v0 + 0.01 && span->first < v1 && most(c.door_lows, span->first)) {
+          v0 = span->first;
+        }
+        if (span->second < v1 - 0.01 && span->second > v0 && most(c.door_highs, span->second)) {
+          v1 = span->second;
+        }
         c.door_v0 = v0;
         c.door_v1 = v1;
         (axis_vertical ? c.h.height_m : c.h.width_m) = v1 - v0;

@@ -990,6 +990,56 @@ TEST(Detector, TakesADoorsSideWhereTheClosedDoorAndTheOpenPanelInTwoFramesAgree)
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
+TEST(Detector, EndsADoorsHeightWhereTheClosedDoorAndMostOpenFramesEndIt) {
+  // Seed 17, sample 113: a wide, low door (84 x 23 cm) seen from below, opened by 64 deg. The
+  // key frame's panel ran on 5 cm past the door's lower edge, and the answer was 28 cm high
+  // with confidence 0.96 (confident and wrong). The closed door in the reference ends 5 cm
+  // short of the key band, where six of the nine open frames end the panel too (within 1 cm).
+  const Detected d("most_frames_end_it", 17, 113);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_NEAR(d.m.height_m, d.rec.truth.json["height_m"].get<double>(), 0.01);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, FollowsAFrontPushedShutUntilItIsClosedWhateverPassesAfterwards) {
+  // Seed 3, sample 18: a drawer seen from in front, pushed shut at 6 cm a frame; its last
+  // centimetres no longer count as moved, so the track lost it 4.6 cm from closed. Two frames
+  // later a box carried across the view, 34 cm in front of the face, was inside the widened
+  // window and the front "jumped" there ("unknown"). Pushed shut as fast as it was going, it is
+  // closed by then: it is looked for about its closed offset, and held closed where it is lost.
+  const Detected d("pushed_shut", 3, 18);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  const auto& truth = d.rec.truth.json["states_m"];
+  ASSERT_EQ(d.m.states_m.size(), truth.size());
+  for (std::size_t k = 15; k < truth.size(); ++k) {
+    EXPECT_NEAR(d.m.states_m[k], truth[k].get<double>(), 0.02) << "frame " << k;
+  }
+}
+
+TEST(Detector, TakesTheBarBehindTheFingersWhereTheyOverlapAcrossTheFront) {
+  // Seed 17, sample 193: a drawer seen from the left, the hand on its handle in the key frame:
+  // a few fingers, 7 cells 5.9 cm out of the front, were the first patch found, and the
+  // handle's depth came out 2.2 cm off with confidence 0.91 (confident and wrong). The bare bar
+  // (13.7 cm long, 3.7 cm out) in two closed frames lies 8 cm across from the fingers' centre:
+  // the two overlap across the front, so it is the handle behind them.
+  const Detected d("fingers_on_bar", 17, 193);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_LT(d.e.handle_depth_error_m, 0.01) << describe(d.e);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, TakesNoGreySeamWithinAFewCentimetresOfADarkFrontsEdge) {
+  // Seed 17, sample 152: a dark drawer (no depth) 81 cm wide, seen from in front in low light.
+  // The grey of its closed frames darkens 3.2 cm inside its right edge, and that was taken for
+  // the seam to a neighbour: 3.1 cm short with confidence 0.85 (confident and wrong). No front
+  // is that narrow; a grey seam must leave 5 cm of the outline beyond it.
+  const Detected d("seam_near_edge", 17, 152);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_NEAR(d.m.width_m, d.rec.truth.json["width_m"].get<double>(), 0.015);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
 TEST(Detector, LeavesTheHandOnADoorsEdgeOutOfItsHeight) {
   // Seed 11, sample 6: a door 26 cm high seen from above, opened by 52 deg, the hand along its
   // far edge running 9 cm past its end in the frames of its largest angle. Keyed on one of
