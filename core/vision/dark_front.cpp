@@ -1342,6 +1342,69 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       }
       return true;
     };
+    // A handle at the front's edge touches the hole's rim, so it is no island in the hole (seed
+    // 17, sample 121: a dark door's handle at its free edge). Patches of the reference outside
+    // the outline standing 1-15 cm out of the face, touching the hole, a handle's size and not
+    // joined to anything standing farther out (the arm, the hand on the handle) are handles too.
+    {
+      // The hole's extent on the face: a handle of the dark front lies within it; one of a lit
+      // front beside the hole, touching it from outside, does not.
+      double hole_a0 = 1e9, hole_a1 = -1e9, hole_b0 = 1e9, hole_b1 = -1e9;
+      for (const int c : hole_cells) {
+        const auto [u, v] = pixel(c);
+        const Eigen::Vector3d ray((u - in.cx) / in.fx, (v - in.cy) / in.fy, 1.0);
+        const double nr = P.n.dot(ray);
+        if (nr < 1e-3) continue;
+        const Eigen::Vector3d X = ray * (P.d / nr);
+        hole_a0 = std::min(hole_a0, X.dot(y_A)), hole_a1 = std::max(hole_a1, X.dot(y_A));
+        hole_b0 = std::min(hole_b0, X.dot(z_A)), hole_b1 = std::max(hole_b1, X.dot(z_A));
+      }
+      // And the hole is a dark front's, without depth in the first frame where it is in the
+      // others, not the arm passing too near the sensor in the frames after it (seed 3,
+      // sample 59: a lit drawer's handle beside the arm's hole).
+      std::size_t missing0 = 0;
+      for (const int c : hole_cells) {
+        const auto [u, v] = pixel(c);
+        missing0 += !std::isfinite(s.depth_m.front()[static_cast<std::size_t>(v) * s.width() + u]);
+      }
+      std::vector<char> slab(cells, 0), far_out(cells, 0);
+      for (std::size_t i = 0; i < cells && missing0 * 2 >= hole_cells.size(); ++i) {
+        if (region[i]) continue;
+        const auto p = ref_at(static_cast<int>(i));
+        if (!p) continue;
+        const double out_by = -P.distance(*p);
+        slab[i] = out_by > 0.01 && out_by < 0.15;
+        far_out[i] = out_by >= 0.15;
+      }
+      for (auto& comp : components(slab, g)) {
+        if (comp.size() < 3) continue;
+        bool touches = false, joined = false;
+        std::vector<double> ys, zs;
+        for (const int c : comp) {
+          const int gu = c % g.cols, gv = c / g.cols;
+          for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            if (gu + du < 0 || gv + dv < 0 || gu + du >= g.cols || gv + dv >= g.rows) continue;
+            const auto j = static_cast<std::size_t>(g.index(gu + du, gv + dv));
+            touches = touches || in_hole[j];
+            joined = joined || far_out[j];
+          }
+          const Eigen::Vector3d p = *ref_at(c);
+          ys.push_back(p.dot(y_A));
+          zs.push_back(p.dot(z_A));
+        }
+        if (!touches || joined) continue;
+        const double ext_y = percentile(ys, 0.98) - percentile(ys, 0.02);
+        const double ext_z = percentile(zs, 0.98) - percentile(zs, 0.02);
+        if (std::min(ext_y, ext_z) > 0.06 || std::max(ext_y, ext_z) > 0.4) continue;
+        const double mid_a = percentile(ys, 0.5), mid_b = percentile(zs, 0.5);
+        if (mid_a < hole_a0 || mid_a > hole_a1 || mid_b < hole_b0 || mid_b > hole_b1) continue;
+        if (debug()) {
+          std::fprintf(stderr, "  handle at the rim: %zu cells, %.3f x %.3f m\n", comp.size(),
+                       ext_y, ext_z);
+        }
+        islands_cells.push_back(std::move(comp));
+      }
+    }
     // The handles: islands standing 1-15 cm out of the face.
     std::vector<Island> islands;
     for (auto& ic : islands_cells) {
@@ -1422,6 +1485,12 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     for (std::size_t i = 1; i < islands.size(); ++i) {
       const auto key = [&](const Island& x) {
         if (x.found_frames * 2 < frames && !hidden_drawer_handle(x)) {
+          // Lost in most frames after it moved out as far as a part must, as a hand moves one:
+          // a door's handle swinging sideways (followed only straight out), still a better
+          // handle of the part than one that never moved (seed 17, sample 121).
+          if (x.travel >= o.min_travel_m && x.max_speed <= kMaxDrawerSpeed) {
+            return 0.5 * o.min_travel_m + x.found_frames * 1e-5;
+          }
           return -1.0 + x.found_frames * 1e-3;
         }
         return x.max_speed > kMaxDrawerSpeed ? -0.5 + x.travel * 1e-3 : x.travel;
@@ -1433,6 +1502,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // it (the panel's silhouette decides below).
     std::string not_a_drawer;
     int not_a_drawer_level = 3;
+    bool one_frame_sideways = false;  // a drawer's handle but for one frame (below)
     if (handle.found_frames * 2 < frames && !hidden_drawer_handle(handle)) {
       not_a_drawer =
           "the handle in a dark region was lost in most frames: it moved, but not straight "
@@ -1477,6 +1547,11 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
                        straight, best_side, handle.points.size());
         }
       }
+      // In a single frame of several the hand over the handle may fit a sideways shift better
+      // (seed 17, sample 17: seen from below, the fingers hid all but 22 of the handle's 115
+      // points in one frame): the drawer's silhouette is still weighed below, and taken where
+      // it explains half of what the closed front does not.
+      one_frame_sideways = sideways == 1 && open_frames >= 2;
       if (sideways > 0) {
         not_a_drawer =
             "the handle in a dark region moved sideways as well as out of the cabinet's face, "
@@ -1847,7 +1922,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       tries[2].hi = 0.45;
       // Without a drawer's track of the handle, the drawer is out already; with it, the drawer
       // is fitted about its handle's state (a front pulled out of the image explains anything).
-      tries[2].ok = not_a_drawer.empty();
+      tries[2].ok = not_a_drawer.empty() || one_frame_sideways;
       for (Try& d : tries) d.states.assign(static_cast<std::size_t>(frames), 0.0);
       // The front's own grey: brighter cells without depth are something else (the arm).
       int grey_max = 255;
@@ -1901,6 +1976,15 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       }
       const bool drawer_explains =
           tries[2].ok && (tries[2].closed_misfit - tries[2].misfit) * 2 >= tries[2].closed_misfit;
+      bool drawer_by_silhouette = false;  // the handle's one sideways frame overruled
+      if (one_frame_sideways) {
+        if (drawer_explains) {
+          not_a_drawer.clear();
+          drawer_by_silhouette = true;
+        } else {
+          tries[2].ok = false;
+        }
+      }
       for (int side = 0; side < 2; ++side) {
         Try& d = tries[static_cast<std::size_t>(side)];
         if (drawer_explains) {
@@ -1937,6 +2021,10 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
                                              d.closed_misfit - d.misfit >=
                                                  2 * (drawer.closed_misfit - drawer.misfit)));
       if (door_wins) {
+        // An outline cut by the image border does not bound the door; what its turn revealed
+        // of the cabinet's face does, where that finds it (seed 11, sample 93: the hole ran on
+        // out of the image below the door, 60 cm for its 34).
+        if (cut && revealed_door()) return out;
         out.door = true;
         out.hinge_point = d.motion.hinge_point;
         out.hinge_axis = d.motion.hinge_axis;
@@ -1950,6 +2038,8 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         if (revealed_door()) return out;
         say(not_a_drawer_level, not_a_drawer);
         continue;
+      } else if (drawer_by_silhouette) {
+        states = drawer.states;
       }
     }
     out.states = states;

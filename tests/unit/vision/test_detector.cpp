@@ -1040,6 +1040,64 @@ TEST(Detector, TakesNoGreySeamWithinAFewCentimetresOfADarkFrontsEdge) {
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
+TEST(Detector, TakesADarkDrawerWhoseHandleOneFrameFitsShiftedSidewaysUnderTheHand) {
+  // Seed 17, sample 17: a dark drawer (no depth) seen from below in low light, pulled out
+  // 20 cm. In one open frame the fingers hid all but 22 of its handle's 115 points, and those
+  // fit a sideways shift better than a straight one: the handle was said to swing "as about a
+  // hinge" and the drawer was refused ("unknown"). A door's handle swings sideways in every
+  // frame well open; one frame is not enough.
+  const Detected d("one_frame_sideways", 17, 17);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, TakesNoDrawerForADarkDoorWhoseSilhouetteADrawerDoesNotExplain) {
+  // Seed 3, sample 0: a dark door (no depth) seen from the right in low light, opened by 52 deg
+  // and shut again. Followed straight out, its handle is found in two frames well open, and
+  // fits a sideways shift clearly better in one of them. That one frame does not make it a
+  // door's (the hand may fit it), but a drawer pulled out explains only 7 % of what the closed
+  // front does not in the open frames: no drawer is taken (it was once, with confidence 0.82).
+  const Detected d("one_sideways_door", 3, 0);
+  EXPECT_NE(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_FALSE(d.e.confident_wrong) << describe(d.e);
+}
+
+TEST(Detector, FollowsADarkDoorsHandleAtItsFreeEdgeThatTouchesTheHolesRim) {
+  // Seed 17, sample 121: three stacked dark fronts seen from in front in low light; the middle
+  // one is a door whose handle runs to its free edge, so in the depth image it touches the
+  // cabinet around the hole and is no island in it: only the other fronts' handles, which did
+  // not move, were followed ("unknown: nothing opened there"). A patch standing out of the
+  // face, a handle's size, touching the hole is a handle too; followed straight out it is lost
+  // once it swings sideways, but it moved out 45 cm first, which makes it the part's handle over
+  // the ones that never moved, and the door's silhouette decides.
+  const Detected d("handle_at_rim", 17, 121);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, BoundsADarkDoorByWhatItRevealedWhereItsHoleRunsOutOfTheImage) {
+  // Seed 11, sample 93: a dark door 46 x 34 cm seen from below in low light, opened by 60 deg.
+  // Its handle, at the rim of the hole it leaves in the depth image, is followed now, and the
+  // silhouettes say a door hinged at its right; but the hole runs on out of the image below
+  // it, and the outline made it 60 cm high. What its turn revealed of the cabinet's face bounds
+  // it instead.
+  const Detected d("hole_out_of_image", 11, 93);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_NEAR(d.m.height_m, d.rec.truth.json["height_m"].get<double>(), 0.02);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, KeepsALitDrawerWhoseHandleTouchesTheHoleTheArmLeavesNearTheSensor) {
+  // Seed 3, sample 59: a lit drawer seen from the left in low light; the arm passing too near
+  // the sensor leaves a hole in most of the first frames, and the drawer's handle touches it.
+  // The hole has depth in the first frame (it is no dark front's), so no handle at its rim is
+  // followed there, and the lit drawer (confidence 0.99) is not replaced by a "dark front"
+  // 20 cm wide (it was, for a while, while writing the handles at the rim).
+  const Detected d("arm_hole_beside_handle", 3, 59);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
 TEST(Detector, LeavesTheHandOnADoorsEdgeOutOfItsHeight) {
   // Seed 11, sample 6: a door 26 cm high seen from above, opened by 52 deg, the hand along its
   // far edge running 9 cm past its end in the frames of its largest angle. Keyed on one of
@@ -1328,7 +1386,10 @@ TEST(Detector, BoundsADarkDoorByWhatItsTurnRevealedOfTheCabinetsFace) {
   // Seed 2026, sample 75: the lowest of three stacked dark fronts, seen from below (its handle,
   // at the front's edge, swings out of the hole; the handles left in it did not move); seed 11,
   // sample 93: no handle inside the hole; seed 2026, sample 2: the hole runs into a background
-  // that returns no depth either (10 x 4 m). Each was "unknown".
+  // that returns no depth either (10 x 4 m). Each was "unknown". Since session 20 the handle at
+  // the rim of sample 75's hole is followed, and the door's silhouettes about its outline decide
+  // it (the outline is not cut by the image there); the other two are still bounded by what
+  // the turn revealed.
   for (const auto& [seed, sample] :
        {std::pair<std::uint64_t, int>{2026, 75}, {11, 93}, {2026, 2}}) {
     const Detected d("dark_revealed_door", seed, sample);
@@ -1336,7 +1397,9 @@ TEST(Detector, BoundsADarkDoorByWhatItsTurnRevealedOfTheCabinetsFace) {
         << "sample " << sample << ": " << d.m.reason;
     EXPECT_TRUE(d.m.front_without_depth) << "sample " << sample;
     EXPECT_TRUE(d.e.success) << "sample " << sample << ": " << describe(d.e);
-    EXPECT_NE(d.m.reason.find("revealed of the cabinet's face"), std::string::npos) << d.m.reason;
+    if (sample != 75) {
+      EXPECT_NE(d.m.reason.find("revealed of the cabinet's face"), std::string::npos) << d.m.reason;
+    }
     // Its hinge side was placed, not seen: doubted.
     EXPECT_LT(d.m.confidence, 0.5) << "sample " << sample;
     ASSERT_TRUE(d.m.handle_C.has_value()) << "sample " << sample;
