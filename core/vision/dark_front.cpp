@@ -759,11 +759,9 @@ std::optional<Eigen::Vector3d> grip_point(const Island& handle, const Eigen::Vec
     ys.push_back((p - centre0).dot(y_A));
     zs.push_back((p - centre0).dot(z_A));
   }
-  const double longest = std::max(percentile(ys, 0.98) - percentile(ys, 0.02),
-                                  percentile(zs, 0.98) - percentile(zs, 0.02));
   Eigen::Vector3d c = handle.centroid;
   const double along = -(c - centre0).dot(x_A);
-  c += x_A * (along - detail::handle_grip_out(outs, longest));
+  c += x_A * (along - detail::handle_grip_out(outs, ys, zs));
   const Eigen::Vector3d q = c - centre0;
   if (std::abs(q.dot(y_A)) < 0.5 * width && std::abs(q.dot(z_A)) < 0.5 * height) return c;
   return std::nullopt;
@@ -1346,7 +1344,15 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // 17, sample 121: a dark door's handle at its free edge). Patches of the reference outside
     // the outline standing 1-15 cm out of the face, touching the hole, a handle's size and not
     // joined to anything standing farther out (the arm, the hand on the handle) are handles too.
-    {
+    // Only where the hole is a dark front's, without depth in the first frame where it is in the
+    // others, not the arm passing too near the sensor in the frames after it (seed 3,
+    // sample 59: a lit drawer's handle beside the arm's hole).
+    std::size_t missing0 = 0;
+    for (const int c : hole_cells) {
+      const auto [u, v] = pixel(c);
+      missing0 += !std::isfinite(s.depth_m.front()[static_cast<std::size_t>(v) * s.width() + u]);
+    }
+    if (missing0 * 2 >= hole_cells.size()) {
       // The hole's extent on the face: a handle of the dark front lies within it; one of a lit
       // front beside the hole, touching it from outside, does not.
       double hole_a0 = 1e9, hole_a1 = -1e9, hole_b0 = 1e9, hole_b1 = -1e9;
@@ -1359,16 +1365,8 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         hole_a0 = std::min(hole_a0, X.dot(y_A)), hole_a1 = std::max(hole_a1, X.dot(y_A));
         hole_b0 = std::min(hole_b0, X.dot(z_A)), hole_b1 = std::max(hole_b1, X.dot(z_A));
       }
-      // And the hole is a dark front's, without depth in the first frame where it is in the
-      // others, not the arm passing too near the sensor in the frames after it (seed 3,
-      // sample 59: a lit drawer's handle beside the arm's hole).
-      std::size_t missing0 = 0;
-      for (const int c : hole_cells) {
-        const auto [u, v] = pixel(c);
-        missing0 += !std::isfinite(s.depth_m.front()[static_cast<std::size_t>(v) * s.width() + u]);
-      }
       std::vector<char> slab(cells, 0), far_out(cells, 0);
-      for (std::size_t i = 0; i < cells && missing0 * 2 >= hole_cells.size(); ++i) {
+      for (std::size_t i = 0; i < cells; ++i) {
         if (region[i]) continue;
         const auto p = ref_at(static_cast<int>(i));
         if (!p) continue;

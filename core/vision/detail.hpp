@@ -62,10 +62,14 @@ std::vector<std::vector<int>> components(const std::vector<char>& mask, const Gr
 double percentile(std::vector<double> v, double q);
 
 // How far out of the front a handle is gripped, from how far its visible points stand out of it
-// (`outs`) and its longest extent across the front: a bar about its axis, half its thickness
-// (~6 mm) behind its outermost points; a knob (at most 4.5 cm across) at its end face, where
-// its standoff is measured.
-double handle_grip_out(const std::vector<double>& outs, double longest);
+// (`outs`) and where they lie across the front (`ys`, `zs`, same order): a bar about its axis,
+// half its thickness (~6 mm) behind its outermost points; a knob (its face at most 4.5 cm
+// across) at its end face, where its standoff is measured. Bar or knob is told by the face
+// alone, the points within 1 cm of the outermost: seen from the side, the pixels mixed between
+// a knob's edge and the front behind it run on across the front along the rays (seed 23,
+// sample 24: a 3 cm knob 5.6 cm across at 42 degrees, gripped 8 mm too deep as a bar).
+double handle_grip_out(const std::vector<double>& outs, const std::vector<double>& ys,
+                       const std::vector<double>& zs);
 
 // The extent (low, high) of a front along one axis from its points' coordinates `along` it and
 // `across` it: per 2 cm stretch across, the outermost points, then the 75th percentile of those

@@ -165,8 +165,17 @@ double percentile(std::vector<double> v, double q) {
   return v[k];
 }
 
-double handle_grip_out(const std::vector<double>& outs, double longest) {
+double handle_grip_out(const std::vector<double>& outs, const std::vector<double>& ys,
+                       const std::vector<double>& zs) {
   const double front = percentile(outs, 0.9);
+  std::vector<double> face_y, face_z;
+  for (std::size_t i = 0; i < outs.size(); ++i) {
+    if (outs[i] < front - 0.01) continue;
+    face_y.push_back(ys[i]);
+    face_z.push_back(zs[i]);
+  }
+  const double longest = std::max(percentile(face_y, 0.98) - percentile(face_y, 0.02),
+                                  percentile(face_z, 0.98) - percentile(face_z, 0.02));
   if (longest < 0.045) return front;
   return std::max(0.0, front - 0.008);
 }
@@ -1824,8 +1833,7 @@ std::optional<Eigen::Vector3d> Detector::find_handle(const Candidate& c, bool un
     const double front = percentile(outs, 0.9);
     centre += c.x_A * (along - std::max(0.0, front - 0.008));
     const Eigen::Vector3d grip =
-        centre + c.x_A * (std::max(0.0, front - 0.008) -
-                          detail::handle_grip_out(outs, std::max(ext_y, ext_z)));
+        centre + c.x_A * (std::max(0.0, front - 0.008) - detail::handle_grip_out(outs, ys, zs));
     found.push_back({centre, grip, ext_y, ext_z, comp.size(), k, joined >= 3});
   }
   if (found.empty()) return std::nullopt;
@@ -2079,6 +2087,9 @@ void Detector::evaluate(Candidate& c) const {
       std::array<std::vector<double>, 4> side;         // y-, y+, z-, z+: frames clear of the border
       std::array<std::vector<double>, 4> hidden_side;  // clear of the border, maybe occluded
       std::array<std::vector<double>, 4> faded_side;   // no depth just beyond it
+      // Per frame, the front's extent across it (low, high) along y_A and z_A where neither
+      // side is cut by the image border: a drawer's front keeps its place across its face.
+      std::array<std::vector<std::pair<double, double>>, 2> across;
       c.truncated = false;
       for (std::size_t k = 0; k < c.support.size(); ++k) {
         const auto& cells = c.support[k];
@@ -2206,6 +2217,9 @@ void Detector::evaluate(Candidate& c) const {
           for (std::size_t i = 0; i < 4; ++i) faded[i] = seen[i] > 0 && 2 * none[i] > seen[i];
         }
         const std::array<double, 4> v{a0, a1, b0, b1};
+        for (std::size_t ax = 0; ax < 2; ++ax) {
+          if (!cut[2 * ax] && !cut[2 * ax + 1]) across[ax].emplace_back(v[2 * ax], v[2 * ax + 1]);
+        }
         if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
           std::fprintf(stderr, "  sides frame %zu: y %.3f..%.3f (%d%d) z %.3f..%.3f (%d%d) n %zu\n",
                        k, a0, a1, cut[0] + 2 * hidden[0] + 4 * faded[0],
@@ -2217,6 +2231,32 @@ void Detector::evaluate(Candidate& c) const {
           const auto si = static_cast<std::size_t>(i);
           if (cut[si]) continue;
           (hidden[si] ? hidden_side[si] : faded[si] ? faded_side[si] : side[si]).push_back(v[si]);
+        }
+      }
+      // Something carried past the cabinet (seed 23, sample 16: a box moving across a dark
+      // door, 6 cm nearer in each frame) moves across its own face: in the frames that show
+      // its full extent that way (within 2 cm of the median), it keeps its size and its centre
+      // moves. An arm hiding part of a drawer's front changes the extent, not just the centre.
+      for (std::size_t ax = 0; ax < 2; ++ax) {
+        const auto& ext = across[ax];
+        std::vector<double> sizes;
+        for (const auto& [lo, hi] : ext) sizes.push_back(hi - lo);
+        if (sizes.size() < 3) continue;
+        const double size = percentile(sizes, 0.5);
+        double c_lo = 1e9, c_hi = -1e9;
+        int full = 0;
+        for (const auto& [lo, hi] : ext) {
+          if (std::abs(hi - lo - size) > 0.02) continue;
+          ++full;
+          c_lo = std::min(c_lo, 0.5 * (lo + hi));
+          c_hi = std::max(c_hi, 0.5 * (lo + hi));
+        }
+        if (full >= 3 && c_hi - c_lo > o_.max_sideways_slide_m) {
+          c.h.verdict = "moved " + std::to_string(c_hi - c_lo) +
+                        " m across its own face while it moved out: something carried past, "
+                        "not a drawer";
+          c.h.cls = ArticulationClass::kUnknown;
+          return;
         }
       }
       // The median over the frames: one frame's outliers (the arm at the front's offset) or

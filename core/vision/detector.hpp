@@ -105,6 +105,9 @@ struct DetectorOptions {
   double min_travel_m = 0.03;         // a drawer must open at least this much
   double min_angle_rad = 0.20;        // a door at least this much (about 11 degrees)
   int min_moving_points = 150;        // on the sampling grid
+  // A drawer's front slides along its normal: one whose full extent moved farther than this
+  // across its face over the recording was something carried past.
+  double max_sideways_slide_m = 0.08;
   // Fronts without depth (dark to the sensor) are sized from their outline on the cabinet's
   // face and on their own face this far in front of it: overlay fronts are boards of 16-22 mm.
   double dark_front_thickness_m = 0.018;

@@ -1001,6 +1001,34 @@ TEST(Detector, EndsADoorsHeightWhereTheClosedDoorAndMostOpenFramesEndIt) {
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
+TEST(Detector, GripsAKnobSeenFromTheSideAtItsEndFace) {
+  // Seed 23, sample 24: a door with a 3 cm knob, seen from the right 42 deg off its normal. The
+  // pixels mixed between the knob's far edge and the door behind it run on across the door
+  // along the rays, so the knob's patch was 5.6 cm across, taken for a bar and gripped 8 mm
+  // behind its face: the handle's depth came out 1.03 cm off with confidence 0.74 (confident
+  // and wrong). Its face, the points within 1 cm of the outermost, is 3 cm across: a knob.
+  const Detected d("knob_from_the_side", 23, 24);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  EXPECT_LT(d.e.handle_depth_error_m, 0.005) << describe(d.e);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, TakesNoDrawerForABoxCarriedAcrossTheView) {
+  // Seed 23, sample 16: a dark door (no depth) seen from in front, opened by 47 deg while a
+  // box is carried across in front of it, 5 cm across the view and 1 cm nearer in each frame.
+  // The box's face was the only moving plane with depth, and was taken for a drawer pulled out
+  // 6.4 cm with confidence 0.96 (confident and wrong). Its full extent moved 31 cm across its
+  // own face over the frames: a drawer's front keeps its place across its face.
+  const Detected d("box_carried_past", 23, 16);
+  EXPECT_NE(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_FALSE(d.e.confident_wrong) << describe(d.e);
+  bool said = false;
+  for (const auto& h : d.m.hypotheses) {
+    said = said || h.verdict.find("across its own face") != std::string::npos;
+  }
+  EXPECT_TRUE(said) << d.m.reason;
+}
+
 TEST(Detector, FollowsAFrontPushedShutUntilItIsClosedWhateverPassesAfterwards) {
   // Seed 3, sample 18: a drawer seen from in front, pushed shut at 6 cm a frame; its last
   // centimetres no longer count as moved, so the track lost it 4.6 cm from closed. Two frames
