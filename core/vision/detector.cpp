@@ -3220,8 +3220,11 @@ DetectionResult Detector::run_lit() {
   const bool cut = c.h.cls == ArticulationClass::kDrawer
                        ? c.truncated
                        : at_border * 100 > static_cast<int>(c.region.size()) && !c.size_seen_closed;
+  // A drawer whose side was hidden in every frame has a size that is only a lower bound: never
+  // a confident answer (on nine datasets, 1700 recordings, 12 of 14 such answers were right,
+  // and seed 23's sample 130, 7 cm too narrow, had confidence 0.6); the dark path's likewise.
   if (c.h.cls == ArticulationClass::kDrawer && c.occluded && !cut) {
-    r.confidence *= 0.6;
+    r.confidence *= 0.45;
     r.reason +=
         "; a side of the front was hidden behind something nearer the camera in every frame, so "
         "its size is a lower bound";

@@ -1029,6 +1029,16 @@ TEST(Detector, TakesNoDrawerForABoxCarriedAcrossTheView) {
   EXPECT_TRUE(said) << d.m.reason;
 }
 
+TEST(Detector, IsNeverConfidentOfADrawerWhoseSideWasHiddenInEveryFrame) {
+  // Seed 23, sample 130: a drawer seen from the left, the demonstrator's arm in front of its
+  // left side when closed and the side out of the image once open: its width is a lower bound
+  // (7.3 cm short), and the answer had confidence 0.6 (confident and wrong).
+  const Detected d("side_hidden", 23, 130);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_NE(d.m.reason.find("lower bound"), std::string::npos) << d.m.reason;
+  EXPECT_LT(d.m.confidence, 0.5);
+}
+
 TEST(Detector, FollowsAFrontPushedShutUntilItIsClosedWhateverPassesAfterwards) {
   // Seed 3, sample 18: a drawer seen from in front, pushed shut at 6 cm a frame; its last
   // centimetres no longer count as moved, so the track lost it 4.6 cm from closed. Two frames
