@@ -2234,9 +2234,10 @@ void Detector::evaluate(Candidate& c) const {
         }
       }
       // Something carried past the cabinet (seed 23, sample 16: a box moving across a dark
-      // door, 6 cm nearer in each frame) moves across its own face: in the frames that show
-      // its full extent that way (within 2 cm of the median), it keeps its size and its centre
-      // moves. An arm hiding part of a drawer's front changes the extent, not just the centre.
+      // door, 5 cm across and 8 mm nearer in each frame) moves across its own face: in the frames
+      // that show its full extent that way (within 2 cm of the median), it keeps its size and its
+      // centre moves. An arm hiding part of a drawer's front changes the extent, not just the
+      // centre.
       for (std::size_t ax = 0; ax < 2; ++ax) {
         const auto& ext = across[ax];
         std::vector<double> sizes;

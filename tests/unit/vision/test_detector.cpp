@@ -1015,7 +1015,7 @@ TEST(Detector, GripsAKnobSeenFromTheSideAtItsEndFace) {
 
 TEST(Detector, TakesNoDrawerForABoxCarriedAcrossTheView) {
   // Seed 23, sample 16: a dark door (no depth) seen from in front, opened by 47 deg while a
-  // box is carried across in front of it, 5 cm across the view and 1 cm nearer in each frame.
+  // box is carried across in front of it, 5 cm across and 8 mm nearer in each frame.
   // The box's face was the only moving plane with depth, and was taken for a drawer pulled out
   // 6.4 cm with confidence 0.96 (confident and wrong). Its full extent moved 31 cm across its
   // own face over the frames: a drawer's front keeps its place across its face.
