@@ -247,6 +247,11 @@ std::vector<int> main_regions(const std::vector<char>& mask, const Grid& g) {
 // A person pulls a drawer at up to about 1 m/s; followed faster than this, the "front" is
 // something else (pieces of a turning door, the arm) or it was lost and found again elsewhere.
 constexpr double kMaxDrawerSpeed = 2.0;
+// A front whose side was hidden in every frame (a lit drawer's, a dark front's) has a size that
+// is only a lower bound: its confidence is multiplied by this, never up to a confident answer
+// (on nine datasets, 1700 recordings, 12 of 14 such lit drawers were right; seed 23's sample
+// 130, 7 cm too narrow, had confidence 0.6 with the lit drawers' factor 0.6 before).
+constexpr double kHiddenSideFactor = 0.45;
 // The narrowest side a drawer's or door's front may have (the smallest fronts the simulator's
 // presets draw are 8 cm across).
 constexpr double kMinFrontSide = 0.03;
@@ -2812,7 +2817,7 @@ void Detector::consider_dark_front(DetectionResult& r) {
     r.reason += "; its handle is not inside the outline";
   }
   if (dark.hidden && !dark.cut) {
-    r.confidence *= 0.45;
+    r.confidence *= kHiddenSideFactor;
     r.reason +=
         "; a side of the front was hidden behind something nearer the camera, so its size is a "
         "lower bound";
@@ -3221,11 +3226,8 @@ DetectionResult Detector::run_lit() {
   const bool cut = c.h.cls == ArticulationClass::kDrawer
                        ? c.truncated
                        : at_border * 100 > static_cast<int>(c.region.size()) && !c.size_seen_closed;
-  // A drawer whose side was hidden in every frame has a size that is only a lower bound: never
-  // a confident answer (on nine datasets, 1700 recordings, 12 of 14 such answers were right,
-  // and seed 23's sample 130, 7 cm too narrow, had confidence 0.6); the dark path's likewise.
   if (c.h.cls == ArticulationClass::kDrawer && c.occluded && !cut) {
-    r.confidence *= 0.45;
+    r.confidence *= kHiddenSideFactor;
     r.reason +=
         "; a side of the front was hidden behind something nearer the camera in every frame, so "
         "its size is a lower bound";
