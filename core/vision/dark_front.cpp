@@ -1220,6 +1220,87 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     }
     Plane P = *face;
     if (P.n.z() < 0) P = {-P.n, -P.d};  // into the cabinet: away from the camera
+    // Behind a cabinet whose fronts are all dark, the rim is mostly the wall around it and the
+    // cabinet's face only a few stiles: the largest plane is the wall, parallel to the face and
+    // behind it, and the handles in the hole stand 20 cm or more out of it, too far for a
+    // handle (seed 23, sample 192: "unknown"). The rim's vertical planes (through two
+    // of its points and the up direction: a stile is too thin to pin a free plane's tilt) with a
+    // tenth of its points, three tenths all told, are weighed too: one that the hole's enclosed
+    // patches stand 1-8 cm out of (handles) clearly more often than the first is the face. A
+    // generator of its own keeps the shared one's draws as they were.
+    {
+      const auto rim_support = [&](const Plane& pl) {
+        int n = 0;
+        for (const auto& p : rim_pts) n += std::abs(pl.distance(p)) < o.plane_inlier_m;
+        return n;
+      };
+      const auto handles_on = [&](const Plane& pl) {
+        int n = 0;
+        for (std::size_t i = 0; i < cells; ++i) {
+          const auto p = enclosed_valid[i] ? ref_at(static_cast<int>(i)) : std::nullopt;
+          if (!p) continue;
+          const double out_by = -pl.distance(*p);
+          n += out_by > 0.01 && out_by < 0.08;
+        }
+        return n;
+      };
+      std::mt19937 local(o.seed + static_cast<unsigned>(hi));
+      std::vector<Eigen::Vector3d> rest;
+      for (const auto& p : rim_pts) {
+        if (std::abs(P.distance(p)) >= o.plane_inlier_m) rest.push_back(p);
+      }
+      const int first_handles = handles_on(P);
+      int best_handles = first_handles;
+      for (int attempt = 0; attempt < 4 && rest.size() >= 30; ++attempt) {
+        std::uniform_int_distribution<std::size_t> pick(0, rest.size() - 1);
+        std::optional<Plane> pl;
+        std::size_t support = 0;
+        for (int it = 0; it < 200; ++it) {
+          const Eigen::Vector3d& p0 = rest[pick(local)];
+          Eigen::Vector3d n = (rest[pick(local)] - p0).cross(up);
+          if (n.norm() < 0.02) continue;  // 2 cm apart across the up direction at least
+          n.normalize();
+          const Plane c{n, n.dot(p0)};
+          std::size_t on = 0;
+          for (const auto& p : rest) on += std::abs(c.distance(p)) < o.plane_inlier_m;
+          if (on > support) support = on, pl = c;
+        }
+        if (!pl) break;
+        std::vector<Eigen::Vector3d> keep;
+        for (const auto& p : rest) {
+          if (std::abs(pl->distance(p)) >= o.plane_inlier_m) keep.push_back(p);
+        }
+        rest = std::move(keep);
+        Plane c = *pl;
+        {
+          // Refitted freely to the rim's points on it, where that stays within 11 deg of
+          // vertical (the up direction is the capture pose's, good to a degree or so).
+          std::vector<Eigen::Vector3d> on;
+          for (const auto& p : rim_pts) {
+            if (std::abs(c.distance(p)) < o.plane_inlier_m) on.push_back(p);
+          }
+          const Plane f = fit_plane(on);
+          if (std::abs(f.n.dot(up)) < 0.2) c = f;
+        }
+        if (c.n.z() < 0) c = {-c.n, -c.d};
+        const int all = rim_support(c);
+        if (support < std::max<std::size_t>(30, rim_pts.size() / 10) ||
+            all * 10 < static_cast<int>(rim_pts.size()) * 3) {
+          continue;
+        }
+        const int h = handles_on(c);
+        if (debug()) {
+          std::fprintf(stderr,
+                       "  face candidate n %.3f %.3f %.3f d %.3f: %d rim points, %d cells 1-8 cm "
+                       "out of it (the first plane: %d)\n",
+                       c.n.x(), c.n.y(), c.n.z(), c.d, all, h, first_handles);
+        }
+        if (h > best_handles && h * 2 > first_handles * 3 + 10) {
+          best_handles = h;
+          P = c;
+        }
+      }
+    }
     int rim_in = 0;
     for (const auto& p : rim_pts) rim_in += std::abs(P.distance(p)) < o.plane_inlier_m;
     if (rim_in < 30 || rim_in * 10 < static_cast<int>(rim_pts.size()) * 3) {
@@ -1243,6 +1324,44 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     }
     const Eigen::Vector3d z_A = z.normalized();
     const Eigen::Vector3d y_A = z_A.cross(x_A);
+    // A handle next to the demonstrator's arm is no island of the hole where the arm runs on
+    // out of the image: the region reaches the image border through it (seed 29, sample 79; the
+    // arm over the closed front in the first frames). Cells that are the arm there (standing more
+    // than 15 cm out of the face, or without depth in one of the first frames: the dark front
+    // showed where the arm had been) bound the region too; patches they and the hole enclose,
+    // touching the hole, are islands as well (their distance from the face decides below).
+    {
+      std::vector<char> bounds = in_hole;
+      for (std::size_t i = 0; i < cells; ++i) {
+        if (region[i]) continue;
+        const auto p = ref_at(static_cast<int>(i));
+        bool arm = p && -P.distance(*p) > 0.15;
+        const auto [u, v] = pixel(static_cast<int>(i));
+        for (int k = 0; k < first && k < frames && !arm && !hole[i]; ++k) {
+          arm = !std::isfinite(
+              s.depth_m[static_cast<std::size_t>(k)][static_cast<std::size_t>(v) * s.width() + u]);
+        }
+        bounds[i] = arm;
+      }
+      const std::vector<char> within = fill(bounds);
+      std::vector<char> beside(cells, 0);
+      for (std::size_t i = 0; i < cells; ++i) {
+        beside[i] = within[i] && !region[i] && !bounds[i] && !hole[i];
+      }
+      for (auto& comp : components(beside, g)) {
+        bool touches = false;
+        for (const int c : comp) {
+          const int gu = c % g.cols, gv = c / g.cols;
+          for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+            if (gu + du < 0 || gv + dv < 0 || gu + du >= g.cols || gv + dv >= g.rows) continue;
+            touches = touches || in_hole[static_cast<std::size_t>(g.index(gu + du, gv + dv))];
+          }
+        }
+        if (!touches) continue;
+        if (debug()) std::fprintf(stderr, "  patch beside the arm: %zu cells\n", comp.size());
+        islands_cells.push_back(std::move(comp));
+      }
+    }
     // Where no handle moved as a drawer's (none shows, none moved, or it swung away) or the
     // hole's outline cannot be the front's, a door may still have opened: what its turn
     // revealed of the cabinet's face bounds it.
@@ -1480,27 +1599,40 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // (a speck that jumped onto the arm in a few frames travelled farther, but is no handle),
     // then by travel.
     std::size_t best = 0;
-    for (std::size_t i = 1; i < islands.size(); ++i) {
-      const auto key = [&](const Island& x) {
-        if (x.found_frames * 2 < frames && !hidden_drawer_handle(x)) {
-          // Lost in most frames after it moved out as far as a part must, as a hand moves one:
-          // a door's handle swinging sideways (followed only straight out), still a better
-          // handle of the part than one that never moved (seed 17, sample 121).
-          if (x.travel >= o.min_travel_m && x.max_speed <= kMaxDrawerSpeed) {
-            return 0.5 * o.min_travel_m + x.found_frames * 1e-5;
-          }
-          return -1.0 + x.found_frames * 1e-3;
+    const auto key = [&](const Island& x) {
+      if (x.found_frames * 2 < frames && !hidden_drawer_handle(x)) {
+        // Lost in most frames after it moved out as far as a part must, as a hand moves one:
+        // a door's handle swinging sideways (followed only straight out), still a better
+        // handle of the part than one that never moved (seed 17, sample 121).
+        if (x.travel >= o.min_travel_m && x.max_speed <= kMaxDrawerSpeed) {
+          return 0.5 * o.min_travel_m + x.found_frames * 1e-5;
         }
-        return x.max_speed > kMaxDrawerSpeed ? -0.5 + x.travel * 1e-3 : x.travel;
-      };
+        return -1.0 + x.found_frames * 1e-3;
+      }
+      return x.max_speed > kMaxDrawerSpeed ? -0.5 + x.travel * 1e-3 : x.travel;
+    };
+    for (std::size_t i = 1; i < islands.size(); ++i) {
       if (key(islands[i]) > key(islands[best])) best = i;
+    }
+    // Islands that travelled as far (within 1 cm) moved with the same part: the handle and a
+    // speck beside it (a few cells of its post, of the hand). The largest is the handle (seed 31,
+    // sample 174: a 3-cell speck had travelled 4 mm farther than the 236-cell bar, and the grip
+    // was 3 cm off).
+    if (key(islands[best]) >= o.min_travel_m) {
+      const double travelled = key(islands[best]);
+      for (std::size_t i = 0; i < islands.size(); ++i) {
+        if (key(islands[i]) >= o.min_travel_m && key(islands[i]) > travelled - 0.01 &&
+            islands[i].cells.size() > islands[best].cells.size()) {
+          best = i;
+        }
+      }
     }
     Island& handle = islands[best];
     // Why the handle's track is not a drawer's, where a door turning about a hinge may explain
     // it (the panel's silhouette decides below).
     std::string not_a_drawer;
     int not_a_drawer_level = 3;
-    bool one_frame_sideways = false;  // a drawer's handle but for one frame (below)
+    bool sideways_doubtful = false;  // a drawer's handle but for one frame, or a bar (below)
     if (handle.found_frames * 2 < frames && !hidden_drawer_handle(handle)) {
       not_a_drawer =
           "the handle in a dark region was lost in most frames: it moved, but not straight "
@@ -1549,7 +1681,19 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       // (seed 17, sample 17: seen from below, the fingers hid all but 22 of the handle's 115
       // points in one frame): the drawer's silhouette is still weighed below, and taken where
       // it explains half of what the closed front does not.
-      one_frame_sideways = sideways == 1 && open_frames >= 2;
+      sideways_doubtful = sideways == 1 && open_frames >= 2;
+      // A bar (4 cm long or more, three times as long as it is tall) shifted along its length
+      // lands on itself: where the hand covers part of it in the open frames, a sideways shift
+      // puts its points on the stretch left bare and fits better than the true one, straight
+      // out (seed 13, sample 65: a drawer's bar, 53 of 57 points sideways against 25
+      // straight). The silhouettes decide there too.
+      if (sideways > 0 && open_frames >= 2) {
+        std::vector<double> ys, zs;
+        for (const auto& p : handle.points) ys.push_back(p.dot(y_A)), zs.push_back(p.dot(z_A));
+        const double ey = percentile(ys, 0.98) - percentile(ys, 0.02);
+        const double ez = percentile(zs, 0.98) - percentile(zs, 0.02);
+        if (ey >= 0.04 && ey >= 3.0 * ez) sideways_doubtful = true;
+      }
       if (sideways > 0) {
         not_a_drawer =
             "the handle in a dark region moved sideways as well as out of the cabinet's face, "
@@ -1920,7 +2064,7 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       tries[2].hi = 0.45;
       // Without a drawer's track of the handle, the drawer is out already; with it, the drawer
       // is fitted about its handle's state (a front pulled out of the image explains anything).
-      tries[2].ok = not_a_drawer.empty() || one_frame_sideways;
+      tries[2].ok = not_a_drawer.empty() || sideways_doubtful;
       for (Try& d : tries) d.states.assign(static_cast<std::size_t>(frames), 0.0);
       // The front's own grey: brighter cells without depth are something else (the arm).
       int grey_max = 255;
@@ -1974,8 +2118,8 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       }
       const bool drawer_explains =
           tries[2].ok && (tries[2].closed_misfit - tries[2].misfit) * 2 >= tries[2].closed_misfit;
-      bool drawer_by_silhouette = false;  // the handle's one sideways frame overruled
-      if (one_frame_sideways) {
+      bool drawer_by_silhouette = false;  // the handle's doubtful sideways fit overruled
+      if (sideways_doubtful) {
         if (drawer_explains) {
           not_a_drawer.clear();
           drawer_by_silhouette = true;

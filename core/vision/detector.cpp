@@ -252,6 +252,11 @@ constexpr double kMaxDrawerSpeed = 2.0;
 // (on nine datasets, 1700 recordings, 12 of 14 such lit drawers were right; seed 23's sample
 // 130, 7 cm too narrow, had confidence 0.6 with the lit drawers' factor 0.6 before).
 constexpr double kHiddenSideFactor = 0.45;
+// A handle placed where the demonstrator's hand held it (under the arm or hand in every frame
+// that showed the part closed) is off by up to the hand's thickness, more than the 1 cm a grip
+// allows: never a confident answer (on ten datasets, 1900 recordings, 3 of 7 such answers were
+// right; seed 31's sample 117, 5 cm off, had confidence 0.50 with the factor 0.5 before).
+constexpr double kHandPlacedHandleFactor = 0.45;
 // The narrowest side a drawer's or door's front may have (the smallest fronts the simulator's
 // presets draw are 8 cm across).
 constexpr double kMinFrontSide = 0.03;
@@ -3240,7 +3245,7 @@ DetectionResult Detector::run_lit() {
   }
   if (cut) doubt_cut(r);
   if (c.handle_on_arm) {
-    r.confidence *= 0.5;
+    r.confidence *= kHandPlacedHandleFactor;
     r.reason +=
         "; its handle was under the demonstrator's arm or hand in every frame that showed it "
         "closed: its place is the hand's, off by up to the hand's thickness";

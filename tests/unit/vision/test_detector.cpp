@@ -780,6 +780,51 @@ TEST(Detector, TakesTheDarkFrontOverTheArmInFrontOfItWhereTheArmHidItsOutline) {
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
+TEST(Detector, TakesTheFaceTheDarkFrontsHandlesStandOutOfNotTheWallBehindTheCabinet) {
+  // Seed 23, sample 192: three dark drawers filling a cabinet's face, seen from the left in low
+  // light. Round the hole they leave, the wall is the largest plane, parallel to the face and
+  // behind it; fitted to it, the handles stood 20 cm out, too far for handles, and nothing in
+  // the hole moved ("unknown"). The face the handles stand 1-8 cm out of is the cabinet's.
+  const Detected d("dark_face_not_wall", 23, 192);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.m.front_without_depth);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, FollowsADarkFrontsHandleBesideTheArmThatRunsOutOfTheImage) {
+  // Seed 29, sample 79: a dark drawer seen from the left in low light, the demonstrator's arm
+  // across it in the first frames. Its handle touched the arm, and through the arm the image
+  // border, so it was no island of the hole and only the handles that never moved were
+  // followed ("unknown"). The arm bounds the region too: the handle beside it is followed.
+  const Detected d("dark_handle_beside_arm", 29, 79);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.m.front_without_depth);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, GripsTheLargestOfTheIslandsThatMovedWithADarkDrawer) {
+  // Seed 31, sample 174: a small dark drawer seen from the left, near, in low light. A speck of
+  // 3 cells followed out 4 mm farther than the 236-cell bar and was taken for the handle: the
+  // grip was 3.2 cm too deep. Islands that travelled as far moved with one part; the largest
+  // is its handle. (The front's width is 2.7 cm too large, so this sample still fails.)
+  const Detected d("dark_speck_by_handle", 31, 174);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  ASSERT_TRUE(d.m.handle_C.has_value());
+  EXPECT_LT(d.e.handle_depth_error_m, 0.01) << describe(d.e);
+  EXPECT_LT(d.e.handle_height_error_m, 0.01) << describe(d.e);
+}
+
+TEST(Detector, TakesADarkDrawerWhoseBarFitsASidewaysShiftWhereTheHandCoversIt) {
+  // Seed 13, sample 65: a dark drawer seen from the left in low light, its bar half under the
+  // demonstrator's hand once open. The bar shifted along its own length lands on the stretch
+  // left bare (53 of 57 points, against 25 straight out), so its track was "sideways, as about
+  // a hinge" and the front's silhouette never weighed as a drawer's: a door (confidence 0.85,
+  // wrong). A bar's sideways fit is doubtful; the drawer's silhouette explains the recording.
+  const Detected d("dark_bar_sideways", 13, 65);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
 TEST(Detector, TakesTheDarkDrawerOverALitFrontAskewOfTheFaceItSlidOutOf) {
   // Seed 3, sample 33: two dark drawers seen from the right, the upper one opened by 26 cm,
   // a box passing in front. The lit path took a plane of the arm that turned 15 deg for a
@@ -1036,6 +1081,16 @@ TEST(Detector, IsNeverConfidentOfADrawerWhoseSideWasHiddenInEveryFrame) {
   const Detected d("side_hidden", 23, 130);
   ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
   EXPECT_NE(d.m.reason.find("lower bound"), std::string::npos) << d.m.reason;
+  EXPECT_LT(d.m.confidence, 0.5);
+}
+
+TEST(Detector, IsNeverConfidentOfAHandlePlacedWhereTheHandHeldIt) {
+  // Seed 31, sample 117: a wide drawer seen from the left, its bar under the demonstrator's arm
+  // or hand in every frame that showed it closed. The handle is placed where the hand was, 5 cm
+  // below the bar, and the answer had confidence 0.50 (confident and wrong).
+  const Detected d("hand_placed_handle", 31, 117);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_NE(d.m.reason.find("its place is the hand's"), std::string::npos) << d.m.reason;
   EXPECT_LT(d.m.confidence, 0.5);
 }
 
@@ -1377,14 +1432,18 @@ TEST(Detector, PlacesADarkDrawersSideTowardsItsNeighbourWhereItsPulledOutSilhoue
               d.m.dark_neighbours.end());
 }
 
-TEST(Detector, DoesNotSplitADarkHoleThatRunsOnIntoTheBackground) {
+TEST(Detector, NeverSizesADarkFrontByAHoleThatRunsOnIntoTheBackground) {
   // Seed 2026, sample 195: two stacked dark fronts seen from the right, beside a background
-  // that returns no depth either: the hole runs on into it (1.27 m wide). A side placed between
+  // that returns no depth either: that hole runs on into it (1.27 m wide). A side placed between
   // the handles by the drawer's motion would leave the others the hole's, and the model 83 cm
-  // too wide (it came out so with confidence 0.04): unknown, saying why.
+  // too wide (it came out so with confidence 0.04); the answer was "unknown". The fronts' own
+  // hole, whose face is now the plane their handles stand out of (not the cabinet's side),
+  // gives the drawer its size.
   const Detected d("dark_split_background", 2026, 195);
-  EXPECT_EQ(d.m.cls, vision::ArticulationClass::kUnknown) << d.m.reason;
-  EXPECT_NE(d.m.reason.find("shares its dark region"), std::string::npos) << d.m.reason;
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.m.front_without_depth);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+  EXPECT_NEAR(d.m.width_m, d.rec.truth.json["width_m"].get<double>(), 0.02);
 }
 
 TEST(Detector, OutlinesTheDarkFrontAroundItsHandleWhereAGapWithDepthSplitsTheHole) {
