@@ -818,13 +818,20 @@ std::optional<MotionSplit> split_by_motion(const DepthSequence& s, const Grid& g
     }
   }
   for (const Range& r : range) {
-    if (r.free && r.hi - r.lo < 0.02) return std::nullopt;  // handles too close to split
+    if (r.free && r.hi - r.lo < 0.02) {  // handles too close to split
+      if (debug()) std::fprintf(stderr, "  split: handles too close (%.3f..%.3f)\n", r.lo, r.hi);
+      return std::nullopt;
+    }
   }
   // The sides not split are the hole's: they must be a front's (a hole that runs on into a
   // background returning no depth either is wider than any front).
   constexpr double kMaxFront = 1.2;
   if ((!range[0].free && !range[1].free && outline[1] - outline[0] > kMaxFront) ||
       (!range[2].free && !range[3].free && outline[3] - outline[2] > kMaxFront)) {
+    if (debug()) {
+      std::fprintf(stderr, "  split: the hole runs on (%.3f x %.3f m)\n", outline[1] - outline[0],
+                   outline[3] - outline[2]);
+    }
     return std::nullopt;
   }
   // Up to five open frames (the handle at half its travel or more), spread over them.
@@ -881,7 +888,15 @@ std::optional<MotionSplit> split_by_motion(const DepthSequence& s, const Grid& g
         return x.second < y.second;
       });
       // At an end of its range, the fit wants the side past a handle: not a split it explains.
-      if (b == tried.begin() || b + 1 == tried.end()) return std::nullopt;
+      if (b == tried.begin() || b + 1 == tried.end()) {
+        if (debug()) {
+          std::fprintf(stderr, "  split side %zu (%.3f..%.3f): best at an end, %.3f:", sd,
+                       range[sd].lo, range[sd].hi, b->first);
+          for (const auto& [at, e] : tried) std::fprintf(stderr, " %.2f:%ld", at, e);
+          std::fprintf(stderr, "\n");
+        }
+        return std::nullopt;
+      }
       out.side[sd] = b->first;
       best_err[sd] = b->second;
       far_err[sd] = -1;
@@ -1220,6 +1235,8 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     }
     Plane P = *face;
     if (P.n.z() < 0) P = {-P.n, -P.d};  // into the cabinet: away from the camera
+    bool face_swapped = false;          // another plane of the rim chosen (below)
+    const Plane first_face = P;
     // Behind a cabinet whose fronts are all dark, the rim is mostly the wall around it and the
     // cabinet's face only a few stiles: the largest plane is the wall, parallel to the face and
     // behind it, and the handles in the hole stand 20 cm or more out of it, too far for a
@@ -1251,6 +1268,12 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
       }
       const int first_handles = handles_on(P);
       int best_handles = first_handles;
+      // Where the first plane makes the rim one face (three tenths of it), another plane only
+      // chooses which face: a quarter of the rim will do (seed 17, sample 164: the face holds
+      // 948 of 3171 points, the wall's patch more).
+      const int first_rim = rim_support(P);
+      const bool first_ok =
+          first_rim >= 30 && first_rim * 10 >= static_cast<int>(rim_pts.size()) * 3;
       for (int attempt = 0; attempt < 4 && rest.size() >= 30; ++attempt) {
         std::uniform_int_distribution<std::size_t> pick(0, rest.size() - 1);
         std::optional<Plane> pl;
@@ -1285,7 +1308,8 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         if (c.n.z() < 0) c = {-c.n, -c.d};
         const int all = rim_support(c);
         if (support < std::max<std::size_t>(30, rim_pts.size() / 10) ||
-            all * 10 < static_cast<int>(rim_pts.size()) * 3) {
+            (first_ok ? all * 4 < static_cast<int>(rim_pts.size())
+                      : all * 10 < static_cast<int>(rim_pts.size()) * 3)) {
           continue;
         }
         const int h = handles_on(c);
@@ -1298,12 +1322,45 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
         if (h > best_handles && h * 2 > first_handles * 3 + 10) {
           best_handles = h;
           P = c;
+          face_swapped = true;
+        }
+      }
+    }
+    // A face chosen by the handles needs the hole to be a dark front's, dark in colour (half
+    // the rim's grey or less in the first frame): the demonstrator's arm too near the sensor
+    // leaves a hole as bright as its surroundings, and a lit drawer's handle beside it then
+    // stands out of the face as a dark front's would (seed 23, sample 151: grey 163 against the
+    // rim's 166; dark fronts' holes 2-20 against 22-126).
+    if (face_swapped && s.read_grey) {
+      const std::vector<std::uint8_t> g0 = s.read_grey(0);
+      if (g0.size() == static_cast<std::size_t>(s.width()) * s.height()) {
+        std::vector<double> hole_grey, rim_grey;
+        for (const int c : hole_cells) {
+          const auto [u, v] = pixel(c);
+          const std::size_t px = static_cast<std::size_t>(v) * s.width() + u;
+          if (!std::isfinite(s.depth_m.front()[px])) hole_grey.push_back(g0[px]);
+        }
+        for (std::size_t i = 0; i < cells; ++i) {
+          if (!rim[i]) continue;
+          const auto [u, v] = pixel(static_cast<int>(i));
+          rim_grey.push_back(g0[static_cast<std::size_t>(v) * s.width() + u]);
+        }
+        if (!hole_grey.empty() && !rim_grey.empty() &&
+            2.0 * percentile(hole_grey, 0.5) > percentile(rim_grey, 0.5)) {
+          if (debug()) {
+            std::fprintf(stderr,
+                         "  the hole is not dark (grey %.0f, the rim's %.0f): first plane\n",
+                         percentile(hole_grey, 0.5), percentile(rim_grey, 0.5));
+          }
+          P = first_face;
+          face_swapped = false;
         }
       }
     }
     int rim_in = 0;
     for (const auto& p : rim_pts) rim_in += std::abs(P.distance(p)) < o.plane_inlier_m;
-    if (rim_in < 30 || rim_in * 10 < static_cast<int>(rim_pts.size()) * 3) {
+    if (rim_in < 30 || rim_in * 4 < static_cast<int>(rim_pts.size()) ||
+        (!face_swapped && rim_in * 10 < static_cast<int>(rim_pts.size()) * 3)) {
       say(1, "a dark region whose surroundings are not one face of a cabinet");
       continue;
     }

@@ -791,6 +791,29 @@ TEST(Detector, TakesTheFaceTheDarkFrontsHandlesStandOutOfNotTheWallBehindTheCabi
   EXPECT_TRUE(d.e.success) << describe(d.e);
 }
 
+TEST(Detector, TakesTheFaceTheHandlesStandOutOfWhereItHoldsAQuarterOfTheRim) {
+  // Seed 17, sample 164: three dark drawers seen from the left in low light, the middle one
+  // opened. The rim's first plane (33 % of its points) lies 23 deg off the face, and the face
+  // holds 948 of the rim's 3171 points, just under the three tenths a first plane needs. Once
+  // the rim is one face, another plane only chooses which: a quarter will do.
+  const Detected d("dark_face_quarter", 17, 164);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_TRUE(d.m.front_without_depth);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
+TEST(Detector, KeepsTheLitDrawerWhereTheArmTooNearTheSensorLeftABrightHole) {
+  // Seed 23, sample 151: a lit drawer seen from the left, the demonstrator's arm so near the
+  // camera that it returns no depth. Weighed by the handles standing out of it, the cabinet's
+  // face made that hole a dark front (the lit drawer's handle moving in it) and the dark answer
+  // (0.26, 49 cm too tall) replaced the right one (1.00). The hole is as bright as its rim: no
+  // dark front's.
+  const Detected d("bright_hole_arm", 23, 151);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDrawer) << d.m.reason;
+  EXPECT_FALSE(d.m.front_without_depth);
+  EXPECT_TRUE(d.e.success) << describe(d.e);
+}
+
 TEST(Detector, FollowsADarkFrontsHandleBesideTheArmThatRunsOutOfTheImage) {
   // Seed 29, sample 79: a dark drawer seen from the left in low light, the demonstrator's arm
   // across it in the first frames. Its handle touched the arm, and through the arm the image
