@@ -1242,9 +1242,9 @@ DarkFront find_dark_front(const DepthSequence& s, const std::vector<float>& refe
     // behind it, and the handles in the hole stand 20 cm or more out of it, too far for a
     // handle (seed 23, sample 192: "unknown"). The rim's vertical planes (through two
     // of its points and the up direction: a stile is too thin to pin a free plane's tilt) with a
-    // tenth of its points, three tenths all told, are weighed too: one that the hole's enclosed
-    // patches stand 1-8 cm out of (handles) clearly more often than the first is the face. A
-    // generator of its own keeps the shared one's draws as they were.
+    // tenth of its points (and a quarter all told, below) are weighed too: one that the hole's
+    // enclosed patches stand 1-8 cm out of (handles) clearly more often than the first is the face.
+    // A generator of its own keeps the shared one's draws as they were.
     {
       const auto rim_support = [&](const Plane& pl) {
         int n = 0;
