@@ -43,10 +43,20 @@ std::optional<Plane> ransac_plane(const std::vector<Eigen::Vector3d>& points, do
 std::optional<double> vote(const std::vector<double>& values, double lo, double hi, double bin,
                            int min_support, int* support = nullptr);
 
+// Doors: from the line where a state's plane (the panel's face, or its back when `face_seen`
+// is false) turned by `turn` meets the closed face's plane, to the axis a board `t` behind the
+// face, across the hinge (positive: towards the panel).
+double axis_offset_from_line(double t, double turn, bool face_seen);
+
 // Angle of point p about the hinge (point h, unit axis a), measured from the closed door's
 // in-plane direction `closed_dir` (unit, orthogonal to a), positive towards `open_side`.
+// `face_offset`: how far the door's face lies in front of the axis (towards the open side when
+// closed; a hinge at the panel's back face): a point of the face is then measured as the face's
+// angle, not its own about the axis; a point the camera (at the origin) sees on the panel's
+// back, which holds the axis, as its own.
 double door_angle(const Eigen::Vector3d& p, const Eigen::Vector3d& h, const Eigen::Vector3d& a,
-                  const Eigen::Vector3d& closed_dir, const Eigen::Vector3d& open_side);
+                  const Eigen::Vector3d& closed_dir, const Eigen::Vector3d& open_side,
+                  double face_offset = 0.0);
 
 // The detector's sampling grid: every `step`-th pixel, `cols` x `rows` cells.
 struct Grid {

@@ -117,13 +117,34 @@ std::optional<double> vote(const std::vector<double>& values, double lo, double 
   return n > 0 ? std::optional(sum / n) : std::nullopt;
 }
 
+// A door's face turns about an axis at its panel's back face, a board `t` behind the face. The
+// face's plane turned by `turn` meets the closed face's plane in a line outside the panel, by
+// t tan(turn / 2) (1 cm at 60 deg for an 18 mm board); its back's plane, seen once the door
+// turns past the camera's line of sight, inside, by t / tan(turn). From that line, the axis lies
+// this far across the hinge towards the panel.
+double axis_offset_from_line(double t, double turn, bool face_seen) {
+  if (face_seen) return t * std::tan(0.5 * std::clamp(turn, 0.0, 1.5));
+  return -t / std::tan(std::clamp(turn, 0.5, 1.5));  // at most 3.3 cm for 18 mm
+}
+
 double door_angle(const Eigen::Vector3d& p, const Eigen::Vector3d& h, const Eigen::Vector3d& a,
-                  const Eigen::Vector3d& closed_dir, const Eigen::Vector3d& open_side) {
+                  const Eigen::Vector3d& closed_dir, const Eigen::Vector3d& open_side,
+                  double face_offset) {
   Eigen::Vector3d r = p - h;
   r -= a * a.dot(r);
   const double x = r.dot(closed_dir);
   const double y = r.dot(open_side);
-  return std::atan2(y, x);
+  const double about_axis = std::atan2(y, x);
+  if (face_offset == 0.0) return about_axis;
+  // The face lies face_offset in front of the axis: a point of it at distance s along the
+  // face from the axis's foot sits atan(offset / s) off the face's own angle. The panel's back
+  // lies on the axis: a point of it (the camera, at the origin, on the back's side of the
+  // panel) is at the panel's angle.
+  const Eigen::Vector3d face_normal =
+      -std::sin(about_axis) * closed_dir + std::cos(about_axis) * open_side;
+  if (p.dot(face_normal) > 0.0) return about_axis;
+  const double along = std::sqrt(std::max(1e-12, r.squaredNorm() - face_offset * face_offset));
+  return about_axis - std::atan2(face_offset, along);
 }
 
 // 4-connected regions of `mask` on the grid.
@@ -357,6 +378,9 @@ struct Candidate {
   Eigen::Vector3d centre0;        // front centre at the first state
   std::vector<double> states;
   Eigen::Vector3d hinge_point, hinge_axis, closed_dir, open_side;
+  // Doors: from hinge_point (where the front's planes meet: the line the tracking turns the
+  // front's face about) to the hinge's axis behind the face; the model reports the axis.
+  Eigen::Vector3d hinge_to_axis = Eigen::Vector3d::Zero();
   double door_reach = 0.0, door_v0 = 0.0, door_v1 = 0.0;
   int track_frames = 0;  // frames in which this plane was found among the moved points
   std::vector<std::vector<int>> support;  // drawers: the front's cells in every frame
@@ -582,6 +606,7 @@ class Detector {
     double angle = 0.0;      // that angle
     std::vector<int> cells;  // the panel's cells there
     double explained = 0.0;  // share of the moved points in front of the face the door explains
+    Eigen::Vector3d to_axis = Eigen::Vector3d::Zero();  // from `point` to the axis behind the face
   };
   std::optional<HingeFound> hinge_search(const Candidate& c) const;
   std::optional<std::pair<double, double>> closed_door_span(const Candidate& c) const;
@@ -597,8 +622,10 @@ class Detector {
   // frame showed bare.
   std::optional<Eigen::Vector3d> find_handle(const Candidate& c, bool under_hand = true,
                                              bool* on_arm = nullptr) const;
+  // `to_axis`: from the line found (where the front's planes meet the closed one) to the
+  // hinge's axis behind the front (see the definition).
   bool consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0, Eigen::Vector3d& point,
-                       Eigen::Vector3d& axis, int& planes) const;
+                       Eigen::Vector3d& axis, int& planes, Eigen::Vector3d& to_axis) const;
 
   const DepthSequence& s_;
   const DetectorOptions& o_;
@@ -1315,10 +1342,11 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
   // ones). The door's states meet at the hinge: each frame's panel points (within 2.5 cm of
   // its ray) are fitted by a line of their own, and where those lines cross the closed plane,
   // weighted by how steeply they do, is the hinge.
+  double line_turn = -1.0;  // the angle of the panel whose line crosses at best.eta
   for (int iter = 0; iter < 2; ++iter) {
     std::vector<std::pair<double, int>> peaks;
     score_of(best.eta, best.sense, &peaks);
-    std::vector<std::pair<double, double>> crossings;  // (along y_A, weight)
+    std::vector<std::tuple<double, double, double>> crossings;  // (along y_A, weight, angle)
     for (int k = 1; k < frames; ++k) {
       const double a = peaks[static_cast<std::size_t>(k - 1)].first;
       if (a <= 0.0) continue;
@@ -1376,16 +1404,18 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
         std::fprintf(stderr, "  frame %d: %zu points (%.2f), line at %.3f rad crosses at %.3f\n", k,
                      on.size(), share, std::atan2(std::abs(dir.y()), std::abs(dir.x())), crossing);
       }
-      crossings.emplace_back(crossing, static_cast<double>(on.size()) * dir.y() * dir.y());
+      crossings.emplace_back(crossing, static_cast<double>(on.size()) * dir.y() * dir.y(),
+                             std::atan2(std::abs(dir.y()), std::abs(dir.x())));
     }
     if (crossings.empty()) break;
     std::sort(crossings.begin(), crossings.end());
     double half = 0.0, acc = 0.0;
-    for (const auto& [y, w] : crossings) half += 0.5 * w;
-    double eta = crossings.front().first;
-    for (const auto& [y, w] : crossings) {
+    for (const auto& [y, w, turn] : crossings) half += 0.5 * w;
+    double eta = std::get<0>(crossings.front()), eta_turn = std::get<2>(crossings.front());
+    for (const auto& [y, w, turn] : crossings) {
       acc += w;
       eta = y;
+      eta_turn = turn;
       if (acc >= half) break;
     }
     if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
@@ -1394,6 +1424,7 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
     }
     if (std::abs(eta - best.eta) > 0.1 && !revealed_past(best.eta, eta)) break;
     best.eta = eta;
+    line_turn = eta_turn;
   }
   std::vector<std::pair<double, int>> peaks;  // per frame from 1: (angle or -1, support)
   best.score = score_of(best.eta, best.sense, &peaks);
@@ -1439,6 +1470,22 @@ std::optional<Detector::HingeFound> Detector::hinge_search(const Candidate& c) c
     f.angle = std::max(f.angle, a);
   }
   if (f.angle <= 0.0 || well.empty()) return std::nullopt;
+  // The axis lies a board behind the face, off the line by axis_offset_from_line for the
+  // panel whose line placed it (the scored line, where no panel's line moved it: the median
+  // well-supported angle), seen on its face when the camera lies on its face's side.
+  if (line_turn <= 0.0) {
+    std::vector<double> turns;
+    for (int k : well) turns.push_back(peaks[static_cast<std::size_t>(k - 1)].first);
+    line_turn = percentile(turns, 0.5);
+  }
+  {
+    const Eigen::Vector3d cam = -o;  // the camera, from o
+    const double across_cam = best.sense * (cam.dot(y_A) - best.eta), out_cam = -cam.dot(x_A);
+    const bool face = -across_cam * std::sin(line_turn) + out_cam * std::cos(line_turn) > 0.0;
+    f.to_axis =
+        o_.door_thickness_m * x_A +
+        best.sense * y_A * detail::axis_offset_from_line(o_.door_thickness_m, line_turn, face);
+  }
   std::stable_sort(well.begin(), well.end(), [&](int x, int y) {
     return peaks[static_cast<std::size_t>(x - 1)].second >
            peaks[static_cast<std::size_t>(y - 1)].second;
@@ -1633,7 +1680,9 @@ std::optional<double> Detector::clear_door_reach(
 }
 
 bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
-                               Eigen::Vector3d& point, Eigen::Vector3d& axis, int& planes) const {
+                               Eigen::Vector3d& point, Eigen::Vector3d& axis, int& planes,
+                               Eigen::Vector3d& to_axis) const {
+  to_axis = Eigen::Vector3d::Zero();
   // Every moving plane turned from the closed one meets it in a line. The door's planes (in any
   // frame, whichever track they fell into: a fast door turns more than a track follows between
   // two frames) meet it in nearly the same line, the hinge; the arm's faces in scattered ones.
@@ -1641,6 +1690,7 @@ bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
     Eigen::Vector3d a, p;
     double w;
     int frame;
+    Plane plane;  // the turned front's, facing away from the camera
   };
   std::vector<Line> lines;
   const Plane& p0 = c.closed;
@@ -1659,7 +1709,10 @@ bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
     const Eigen::Vector3d x =
         M.colPivHouseholderQr().solve(Eigen::Vector3d(p0.d, sp.plane.d, a.dot(mean0)));
     if (!x.allFinite()) continue;
-    lines.push_back({a, x, std::sqrt(static_cast<double>(sp.region.size())) * sin_turn, sp.frame});
+    Plane turned = sp.plane;
+    if (turned.d < 0) turned = {-turned.n, -turned.d};
+    lines.push_back(
+        {a, x, std::sqrt(static_cast<double>(sp.region.size())) * sin_turn, sp.frame, turned});
   }
   if (lines.size() < 2) return false;
   const double cos_tol = std::cos(4.0 * M_PI / 180.0);
@@ -1695,6 +1748,37 @@ bool Detector::consensus_hinge(const Candidate& c, const Eigen::Vector3d& mean0,
   if (frames.size() < 2 || w_sum <= 0.0) return false;
   axis = (a_sum - p0.n * p0.n.dot(a_sum)).normalized();  // in the closed plane
   point = p_sum / w_sum;
+  // The hinge's axis lies at the panel's back face, a board's thickness behind its face: the
+  // line where a state's plane meets the closed one is off the axis (axis_offset_from_line).
+  // The planes' angles differ too little to measure the thickness (their offsets' errors pass
+  // into it): DetectorOptions::door_thickness_m (the common 18 mm board) is taken; the axis
+  // lies that far behind the face and, across, by the lines' weighted mean offset.
+  {
+    const double t = o_.door_thickness_m;
+    const Eigen::Vector3d n0 = p0.n.normalized();
+    Eigen::Vector3d toward = Eigen::Vector3d::Zero();  // across the hinge, towards the panel
+    double offset_sum = 0.0, tw = 0.0;
+    for (const Line& m : lines) {
+      if (!agrees(lines[best], m)) continue;
+      // Facing away from the camera, a plane of the panel's face is the closed face's turned
+      // (their normals within 90 degrees), a plane of its back the opposite.
+      const double cos_turn = m.plane.n.dot(n0);
+      const bool face = cos_turn > 0.0;
+      const Eigen::Vector3d lean = m.plane.n - n0 * cos_turn;  // towards the panel for its face
+      toward += m.w * (face ? lean : Eigen::Vector3d(-lean));
+      offset_sum += m.w * detail::axis_offset_from_line(
+                              t, std::acos(std::min(1.0, std::abs(cos_turn))), face);
+      tw += m.w;
+    }
+    toward -= axis * axis.dot(toward);
+    if (tw > 0.0 && toward.norm() > 1e-9) {
+      to_axis = t * n0 + toward.normalized() * (offset_sum / tw);
+    }
+    if (std::getenv("DRAWERBENCH_DEBUG_DETECT") != nullptr) {
+      std::fprintf(stderr, "hinge axis: %.4f in from the planes' line (%d planes)\n",
+                   tw > 0.0 ? offset_sum / tw : 0.0, planes);
+    }
+  }
   return true;
 }
 
@@ -2279,6 +2363,21 @@ void Detector::evaluate(Candidate& c) const {
         const auto& faint = faded_side[static_cast<std::size_t>(i)];
         if (!vals.empty()) {
           *out[static_cast<std::size_t>(i)] = percentile(vals, 0.5);
+          // Two clear frames that disagree by more than 2 cm have no median: the one the
+          // frames with something beyond the side end at too (within 5 mm, three or more of
+          // them) is the edge. An object at the front's depth beside its edge in one frame
+          // (seed 37, sample 170: a box under the front, 7.5 cm) lengthens that frame's side;
+          // an occluder does not end the side at one place frame after frame.
+          if (vals.size() == 2 && std::abs(vals[0] - vals[1]) > 0.02 && maybe.size() >= 3) {
+            std::array<int, 2> agree{};
+            for (std::size_t j = 0; j < 2; ++j) {
+              for (double h : maybe) agree[j] += std::abs(h - vals[j]) <= 0.005 ? 1 : 0;
+            }
+            const std::size_t best = agree[1] > agree[0] ? 1 : 0;
+            if (agree[best] >= 3 && agree[1 - best] == 0) {
+              *out[static_cast<std::size_t>(i)] = vals[best];
+            }
+          }
           // Where nothing with depth lies beyond the side, its extent is a lower bound: the
           // median of those frames, if they are most and it is farther out, wins (the arm in
           // front of part of the side in the few frames that show depth beyond it).
@@ -2327,7 +2426,7 @@ void Detector::evaluate(Candidate& c) const {
     if (c.forced_hinge) {
       h = c.forced_hinge->first;
       a = c.forced_hinge->second;
-    } else if (!consensus_hinge(c, mean0, h, a, hinge_planes)) {
+    } else if (!consensus_hinge(c, mean0, h, a, hinge_planes, c.hinge_to_axis)) {
       a = c.other_state.n.cross(c.open.n).normalized();
       if (std::abs(c.closed.n.dot(a)) > 0.09 || closed_angle < o_.min_angle_rad) {
         c.closed = c.other_state;
@@ -3140,6 +3239,7 @@ DetectionResult Detector::run_lit() {
       again.region = hinge->cells;
       again.forced_closed = rescue.first_try.closed;
       again.forced_hinge = std::make_pair(hinge->point, hinge->axis);
+      again.hinge_to_axis = hinge->to_axis;
       again.forced_angle = hinge->angle;
       again.hinge_explained = hinge->explained;
       evaluate(again);
@@ -3186,6 +3286,19 @@ DetectionResult Detector::run_lit() {
       c.h.hinge_axis_C = c.hinge_axis;
     }
     c.h.handle_C = find_handle(c, &c == &candidates.front(), &c.handle_on_arm);
+    // A door measured from the line its face turns about runs past its hinge by the
+    // difference between that line and the axis: its size across the hinge ends at the axis,
+    // and the model's hinge is the axis.
+    if (c.h.cls == ArticulationClass::kDoor && c.hinge_to_axis.squaredNorm() > 0.0) {
+      const double inset = c.hinge_to_axis.dot(c.closed_dir);
+      const bool axis_vertical = std::abs(c.hinge_axis.dot(up_)) > 0.7;
+      (axis_vertical ? c.h.width_m : c.h.height_m) -= inset;
+      c.centre0 += c.closed_dir * (0.5 * inset);
+      c.hinge_point += c.hinge_to_axis;
+      c.hinge_to_axis.setZero();
+      c.h.T_C_A = frame_matrix(c.x_A, c.y_A, c.z_A, c.centre0);
+      c.h.hinge_point_C = c.hinge_point;
+    }
   }
   for (const auto& c : candidates) r.hypotheses.push_back(c.h);
   const Candidate* best = candidates.empty() ? nullptr : &candidates.front();

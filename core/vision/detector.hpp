@@ -111,6 +111,10 @@ struct DetectorOptions {
   // Fronts without depth (dark to the sensor) are sized from their outline on the cabinet's
   // face and on their own face this far in front of it: overlay fronts are boards of 16-22 mm.
   double dark_front_thickness_m = 0.018;
+  // A door's hinge axis lies at its panel's back face, this far behind its face (the board's
+  // thickness, which the planes of its states cannot measure): the reported hinge and the
+  // door's size across it end there.
+  double door_thickness_m = 0.018;
   unsigned seed = 1;  // RANSAC's sampling
 };
 

@@ -125,8 +125,12 @@ StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& 
     return out;
   }
   const Eigen::Vector3d h = *model.hinge_point_C, a = model.hinge_axis_C->normalized();
+  // The axis may lie behind the face (a hinge at the panel's back face): the face's offset from
+  // it, and its direction across the closed face.
+  const double face_offset = std::max(0.0, (h - c0).dot(x));
   Eigen::Vector3d closed_dir = c0 - h;
   closed_dir -= a * a.dot(closed_dir);
+  closed_dir -= x * x.dot(closed_dir);
   closed_dir.normalize();
   const double reach = 2.0 * (c0 - h).dot(closed_dir);
   const double along0 = (c0 - h).dot(a);
@@ -141,7 +145,10 @@ StateEstimate estimate_state(const DetectionResult& model, const DepthSequence& 
       const double dist = r.norm();
       if (dist < 0.05 || dist > reach) continue;
       ++inside;
-      votes.push_back(detail::door_angle(*p, h, a, closed_dir, -x));
+      // Behind the closed face lies what the door closes onto (the cabinet's face, its inside),
+      // never the door: its face turns out towards the camera.
+      if ((*p - c0).dot(x) > 0.01) continue;
+      votes.push_back(detail::door_angle(*p, h, a, closed_dir, -x, face_offset));
     }
   }
   int support = 0;

@@ -424,6 +424,37 @@ TEST(Detector, FindsADoorsHingeFromAllTheStatesItWasSeenIn) {
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, PlacesADoorsHingeOnItsAxisBehindThePanelNotWhereItsPlanesMeet) {
+  // A door's face turns about an axis at the panel's back face, 18 mm behind it: its plane at
+  // angle theta meets the closed one outside the panel, by 18 mm x tan(theta / 2). Measured
+  // from there, doors were 1-1.4 cm too wide. Seed 37, sample 29 (hinge from twelve planes,
+  // 2.1 cm too wide before) and sample 16 (hinge from the hinge search, 1.4 cm). Seed 17,
+  // sample 0: seen from the right, the door turned past the camera's line of sight shows its
+  // back, whose plane meets the closed face inside the panel (1 cm too narrow before; 2 cm
+  // with the face's correction). Frames with seed 37's sample 29 open 56 degrees were estimated
+  // closed (-0.04 rad): the cabinet's face behind the door outvoted the door's narrow panel.
+  for (const auto& [seed, index] : {std::pair{37, 29}, std::pair{37, 16}, std::pair{17, 0}}) {
+    const Detected d("door_axis", static_cast<std::uint64_t>(seed), index);
+    ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << index << ": " << d.m.reason;
+    ASSERT_TRUE(d.m.hinge_point_C && d.e.hinge_error_m) << index;
+    EXPECT_LT(*d.e.hinge_error_m, 0.015) << index << ": " << describe(d.e);
+    EXPECT_LT(d.e.width_error_m, 0.015) << index << ": " << describe(d.e);
+    // The axis lies behind the face (towards the cabinet, +x_A), by about the board.
+    const Eigen::Vector3d x_A = d.m.T_C_A.block<3, 1>(0, 0);
+    const double behind = (*d.m.hinge_point_C - d.m.T_C_A.block<3, 1>(0, 3)).dot(x_A);
+    EXPECT_GT(behind, 0.01) << index;
+    EXPECT_LT(behind, 0.03) << index;
+    // Single-frame state estimation measures the face's angle about that axis.
+    const auto& states = d.rec.truth.json["states_rad"];
+    for (std::size_t k = 0; k < states.size(); ++k) {
+      if (states[k].get<double>() < 0.3) continue;
+      const vision::StateEstimate s = vision::estimate_state(d.m, d.rec.seq, static_cast<int>(k));
+      ASSERT_TRUE(s.valid) << index << " frame " << k << ": " << s.reason;
+      EXPECT_NEAR(s.state, states[k].get<double>(), 0.03) << index << " frame " << k;
+    }
+  }
+}
+
 TEST(Detector, MeasuresTheFullWidthOfAnObliqueFrontWhoseFarSideTheArmPartlyHides) {
   // Seed 2026, sample 7: a front seen from the right, 49 degrees off its normal; in the open
   // frames part of its far side is missing, and the outermost of all its points gave a width
