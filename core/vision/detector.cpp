@@ -2363,6 +2363,29 @@ void Detector::evaluate(Candidate& c) const {
         const auto& faint = faded_side[static_cast<std::size_t>(i)];
         if (!vals.empty()) {
           *out[static_cast<std::size_t>(i)] = percentile(vals, 0.5);
+          // Half the clear frames or more ending within 1 cm of each other are the edge, even
+          // where the rest spread out beyond it and the median falls between (seed 31, sample
+          // 30: with the drawer fully out, its region grew along a neighbour by 5 cm a frame
+          // in six of twelve frames, and the median was 1 cm past the edge the other six
+          // showed). A front keeps its size.
+          if (vals.size() >= 4) {
+            std::vector<double> sorted = vals;
+            std::sort(sorted.begin(), sorted.end());
+            std::size_t best_lo = 0, best_n = 0;
+            for (std::size_t lo = 0, hi = 0; lo < sorted.size(); ++lo) {
+              hi = std::max(hi, lo);
+              while (hi + 1 < sorted.size() && sorted[hi + 1] - sorted[lo] <= 0.01) ++hi;
+              if (hi - lo + 1 > best_n) {
+                best_n = hi - lo + 1;
+                best_lo = lo;
+              }
+            }
+            const double e = *out[static_cast<std::size_t>(i)];
+            if (2 * best_n >= sorted.size() &&
+                (e < sorted[best_lo] || e > sorted[best_lo + best_n - 1])) {
+              *out[static_cast<std::size_t>(i)] = sorted[best_lo + best_n / 2];
+            }
+          }
           // Two clear frames that disagree by more than 2 cm have no median: the one the
           // frames with something beyond the side end at too (within 5 mm, three or more of
           // them) is the edge. An object at the front's depth beside its edge in one frame
@@ -3297,6 +3320,15 @@ DetectionResult Detector::run_lit() {
       c.hinge_point += c.hinge_to_axis;
       c.hinge_to_axis.setZero();
       c.h.T_C_A = frame_matrix(c.x_A, c.y_A, c.z_A, c.centre0);
+      c.h.hinge_point_C = c.hinge_point;
+    }
+    // The hinge's point is the one beside the front's centre: where the planes' lines put it
+    // (the mean of the moving points, or the key plane's line) may lie far along the axis, and
+    // an axis a few degrees off then misplaces the hinge there by centimetres (seed 37, sample
+    // 34: 0.77 m along a 3.4 deg tilt, 5.2 cm across the front).
+    if (c.h.cls == ArticulationClass::kDoor && c.hinge_axis.squaredNorm() > 0.0) {
+      const Eigen::Vector3d a = c.hinge_axis.normalized();
+      c.hinge_point += a * a.dot(c.centre0 - c.hinge_point);
       c.h.hinge_point_C = c.hinge_point;
     }
   }

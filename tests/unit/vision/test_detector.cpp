@@ -455,6 +455,25 @@ TEST(Detector, PlacesADoorsHingeOnItsAxisBehindThePanelNotWhereItsPlanesMeet) {
   }
 }
 
+TEST(Detector, ReportsADoorsHingePointBesideItsFrontNotFarAlongTheAxis) {
+  // Seed 37, sample 34: a door seen from above whose hinge came from its key plane and one
+  // other state, its point 0.77 m along the axis from the door and the axis 3.4 degrees off:
+  // there, the hinge lay 5.2 cm across the front from the true one. The model's hinge point is
+  // the axis's point beside the front's centre.
+  const Detected d("door_hinge_point", 37, 34);
+  ASSERT_EQ(d.m.cls, vision::ArticulationClass::kDoor) << d.m.reason;
+  ASSERT_TRUE(d.m.hinge_point_C && d.m.hinge_axis_C && d.e.hinge_error_m);
+  const Eigen::Vector3d a = d.m.hinge_axis_C->normalized();
+  const Eigen::Vector3d centre = d.m.T_C_A.block<3, 1>(0, 3);
+  EXPECT_LT(std::abs((centre - *d.m.hinge_point_C).dot(a)), 1e-6);
+  EXPECT_LT(*d.e.hinge_error_m, 0.015) << describe(d.e);
+  for (const auto& h : d.m.hypotheses) {
+    if (h.cls != vision::ArticulationClass::kDoor || !h.hinge_point_C || !h.hinge_axis_C) continue;
+    const Eigen::Vector3d c = h.T_C_A.block<3, 1>(0, 3);
+    EXPECT_LT(std::abs((c - *h.hinge_point_C).dot(h.hinge_axis_C->normalized())), 1e-6);
+  }
+}
+
 TEST(Detector, MeasuresTheFullWidthOfAnObliqueFrontWhoseFarSideTheArmPartlyHides) {
   // Seed 2026, sample 7: a front seen from the right, 49 degrees off its normal; in the open
   // frames part of its far side is missing, and the outermost of all its points gave a width
@@ -464,6 +483,19 @@ TEST(Detector, MeasuresTheFullWidthOfAnObliqueFrontWhoseFarSideTheArmPartlyHides
   ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
   EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.01);
   EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.01);
+  fs::remove_all(rec.dir);
+}
+
+TEST(Detector, TakesASidesEdgeWhereHalfTheClearFramesEndNotBetweenThemAndTheSpreadRest) {
+  // Seed 31, sample 30: a drawer seen 45 degrees from the right; once fully out, its region
+  // grew along a neighbour by 5 cm a frame in six of its twelve clear frames, and the median
+  // of the side's extents fell 1 cm past the edge the other six agreed on (2 cm too wide in
+  // all). Half the clear frames ending within 1 cm of each other are the edge.
+  const Recorded rec = record_sample("side_cluster", 31, 30);
+  const vision::DetectionResult m = detect_with_up(rec);
+  ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << m.reason;
+  EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.008);
+  EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.008);
   fs::remove_all(rec.dir);
 }
 
