@@ -2363,27 +2363,71 @@ void Detector::evaluate(Candidate& c) const {
         const auto& faint = faded_side[static_cast<std::size_t>(i)];
         if (!vals.empty()) {
           *out[static_cast<std::size_t>(i)] = percentile(vals, 0.5);
+          // The largest group of extents within 1 cm of each other that holds a clear frame:
+          // (its middle extent, its size, whether all of it is clear frames).
+          const auto agreeing = [](const std::vector<double>& clear,
+                                   const std::vector<double>& bounds) {
+            std::vector<std::pair<double, bool>> e;  // (extent, clear)
+            for (double v : clear) e.emplace_back(v, true);
+            for (double v : bounds) e.emplace_back(v, false);
+            std::sort(e.begin(), e.end());
+            std::size_t best_lo = 0, best_n = 0;
+            for (std::size_t lo = 0, hi = 0; lo < e.size(); ++lo) {
+              hi = std::max(hi, lo);
+              while (hi + 1 < e.size() && e[hi + 1].first - e[lo].first <= 0.01) ++hi;
+              bool has_clear = false;
+              for (std::size_t j = lo; j <= hi; ++j) has_clear = has_clear || e[j].second;
+              if (has_clear && hi - lo + 1 > best_n) {
+                best_n = hi - lo + 1;
+                best_lo = lo;
+              }
+            }
+            struct Group {
+              double edge, first, last;
+              std::size_t n, of;
+            };
+            if (best_n == 0) return Group{0.0, 0.0, 0.0, 0, e.size()};
+            return Group{e[best_lo + best_n / 2].first, e[best_lo].first,
+                         e[best_lo + best_n - 1].first, best_n, e.size()};
+          };
           // Half the clear frames or more ending within 1 cm of each other are the edge, even
           // where the rest spread out beyond it and the median falls between (seed 31, sample
           // 30: with the drawer fully out, its region grew along a neighbour by 5 cm a frame
           // in six of twelve frames, and the median was 1 cm past the edge the other six
           // showed). A front keeps its size.
           if (vals.size() >= 4) {
-            std::vector<double> sorted = vals;
-            std::sort(sorted.begin(), sorted.end());
-            std::size_t best_lo = 0, best_n = 0;
-            for (std::size_t lo = 0, hi = 0; lo < sorted.size(); ++lo) {
-              hi = std::max(hi, lo);
-              while (hi + 1 < sorted.size() && sorted[hi + 1] - sorted[lo] <= 0.01) ++hi;
-              if (hi - lo + 1 > best_n) {
-                best_n = hi - lo + 1;
-                best_lo = lo;
-              }
-            }
+            const auto g = agreeing(vals, {});
             const double e = *out[static_cast<std::size_t>(i)];
-            if (2 * best_n >= sorted.size() &&
-                (e < sorted[best_lo] || e > sorted[best_lo + best_n - 1])) {
-              *out[static_cast<std::size_t>(i)] = sorted[best_lo + best_n / 2];
+            if (2 * g.n >= g.of && (e < g.first || e > g.last)) {
+              *out[static_cast<std::size_t>(i)] = g.edge;
+            }
+          }
+          // The frames with no depth just beyond the side count too, outwards only (each shows
+          // the front reaching at least that far), where their group holds a clear frame: seed
+          // 3, sample 79, one clear and two such frames ended within 5 mm of each other 8 cm
+          // beyond two clear frames of the open drawer that ended short.
+          if (!faint.empty() && vals.size() + faint.size() >= 4) {
+            const auto g = agreeing(vals, faint);
+            const double e = *out[static_cast<std::size_t>(i)];
+            if (2 * g.n >= g.of && (i % 2 == 0 ? g.edge < e : g.edge > e) &&
+                (e < g.first || e > g.last)) {
+              *out[static_cast<std::size_t>(i)] = g.edge;
+            }
+          }
+          // Three frames or more without depth beyond the side that end within 1 cm of each
+          // other beyond a lone clear frame: the front reaches at least there (seed 29, sample
+          // 107: one clear frame 27 cm short of the three early ones that showed all of it).
+          if (vals.size() == 1 && faint.size() >= 3) {
+            std::vector<double> f = faint;
+            std::sort(f.begin(), f.end());
+            if (i % 2 == 1) std::reverse(f.begin(), f.end());  // outermost first
+            const double e = *out[static_cast<std::size_t>(i)];
+            for (std::size_t j = 0; j + 2 < f.size(); ++j) {
+              if (std::abs(f[j + 2] - f[j]) > 0.01) continue;
+              if (i % 2 == 0 ? f[j + 1] < e : f[j + 1] > e) {
+                *out[static_cast<std::size_t>(i)] = f[j + 1];
+              }
+              break;
             }
           }
           // Two clear frames that disagree by more than 2 cm have no median: the one the

@@ -499,6 +499,24 @@ TEST(Detector, TakesASidesEdgeWhereHalfTheClearFramesEndNotBetweenThemAndTheSpre
   fs::remove_all(rec.dir);
 }
 
+TEST(Detector, CountsFramesWithNoDepthBeyondASideAsReachingAtLeastThatFar) {
+  // Seed 3, sample 79: a drawer 0.80 m wide seen from the left. Its far side was clear in one
+  // frame and without depth beyond it in two, all ending within 5 mm of each other; the arm
+  // hid it in nine, and two clear frames of the open drawer ended 8 cm short: the median of
+  // the three clear ones made it 7.8 cm too narrow. Seed 29, sample 107: one clear frame, 27
+  // cm short of three early frames without depth beyond the side that showed all of it.
+  // Frames without depth beyond a side show the front reaching at least that far.
+  for (const auto& [seed, index] : {std::pair{3, 79}, std::pair{29, 107}}) {
+    const Recorded rec =
+        record_sample("side_faded_cluster", static_cast<std::uint64_t>(seed), index);
+    const vision::DetectionResult m = detect_with_up(rec);
+    ASSERT_EQ(m.cls, vision::ArticulationClass::kDrawer) << index << ": " << m.reason;
+    EXPECT_NEAR(m.width_m, rec.truth.json["width_m"].get<double>(), 0.01) << index;
+    EXPECT_NEAR(m.height_m, rec.truth.json["height_m"].get<double>(), 0.01) << index;
+    fs::remove_all(rec.dir);
+  }
+}
+
 TEST(Detector, MeasuresAnObliqueFrontWhoseFarSideLosesDepthAsItOpens) {
   // Seed 2026, sample 171: a front 0.59 m wide seen from 0.6 m, 57 degrees off its normal. Once
   // open, its far side meets the camera's rays beyond 72 degrees and returns no depth, so the
