@@ -2354,6 +2354,34 @@ void Detector::evaluate(Candidate& c) const {
           return;
         }
       }
+      // The largest group of a side's extents within 1 cm of each other that holds a clear
+      // frame (`clear`; `bounds`: frames without depth beyond the side): its middle extent, its
+      // first and last, how many it holds of how many.
+      const auto agreeing = [](const std::vector<double>& clear,
+                               const std::vector<double>& bounds) {
+        std::vector<std::pair<double, bool>> e;  // (extent, clear)
+        for (double v : clear) e.emplace_back(v, true);
+        for (double v : bounds) e.emplace_back(v, false);
+        std::sort(e.begin(), e.end());
+        std::size_t best_lo = 0, best_n = 0;
+        for (std::size_t lo = 0, hi = 0; lo < e.size(); ++lo) {
+          hi = std::max(hi, lo);
+          while (hi + 1 < e.size() && e[hi + 1].first - e[lo].first <= 0.01) ++hi;
+          bool has_clear = false;
+          for (std::size_t j = lo; j <= hi; ++j) has_clear = has_clear || e[j].second;
+          if (has_clear && hi - lo + 1 > best_n) {
+            best_n = hi - lo + 1;
+            best_lo = lo;
+          }
+        }
+        struct Group {
+          double edge, first, last;
+          std::size_t n, of;
+        };
+        if (best_n == 0) return Group{0.0, 0.0, 0.0, 0, e.size()};
+        return Group{e[best_lo + best_n / 2].first, e[best_lo].first, e[best_lo + best_n - 1].first,
+                     best_n, e.size()};
+      };
       // The median over the frames: one frame's outliers (the arm at the front's offset) or
       // an occlusion does not move an edge.
       const std::array<double*, 4> out{&y0, &y1, &z0, &z1};
@@ -2363,33 +2391,6 @@ void Detector::evaluate(Candidate& c) const {
         const auto& faint = faded_side[static_cast<std::size_t>(i)];
         if (!vals.empty()) {
           *out[static_cast<std::size_t>(i)] = percentile(vals, 0.5);
-          // The largest group of extents within 1 cm of each other that holds a clear frame:
-          // (its middle extent, its size, whether all of it is clear frames).
-          const auto agreeing = [](const std::vector<double>& clear,
-                                   const std::vector<double>& bounds) {
-            std::vector<std::pair<double, bool>> e;  // (extent, clear)
-            for (double v : clear) e.emplace_back(v, true);
-            for (double v : bounds) e.emplace_back(v, false);
-            std::sort(e.begin(), e.end());
-            std::size_t best_lo = 0, best_n = 0;
-            for (std::size_t lo = 0, hi = 0; lo < e.size(); ++lo) {
-              hi = std::max(hi, lo);
-              while (hi + 1 < e.size() && e[hi + 1].first - e[lo].first <= 0.01) ++hi;
-              bool has_clear = false;
-              for (std::size_t j = lo; j <= hi; ++j) has_clear = has_clear || e[j].second;
-              if (has_clear && hi - lo + 1 > best_n) {
-                best_n = hi - lo + 1;
-                best_lo = lo;
-              }
-            }
-            struct Group {
-              double edge, first, last;
-              std::size_t n, of;
-            };
-            if (best_n == 0) return Group{0.0, 0.0, 0.0, 0, e.size()};
-            return Group{e[best_lo + best_n / 2].first, e[best_lo].first,
-                         e[best_lo + best_n - 1].first, best_n, e.size()};
-          };
           // Half the clear frames or more ending within 1 cm of each other are the edge, even
           // where the rest spread out beyond it and the median falls between (seed 31, sample
           // 30: with the drawer fully out, its region grew along a neighbour by 5 cm a frame
